@@ -1,0 +1,39 @@
+#pragma once
+// The CLI's subcommands. Each file registers one subcommand and returns the
+// action to run once parsing succeeded; the logic lives in the libraries.
+
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "pshield/models/map_search.hpp"
+
+namespace pshield::cli {
+
+// Exit codes of every subcommand.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitViolated = 1;  // a check failed (later: a violated certificate)
+inline constexpr int kExitBadInput = 2;
+
+using Action = std::function<int()>;
+
+// Options every subcommand shares.
+struct Common {
+  std::vector<std::string> map_path;  // --map-path, searched before PSHIELD_MAP_PATH
+  bool quiet = false;
+
+  [[nodiscard]] MapSearchPath search_path() const;
+};
+
+void add_common_options(CLI::App& sub, Common& common);
+
+void register_validate(CLI::App& app, Common& common, Action& action);
+void register_show(CLI::App& app, Common& common, Action& action);
+void register_scen_gen(CLI::App& app, Common& common, Action& action);
+
+// True when stdout is a terminal that takes ANSI colour (and NO_COLOR is unset).
+[[nodiscard]] bool stdout_wants_colour();
+
+}  // namespace pshield::cli

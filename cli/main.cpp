@@ -1,0 +1,51 @@
+#include <iostream>
+
+#include "command.hpp"
+#include "pshield/models/error.hpp"
+#include "pshield_version.hpp"
+
+namespace pshield::cli {
+
+MapSearchPath Common::search_path() const {
+  std::vector<std::filesystem::path> dirs(map_path.begin(), map_path.end());
+  const MapSearchPath env = MapSearchPath::from_environment();
+  dirs.insert(dirs.end(), env.dirs().begin(), env.dirs().end());
+  return MapSearchPath(std::move(dirs));
+}
+
+void add_common_options(CLI::App& sub, Common& common) {
+  sub.add_option("--map-path", common.map_path,
+                 "Folder to search for map and .scen files (before PSHIELD_MAP_PATH); repeatable");
+  sub.add_flag("-q,--quiet", common.quiet, "Print nothing but errors");
+}
+
+}  // namespace pshield::cli
+
+int main(int argc, char** argv) {
+  using namespace pshield::cli;
+  CLI::App app{"pshield: certified decentralized shields for multi-agent grid worlds"};
+  app.set_version_flag("--version", std::string("pshield ") + PSHIELD_VERSION);
+  app.require_subcommand(1);
+  Common common;
+  Action action;
+  register_validate(app, common, action);
+  register_show(app, common, action);
+  register_scen_gen(app, common, action);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitBadInput;
+  }
+  try {
+    return action();
+  } catch (const pshield::Error& e) {
+    std::cerr << e.what() << '\n';
+    return kExitBadInput;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "pshield: out of memory\n";
+    return kExitBadInput;
+  }
+}

@@ -1,0 +1,44 @@
+#include <fstream>
+#include <iostream>
+
+#include "command.hpp"
+#include "pshield/models/error.hpp"
+#include "pshield/models/movingai.hpp"
+
+namespace pshield::cli {
+
+void register_scen_gen(CLI::App& app, Common& common, Action& action) {
+  struct Options {
+    std::string map;
+    std::size_t count = 0;
+    std::uint64_t seed = 1;
+    std::string out;
+  };
+  auto opts = std::make_shared<Options>();
+  auto* sub = app.add_subcommand(
+      "scen-gen", "Write a random MovingAI .scen: distinct starts and goals in the map's largest component");
+  sub->add_option("map", opts->map, "MovingAI .map file")->required();
+  sub->add_option("-n,--count", opts->count, "Number of agents")->required()->check(CLI::PositiveNumber);
+  sub->add_option("--seed", opts->seed, "Random seed (same seed, same file)")->capture_default_str();
+  sub->add_option("-o,--output", opts->out, "Output .scen file (default: stdout)");
+  add_common_options(*sub, common);
+  sub->callback([opts, &common, &action] {
+    action = [opts, &common]() -> int {
+      const auto path = common.search_path().resolve(opts->map, ".", "<command line>", "map");
+      const Grid grid = read_movingai_map(path);
+      const auto entries = generate_scen(grid, path.filename().string(), opts->count, opts->seed);
+      const std::string text = write_movingai_scen(entries);
+      if (opts->out.empty()) {
+        std::cout << text;
+      } else {
+        std::ofstream f(opts->out, std::ios::binary);
+        f << text;
+        if (!f) throw Error(errc::io_read, {opts->out, {}, 0, 0}, "cannot write the file");
+        if (!common.quiet) std::cerr << "wrote " << entries.size() << " agents to " << opts->out << '\n';
+      }
+      return kExitOk;
+    };
+  });
+}
+
+}  // namespace pshield::cli

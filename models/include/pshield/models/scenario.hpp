@@ -1,0 +1,132 @@
+#pragma once
+// A scenario: the map, the agents with their tasks, the coins, rewards and
+// episode and shield settings of SEMANTICS.md. A Scenario is valid once
+// constructed; the constructor checks every semantic rule and throws
+// pshield::Error with a JSON pointer into the pshield-scenario/1 form.
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "pshield/models/error.hpp"
+#include "pshield/models/grid.hpp"
+#include "pshield/models/motion.hpp"
+
+namespace pshield {
+
+// Coin colours: the gym-multigrid palette that the paper's figures use.
+[[nodiscard]] std::span<const std::string_view> coin_palette() noexcept;
+[[nodiscard]] bool is_palette_colour(std::string_view colour) noexcept;
+
+struct GoalTask {
+  Cell goal = 0;
+  friend bool operator==(const GoalTask&, const GoalTask&) = default;
+};
+struct CoinTask {
+  std::string colour;
+  friend bool operator==(const CoinTask&, const CoinTask&) = default;
+};
+using Task = std::variant<GoalTask, CoinTask>;
+
+struct AgentSpec {
+  static constexpr int kDefaultSensingRange = 2;
+  static constexpr int kMaxSensingRange = 1 << 15;
+
+  std::string name;
+  Cell start = 0;
+  Task task;
+  int sensing_range = kDefaultSensingRange;  // rho_i, in the motion model's metric
+  MotionModel motion;
+  bool shielded = true;
+
+  friend bool operator==(const AgentSpec&, const AgentSpec&) = default;
+};
+
+struct Coin {
+  Cell cell = 0;
+  std::string colour;
+  friend bool operator==(const Coin&, const Coin&) = default;
+};
+
+struct Rewards {
+  double goal = 100;
+  double coin = 100;
+  double step = -1;
+  double collision = -10;
+  double obstacle = -100;
+  double wrong_coin = -100;
+  friend bool operator==(const Rewards&, const Rewards&) = default;
+};
+
+enum class OnDone : std::uint8_t { stay, vanish };
+[[nodiscard]] std::string_view to_string(OnDone d) noexcept;
+
+struct EpisodeSettings {
+  static constexpr int kMaxSteps = 10'000'000;
+  int max_steps = 200;
+  OnDone on_done = OnDone::stay;
+  friend bool operator==(const EpisodeSettings&, const EpisodeSettings&) = default;
+};
+
+// The predictive shield's horizons (k_stat, k_dyna).
+struct Horizons {
+  static constexpr int kMax = 64;
+  int stat = 7;
+  int dyna = 2;
+  friend bool operator==(const Horizons&, const Horizons&) = default;
+};
+
+// Where the map came from, kept so that saving a scenario can refer to the
+// same file instead of inlining it. Not part of a scenario's identity.
+struct MapSource {
+  std::string file;  // empty: the map was given inline as rows
+};
+
+// Maps a JSON pointer into the scenario to where the value really came from
+// (a .scen line, say). The default keeps the pointer.
+using Locator = std::function<SourceLocation(const std::string& pointer)>;
+
+class Scenario {
+ public:
+  Scenario(std::string name, Grid grid, std::vector<AgentSpec> agents, std::vector<Coin> coins = {},
+           Rewards rewards = {}, EpisodeSettings episode = {}, Horizons horizons = {}, MapSource map_source = {},
+           const Locator& locate = {});
+
+  [[nodiscard]] const std::string& name() const noexcept { return name_; }
+  [[nodiscard]] const Grid& grid() const noexcept { return grid_; }
+  [[nodiscard]] std::span<const AgentSpec> agents() const noexcept { return agents_; }
+  [[nodiscard]] std::span<const Coin> coins() const noexcept { return coins_; }
+  [[nodiscard]] const Rewards& rewards() const noexcept { return rewards_; }
+  [[nodiscard]] const EpisodeSettings& episode() const noexcept { return episode_; }
+  [[nodiscard]] const Horizons& horizons() const noexcept { return horizons_; }
+  [[nodiscard]] const MapSource& map_source() const noexcept { return map_source_; }
+
+  // The coin on a cell, if any.
+  [[nodiscard]] std::optional<std::size_t> coin_at(Cell cell) const noexcept;
+
+  friend bool operator==(const Scenario& a, const Scenario& b) {
+    return a.name_ == b.name_ && a.grid_ == b.grid_ && a.agents_ == b.agents_ && a.coins_ == b.coins_ &&
+           a.rewards_ == b.rewards_ && a.episode_ == b.episode_ && a.horizons_ == b.horizons_;
+  }
+
+ private:
+  void validate(const Locator& locate) const;
+
+  std::string name_;
+  Grid grid_;
+  std::vector<AgentSpec> agents_;
+  std::vector<Coin> coins_;
+  Rewards rewards_;
+  EpisodeSettings episode_;
+  Horizons horizons_;
+  MapSource map_source_;
+  std::vector<std::uint32_t> coin_index_;  // cell -> coin index + 1, 0 for none; empty without coins
+};
+
+}  // namespace pshield

@@ -1,0 +1,49 @@
+#pragma once
+// The pshield-scenario/1 JSON format (docs/formats/scenario.md): loading with
+// precise errors (unknown fields, wrong types, JSON pointers), saving, and
+// the canonical text that certificates hash.
+
+#include <filesystem>
+#include <nlohmann/json_fwd.hpp>
+#include <string>
+#include <string_view>
+
+#include "pshield/models/map_search.hpp"
+#include "pshield/models/scenario.hpp"
+
+namespace pshield {
+
+inline constexpr std::string_view kScenarioFormat = "pshield-scenario/1";
+inline constexpr std::size_t kMaxInputBytes = std::size_t{1} << 29;
+
+// Loads and validates a scenario file. Map and .scen files it names are
+// looked up in its folder, then in `search`.
+[[nodiscard]] Scenario load_scenario(const std::filesystem::path& file,
+                                     const MapSearchPath& search = MapSearchPath::from_environment());
+
+// The same from text; `file` names the input in errors and `base_dir` is
+// where relative map and .scen names are looked up first.
+[[nodiscard]] Scenario parse_scenario(std::string_view text, const std::string& file,
+                                      const std::filesystem::path& base_dir, const MapSearchPath& search = {});
+
+enum class MapStyle {
+  as_loaded,    // a map read from a file is saved as {"file": ...}, inline maps as rows
+  inline_rows,  // always {"rows": [...]}
+};
+
+// The scenario as pshield-scenario/1 JSON, every field explicit (defaults
+// included), agents always listed.
+[[nodiscard]] nlohmann::ordered_json scenario_to_json(const Scenario& scenario, MapStyle style = MapStyle::as_loaded);
+
+// Pretty-printed JSON text with a final newline.
+[[nodiscard]] std::string save_scenario_text(const Scenario& scenario, MapStyle style = MapStyle::as_loaded);
+
+// The canonical form: inline rows, every field explicit, keys sorted, no
+// whitespace. Equal scenarios have equal canonical texts.
+[[nodiscard]] std::string canonical_scenario_text(const Scenario& scenario);
+
+// Parses JSON text, turning syntax errors and duplicate keys into
+// pshield.json.E001 / E002 with line and column. Shared by every JSON reader.
+[[nodiscard]] nlohmann::json parse_json_text(std::string_view text, const std::string& file);
+
+}  // namespace pshield

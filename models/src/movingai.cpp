@@ -1,0 +1,268 @@
+#include "pshield/models/movingai.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <fstream>
+#include <numeric>
+#include <random>
+#include <sstream>
+
+#include "pshield/models/error.hpp"
+#include "pshield/models/motion.hpp"
+
+namespace pshield {
+
+std::string read_text_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw Error(errc::io_read, {path.string(), {}, 0, 0}, "is a directory, not a file");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(errc::io_read, {path.string(), {}, 0, 0}, "cannot open the file");
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) throw Error(errc::io_read, {path.string(), {}, 0, 0}, "cannot read the file");
+  return std::move(buffer).str();
+}
+
+namespace {
+
+// Splits text into lines without copying, dropping a trailing '\r'.
+std::vector<std::string_view> split_lines(std::string_view text) {
+  std::vector<std::string_view> lines;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(pos, end - pos);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    lines.push_back(line);
+    pos = end + 1;
+  }
+  return lines;
+}
+
+std::vector<std::string_view> split_fields(std::string_view line) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+    std::size_t j = i;
+    while (j < line.size() && line[j] != ' ' && line[j] != '\t') ++j;
+    if (j > i) out.push_back(line.substr(i, j - i));
+    i = j;
+  }
+  return out;
+}
+
+template <typename T>
+bool parse_number(std::string_view s, T& out) {
+  auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
+  return ec == std::errc() && ptr == s.data() + s.size();
+}
+
+bool blank(std::string_view s) {
+  return std::all_of(s.begin(), s.end(), [](char c) { return c == ' ' || c == '\t'; });
+}
+
+}  // namespace
+
+Grid parse_movingai_map(std::string_view text, const std::string& file) {
+  const auto lines = split_lines(text);
+  auto at = [&](int line, int column = 0) { return SourceLocation{file, {}, line, column}; };
+  std::int64_t height = -1;
+  std::int64_t width = -1;
+  std::size_t row0 = lines.size();
+  bool found_map = false;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const auto fields = split_fields(lines[i]);
+    const int line_no = static_cast<int>(i + 1);
+    if (fields.empty()) continue;
+    if (fields[0] == "map" && fields.size() == 1) {
+      row0 = i + 1;
+      found_map = true;
+      break;
+    }
+    if (fields[0] == "type") continue;  // "octile" in practice; nothing depends on it
+    if (fields[0] == "height" || fields[0] == "width") {
+      std::int64_t v = 0;
+      if (fields.size() != 2 || !parse_number(fields[1], v) || v < 0) {
+        throw Error(errc::map_header, at(line_no), "expected \"" + std::string(fields[0]) + " N\" with N >= 0");
+      }
+      (fields[0] == "height" ? height : width) = v;
+      continue;
+    }
+    throw Error(errc::map_header, at(line_no),
+                "unexpected header line \"" + std::string(lines[i].substr(0, 40)) +
+                    "\" (expected type, height, width, then map)");
+  }
+  if (!found_map) {
+    throw Error(errc::map_header, at(static_cast<int>(lines.size())), "no \"map\" line ends the header");
+  }
+  if (height < 0 || width < 0) {
+    throw Error(errc::map_header, at(1),
+                std::string("the header lacks a \"") + (height < 0 ? "height" : "width") + "\" line");
+  }
+  if (height == 0 || width == 0) {
+    throw Error(errc::map_empty, at(1),
+                "the header declares " + std::to_string(height) + " x " + std::to_string(width) +
+                    " cells; a map needs at least one");
+  }
+  if (width > Grid::kMaxSide || height > Grid::kMaxSide || width * height > Grid::kMaxCells) {
+    throw Error(errc::map_too_large, at(1),
+                "the header declares " + std::to_string(width) + " x " + std::to_string(height) +
+                    " cells, beyond the limit of " + std::to_string(Grid::kMaxSide) + " per side and " +
+                    std::to_string(Grid::kMaxCells) + " cells");
+  }
+  // Count the real rows (ignoring trailing blank lines) before allocating.
+  std::size_t end = lines.size();
+  while (end > row0 && blank(lines[end - 1])) --end;
+  const std::size_t rows = end - row0;
+  if (static_cast<std::int64_t>(rows) != height) {
+    throw Error(errc::map_height, at(static_cast<int>(row0)),
+                "the header declares height " + std::to_string(height) + " but the file has " + std::to_string(rows) +
+                    " map rows");
+  }
+  std::vector<std::uint8_t> blocked(static_cast<std::size_t>(width * height));
+  for (std::size_t r = 0; r < rows; ++r) {
+    const std::string_view row = lines[row0 + r];
+    if (static_cast<std::int64_t>(row.size()) != width) {
+      throw Error(errc::map_ragged, at(static_cast<int>(row0 + r + 1), static_cast<int>(row.size()) + 1),
+                  "row " + std::to_string(r) + " has " + std::to_string(row.size()) + " cells, the header says " +
+                      std::to_string(width));
+    }
+    for (std::size_t x = 0; x < row.size(); ++x) {
+      // SEMANTICS.md: '.', 'G', 'S' are free; every other letter is blocked.
+      blocked[r * static_cast<std::size_t>(width) + x] = is_free_glyph(row[x]) ? 0 : 1;
+    }
+  }
+  try {
+    return Grid(width, height, std::move(blocked));
+  } catch (const Error& e) {
+    throw e.relocated(at(1));
+  }
+}
+
+Grid read_movingai_map(const std::filesystem::path& path) {
+  return parse_movingai_map(read_text_file(path), path.string());
+}
+
+std::string write_movingai_map(const Grid& grid) {
+  std::string out =
+      "type octile\nheight " + std::to_string(grid.height()) + "\nwidth " + std::to_string(grid.width()) + "\nmap\n";
+  for (const auto& row : grid.to_rows()) out += row + '\n';
+  return out;
+}
+
+std::vector<ScenEntry> parse_movingai_scen(std::string_view text, const std::string& file) {
+  std::vector<ScenEntry> out;
+  const auto lines = split_lines(text);
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const int line_no = static_cast<int>(i + 1);
+    if (blank(lines[i])) continue;
+    const auto f = split_fields(lines[i]);
+    if (out.empty() && f[0] == "version") continue;  // "version 1" (often absent)
+    ScenEntry e;
+    e.line = line_no;
+    bool ok = f.size() == 9 && parse_number(f[0], e.bucket) && parse_number(f[2], e.width) &&
+              parse_number(f[3], e.height) && parse_number(f[4], e.start.x) && parse_number(f[5], e.start.y) &&
+              parse_number(f[6], e.goal.x) && parse_number(f[7], e.goal.y);
+    if (ok) {
+      const std::string opt(f[8]);
+      char* endp = nullptr;
+      e.optimal_length = std::strtod(opt.c_str(), &endp);
+      ok = endp == opt.c_str() + opt.size();
+    }
+    if (!ok) {
+      throw Error(errc::scen_syntax, {file, {}, line_no, 1},
+                  "expected 9 fields: bucket map width height start_x start_y goal_x goal_y optimal_length");
+    }
+    e.map = std::string(f[1]);
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
+std::vector<ScenEntry> read_movingai_scen(const std::filesystem::path& path) {
+  return parse_movingai_scen(read_text_file(path), path.string());
+}
+
+std::string write_movingai_scen(const std::vector<ScenEntry>& entries) {
+  std::ostringstream out;
+  out << "version 1\n";
+  for (const auto& e : entries) {
+    out << e.bucket << '\t' << e.map << '\t' << e.width << '\t' << e.height << '\t' << e.start.x << '\t' << e.start.y
+        << '\t' << e.goal.x << '\t' << e.goal.y << '\t' << e.optimal_length << '\n';
+  }
+  return std::move(out).str();
+}
+
+void check_scen_against(const std::vector<ScenEntry>& entries, std::size_t count, const Grid& grid,
+                        const std::string& file) {
+  for (std::size_t i = 0; i < std::min(count, entries.size()); ++i) {
+    const ScenEntry& e = entries[i];
+    const SourceLocation at{file, {}, e.line, 0};
+    if (e.width != grid.width() || e.height != grid.height()) {
+      throw Error(errc::scen_map_mismatch, at,
+                  "the line is for a " + std::to_string(e.width) + " x " + std::to_string(e.height) +
+                      " map; the scenario's map is " + std::to_string(grid.width()) + " x " +
+                      std::to_string(grid.height()));
+    }
+    for (const auto& [what, c] : {std::pair{"start", e.start}, std::pair{"goal", e.goal}}) {
+      if (!grid.on_map(c))
+        throw Error(errc::scen_off_map, at, std::string("the ") + what + " " + to_string(c) + " is off the map");
+      if (!grid.is_free(c))
+        throw Error(errc::scen_blocked, at, std::string("the ") + what + " " + to_string(c) + " is a blocked cell");
+    }
+  }
+}
+
+std::vector<ScenEntry> generate_scen(const Grid& grid, const std::string& map_name, std::size_t count,
+                                     std::uint64_t seed) {
+  const MotionModel motion;
+  const Components comp = connected_components(grid, motion);
+  std::vector<std::size_t> sizes(comp.count, 0);
+  for (auto l : comp.label) {
+    if (l != Components::kNoComponent) ++sizes[l];
+  }
+  if (sizes.empty()) throw Error(errc::out_of_range, {}, "the map has no free cell");
+  const auto largest = static_cast<std::uint32_t>(std::max_element(sizes.begin(), sizes.end()) - sizes.begin());
+  std::vector<Cell> cells;
+  for (Cell c = 0; c < grid.cell_count(); ++c) {
+    if (comp.label[c] == largest) cells.push_back(c);
+  }
+  if (cells.size() < count) {
+    throw Error(errc::out_of_range, {},
+                std::to_string(count) + " agents do not fit in the largest component (" + std::to_string(cells.size()) +
+                    " cells)");
+  }
+  std::mt19937_64 rng(seed);
+  std::vector<Cell> starts = cells;
+  std::vector<Cell> goals = cells;
+  // Partial Fisher-Yates: the first `count` entries are a uniform sample.
+  auto sample = [&](std::vector<Cell>& v) {
+    for (std::size_t i = 0; i < count; ++i) {
+      std::uniform_int_distribution<std::size_t> pick(i, v.size() - 1);
+      std::swap(v[i], v[pick(rng)]);
+    }
+  };
+  sample(starts);
+  sample(goals);
+  std::vector<ScenEntry> out;
+  out.reserve(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    ScenEntry e;
+    e.line = static_cast<int>(i + 2);
+    e.bucket = 0;
+    e.map = map_name;
+    e.width = grid.width();
+    e.height = grid.height();
+    e.start = grid.coord(starts[i]);
+    e.goal = grid.coord(goals[i]);
+    e.optimal_length = bfs_distances(grid, motion, starts[i])[goals[i]];
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
+}  // namespace pshield
