@@ -24,7 +24,7 @@ void register_show(CLI::App& app, Common& common, Action& action) {
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand("show", "Draw a scenario's map, agents, goals and coins in the terminal");
-  sub->add_option("file", opts->file, "Scenario file (.json)")->required()->check(CLI::ExistingFile);
+  sub->add_option("file", opts->file, "Scenario file (.json)")->required();
   sub->add_option("--color", opts->colour, "auto (colour on a terminal), always or never")
       ->check(CLI::IsMember({"auto", "always", "never"}))
       ->capture_default_str();

@@ -15,7 +15,7 @@ void register_validate(CLI::App& app, Common& common, Action& action) {
   auto opts = std::make_shared<Options>();
   auto* sub =
       app.add_subcommand("validate", "Check scenario (.json), map (.map) and .scen files; exit 2 on the first bad one");
-  sub->add_option("files", opts->files, "Files to check")->required()->check(CLI::ExistingPath);
+  sub->add_option("files", opts->files, "Files to check")->required();
   sub->add_flag("--json", opts->json, "Print one JSON object with a result per file");
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {

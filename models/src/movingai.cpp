@@ -248,6 +248,12 @@ std::vector<ScenEntry> generate_scen(const Grid& grid, const std::string& map_na
   };
   sample(starts);
   sample(goals);
+  // No agent is handed its own start as goal: trade goals with another agent.
+  for (std::size_t i = 0; i < count; ++i) {
+    for (std::size_t j = 0; j < count && starts[i] == goals[i]; ++j) {
+      if (j != i && goals[j] != starts[i] && goals[i] != starts[j]) std::swap(goals[i], goals[j]);
+    }
+  }
   std::vector<ScenEntry> out;
   out.reserve(count);
   for (std::size_t i = 0; i < count; ++i) {

@@ -17,7 +17,10 @@ class MapSearchPath {
   // The folders of the PSHIELD_MAP_PATH environment variable.
   [[nodiscard]] static MapSearchPath from_environment();
 
-  [[nodiscard]] const std::vector<std::filesystem::path>& dirs() const noexcept { return dirs_; }
+  // On a temporary, the folders are moved out, so that
+  // `for (auto& d : MapSearchPath::from_environment().dirs())` cannot dangle.
+  [[nodiscard]] const std::vector<std::filesystem::path>& dirs() const& noexcept { return dirs_; }
+  [[nodiscard]] std::vector<std::filesystem::path> dirs() && noexcept { return std::move(dirs_); }
 
   // Resolves `name` (as written in `file`, at JSON pointer `pointer`) against
   // `base_dir` and then the search folders. Throws pshield.map.E006 naming

@@ -1,0 +1,87 @@
+#!/usr/bin/env bash
+# End-to-end tests of the pshield executable: exit codes, error ids, output
+# modes. Usage: cli_test.sh PSHIELD_BINARY SOURCE_DIR
+set -u
+bin=$1
+src=$2
+failures=0
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+# run EXPECTED_RC ARGS...: runs pshield, keeps stdout/stderr in $tmp/out, $tmp/err
+run() {
+  local want=$1
+  shift
+  "$bin" "$@" >"$tmp/out" 2>"$tmp/err"
+  local rc=$?
+  if [ "$rc" -ne "$want" ]; then
+    fail "pshield $* exited $rc, expected $want; stderr: $(head -c 400 "$tmp/err")"
+    return 1
+  fi
+  return 0
+}
+
+# --version and --help everywhere
+run 0 --version && grep -q '^pshield [0-9]\+\.[0-9]\+\.[0-9]\+$' "$tmp/out" || fail "--version output: $(cat "$tmp/out")"
+run 0 --help && grep -q 'validate' "$tmp/out" || fail "--help lists no subcommands"
+for sub in validate show scen-gen; do
+  run 0 "$sub" --help && grep -qi 'usage' "$tmp/out" || fail "$sub --help prints no usage"
+done
+run 2 no-such-command
+run 2
+
+# validate: good files
+run 0 validate "$src"/examples/exp1-narrow-corridor.json "$src"/examples/exp2-symmetric.json \
+  "$src"/examples/exp3-crowded-passage.json && grep -c '^ok ' "$tmp/out" | grep -qx 3 || fail "validate prints one ok per file"
+run 0 validate --quiet "$src"/examples/exp1-narrow-corridor.json && [ ! -s "$tmp/out" ] || fail "--quiet still prints"
+
+# validate: every bad input gets exit 2 and its id
+count=0
+while IFS=$'\t' read -r file id where; do
+  case "$file" in '#'*|'') continue ;; esac
+  count=$((count + 1))
+  if run 2 validate "$src/tests/data/bad/$file"; then
+    grep -qF "$id" "$tmp/err" || fail "$file: stderr lacks $id: $(cat "$tmp/err")"
+    grep -qF "$where" "$tmp/err" || fail "$file: stderr lacks location $where: $(cat "$tmp/err")"
+  fi
+done <"$src/tests/data/bad/manifest.tsv"
+[ "$count" -ge 25 ] || fail "only $count bad inputs"
+
+# a missing file is bad input with an id, not a crash
+run 2 validate "$tmp/does-not-exist.json" && grep -q 'pshield.io.E001' "$tmp/err" || fail "missing file: $(cat "$tmp/err")"
+# one bad file among good ones fails the run
+run 2 validate "$src"/examples/exp1-narrow-corridor.json "$src"/tests/data/bad/agent_on_wall.json
+
+# validate --json: one object, one entry per file, machine-readable error
+run 2 validate --json "$src"/examples/exp1-narrow-corridor.json "$src"/tests/data/bad/agent_on_wall.json
+python3 - "$tmp/out" <<'PY' || fail "validate --json output"
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert [f["valid"] for f in r["files"]] == [True, False], r
+e = r["files"][1]["error"]
+assert e["id"] == "pshield.scenario.E012" and e["pointer"] == "/agents/0/start", e
+PY
+
+# show: plain when piped, colour on request, agents where the file says
+run 0 show "$src"/examples/exp1-narrow-corridor.json
+if grep -q $'\x1b' "$tmp/out"; then fail "show writes ANSI codes into a pipe"; fi
+sed -n 3p "$tmp/out" | grep -qx '#A..#...#' || fail "show: row 1 is $(sed -n 3p "$tmp/out")"
+run 0 show --color always "$src"/examples/exp1-narrow-corridor.json && grep -q $'\x1b\\[' "$tmp/out" || fail "show --color always has no colour"
+run 2 show "$src"/tests/data/bad/goal_unreachable.json && grep -q 'pshield.scenario.E015' "$tmp/err" || fail "show of a bad file"
+
+# MovingAI examples and scen-gen, when the maps are on PSHIELD_MAP_PATH
+if [ -n "${PSHIELD_MAP_PATH:-}" ] && [ -f "${PSHIELD_MAP_PATH%%:*}/Berlin_1_256.map" ]; then
+  run 0 validate "$src"/examples/movingai/*.json
+  run 0 scen-gen Berlin_1_256.map -n 50 --seed 5 -o "$tmp/a.scen"
+  run 0 scen-gen Berlin_1_256.map -n 50 --seed 5 -o "$tmp/b.scen"
+  cmp -s "$tmp/a.scen" "$tmp/b.scen" || fail "scen-gen is not deterministic in its seed"
+  [ "$(grep -vc '^version' "$tmp/a.scen")" -eq 50 ] || fail "scen-gen wrote the wrong number of agents"
+  run 0 validate "$tmp/a.scen"
+else
+  echo "SKIP: MovingAI maps not on PSHIELD_MAP_PATH; the movingai examples and scen-gen were not run"
+fi
+
+echo "cli tests: $failures failures"
+[ "$failures" -eq 0 ]
