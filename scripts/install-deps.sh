@@ -5,7 +5,7 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake ninja-build pkg-config git
+  build-essential cmake ninja-build pkg-config git clang-format
   libcgal-dev libgmp-dev libmpfr-dev
   libsuitesparse-dev libgraphblas-dev
   libboost-graph-dev

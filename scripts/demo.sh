@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# The main job on a shipped example, from a fresh Debian 12 machine: install
+# what is missing, build pshield, validate the example and draw it.
+# Usage: scripts/demo.sh [SCENARIO]   (default: examples/exp1-narrow-corridor.json)
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+scenario=${1:-examples/exp1-narrow-corridor.json}
+
+scripts/install-deps.sh
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DPSHIELD_BUILD_TESTS=OFF -DPSHIELD_BUILD_BENCH=OFF >/dev/null
+cmake --build build --target pshield
+
+build/cli/pshield validate "$scenario"
+build/cli/pshield show "$scenario"

@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# The whole test suite, from a fresh Debian 12 machine: install what is
+# missing, check the formatting, build with warnings as errors and run every
+# test, then build again with AddressSanitizer + UBSan and run them again.
+# Usage: scripts/test.sh [--fast]   (--fast skips the sanitizer build)
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+fast=0
+[ "${1:-}" = "--fast" ] && fast=1
+
+scripts/install-deps.sh
+
+# The MovingAI maps live outside the repository; point the tests at them
+# when they are there (tests that need them skip otherwise, saying why).
+if [ -z "${PSHIELD_MAP_PATH:-}" ] && [ -d "$root/../shared/data/movingai" ]; then
+  export PSHIELD_MAP_PATH="$(cd "$root/../shared/data/movingai" && pwd)"
+fi
+# RapidCheck draws a fresh seed per run unless told; CI pins one (a failing
+# property prints the seed that reproduces it).
+export RC_PARAMS="${RC_PARAMS:-seed=20261214 max_success=300}"
+jobs=$(nproc)
+
+echo "== format check"
+files=$(git ls-files '*.cpp' '*.hpp')
+if [ -n "$files" ]; then
+  # shellcheck disable=SC2086
+  clang-format --dry-run --Werror $files
+fi
+
+run_suite() {
+  local dir=$1
+  shift
+  echo "== build $dir ($*)"
+  cmake -S . -B "$dir" -G Ninja -DPSHIELD_WERROR=ON -DPSHIELD_TEST_MAP_PATH="${PSHIELD_MAP_PATH:-}" "$@" >/dev/null
+  cmake --build "$dir" -j "$jobs"
+  echo "== test $dir"
+  ctest --test-dir "$dir" --output-on-failure -j "$jobs" --timeout 600
+}
+
+run_suite build-test -DCMAKE_BUILD_TYPE=Release
+if [ "$fast" -eq 0 ]; then
+  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
+  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+  run_suite build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPSHIELD_SANITIZE=ON -DPSHIELD_BUILD_BENCH=OFF
+fi
+echo "== all tests passed"
