@@ -30,8 +30,8 @@ std::optional<fs::path> make_scenario(const std::string& map, std::size_t agents
   const pshield::Grid grid = pshield::read_movingai_map(*map_path);
   std::ofstream(dir / "agents.scen") << pshield::write_movingai_scen(pshield::generate_scen(grid, map, agents, 1));
   std::ofstream(dir / "scenario.json") << R"({"format": "pshield-scenario/1", "name": "bench", "map": {"file": ")"
-                                       << map_path->string() << R"("}, "agents_from": {"scen": "agents.scen", "count": )"
-                                       << agents << "}}\n";
+                                       << map_path->string()
+                                       << R"("}, "agents_from": {"scen": "agents.scen", "count": )" << agents << "}}\n";
   return dir / "scenario.json";
 }
 
@@ -48,7 +48,12 @@ void BM_LoadScenarioBerlin(benchmark::State& state) {
   }
   state.counters["agents"] = static_cast<double>(agents);
 }
-BENCHMARK(BM_LoadScenarioBerlin)->Arg(200)->Arg(1000)->Unit(benchmark::kMillisecond)->Repetitions(15)->ReportAggregatesOnly(true);
+BENCHMARK(BM_LoadScenarioBerlin)
+    ->Arg(200)
+    ->Arg(1000)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(15)
+    ->ReportAggregatesOnly(true);
 
 void BM_ParseMovingAiMapBerlin(benchmark::State& state) {
   const auto map = find_map("Berlin_1_256.map");

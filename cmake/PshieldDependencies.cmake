@@ -7,7 +7,7 @@ find_package(Threads REQUIRED)
 
 # CGAL is heavy: it is found here but only ever included by one or two
 # translation units (floor plans).
-find_package(CGAL 5.5 QUIET)
+find_package(CGAL 5.5 REQUIRED)
 
 # SuiteSparse:GraphBLAS ships a find module that sets variables only; wrap it
 # in an imported target of our own.
@@ -17,7 +17,10 @@ if(NOT GRAPHBLAS_FOUND)
   find_path(GRAPHBLAS_INCLUDE_DIR GraphBLAS.h PATH_SUFFIXES suitesparse)
   find_library(GRAPHBLAS_LIBRARY graphblas)
 endif()
-if(GRAPHBLAS_INCLUDE_DIR AND GRAPHBLAS_LIBRARY AND NOT TARGET pshield_deps::graphblas)
+if(NOT GRAPHBLAS_INCLUDE_DIR OR NOT GRAPHBLAS_LIBRARY)
+  message(FATAL_ERROR "SuiteSparse:GraphBLAS not found: run scripts/install-deps.sh (package libgraphblas-dev)")
+endif()
+if(NOT TARGET pshield_deps::graphblas)
   add_library(pshield_deps::graphblas UNKNOWN IMPORTED)
   set_target_properties(pshield_deps::graphblas PROPERTIES IMPORTED_LOCATION "${GRAPHBLAS_LIBRARY}"
                                                            INTERFACE_INCLUDE_DIRECTORIES "${GRAPHBLAS_INCLUDE_DIR}")

@@ -16,3 +16,7 @@ if(PSHIELD_SANITIZE)
                                                     -fno-sanitize-recover=undefined)
   target_link_options(pshield_warnings INTERFACE -fsanitize=address,undefined)
 endif()
+if(PSHIELD_FUZZ)
+  # Coverage feedback for libFuzzer in every pshield library, not only the target.
+  target_compile_options(pshield_warnings INTERFACE -fsanitize=fuzzer-no-link)
+endif()

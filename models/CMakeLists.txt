@@ -7,7 +7,8 @@ add_library(pshield_models
   src/scenario.cpp
   src/scenario_io.cpp
   src/text_view.cpp
-  src/validate.cpp)
+  src/validate.cpp
+  src/world.cpp)
 add_library(pshield::models ALIAS pshield_models)
 target_include_directories(pshield_models PUBLIC include)
 target_compile_features(pshield_models PUBLIC cxx_std_20)

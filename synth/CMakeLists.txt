@@ -1,5 +1,6 @@
-# pshield::synth: filled by its own issue (see docs/roadmap.md). Until then an
-# interface target, so that dependants link the final name from the start.
-add_library(pshield_synth INTERFACE)
+add_library(pshield_synth
+  src/shield.cpp)
 add_library(pshield::synth ALIAS pshield_synth)
-target_link_libraries(pshield_synth INTERFACE pshield::models)
+target_include_directories(pshield_synth PUBLIC include)
+target_compile_features(pshield_synth PUBLIC cxx_std_20)
+target_link_libraries(pshield_synth PUBLIC pshield::models PRIVATE pshield_warnings)

@@ -293,6 +293,12 @@ nlohmann::json parse_json_text(std::string_view text, const std::string& file) {
     const auto colon = reason.find(": ", reason.find("parse error"));
     if (colon != std::string::npos) reason = reason.substr(colon + 2);
     throw Error(errc::json_syntax, {file, {}, line, static_cast<int>(end - line_start) + 1}, reason);
+  } catch (const json::exception& e) {
+    // Other parser failures, e.g. a number too large for a double (1e999).
+    std::string reason = e.what();
+    const auto bracket = reason.find("] ");
+    if (bracket != std::string::npos) reason = reason.substr(bracket + 2);
+    throw Error(errc::json_syntax, {file, {}, 0, 0}, reason);
   }
 }
 

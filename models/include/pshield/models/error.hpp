@@ -79,6 +79,8 @@ inline constexpr std::string_view map_character = "pshield.map.E007";
 inline constexpr std::string_view scen_syntax = "pshield.scen.E001";
 inline constexpr std::string_view scen_off_map = "pshield.scen.E002";
 inline constexpr std::string_view scen_blocked = "pshield.scen.E003";
+// verification
+inline constexpr std::string_view verify_budget = "pshield.verify.E001";
 }  // namespace errc
 
 struct ErrorInfo {

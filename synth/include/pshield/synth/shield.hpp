@@ -1,0 +1,81 @@
+#pragma once
+// The decentralized post-posed shield of SEMANTICS.md ("The decentralized
+// post-posed shield"): agent i's monitor varphi_i (Shield::is_safe) and the
+// shield phi_i (Shield::filter, stay as backup), after the paper's Definition
+// of the decentralized shield (eq. for phi_i). This is the one implementation:
+// the runtime applies no action except through filter(), and the verifier
+// explores exactly allowed().
+//
+// A Shield is immutable once built; every member function is const and keeps
+// no scratch state, so one object serves every agent and thread. Per-call
+// storage lives in an ObservationBuffer owned by the caller.
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "pshield/models/motion.hpp"
+#include "pshield/models/scenario.hpp"
+#include "pshield/models/world.hpp"
+
+namespace pshield {
+
+struct Neighbour {
+  std::uint32_t agent = 0;
+  Cell cell = 0;
+};
+
+// o_i(s): agent i's own cell, the agents it senses, and which coins it
+// believes present (a coin out of sensing range is believed present).
+struct Observation {
+  std::uint32_t agent = 0;
+  Cell self = 0;
+  std::span<const Neighbour> neighbours;
+  std::span<const std::uint8_t> coin_believed;  // per coin: 1 = believed present
+};
+
+struct ObservationBuffer {
+  std::vector<Neighbour> neighbours;
+  std::vector<std::uint8_t> coin_believed;
+};
+
+struct ShieldOptions {
+  // The motion model every agent assumes for its neighbours when computing
+  // R_j(1 | p_j); nullopt (the default) uses each neighbour's declared model.
+  std::optional<MotionModel> assumed_neighbour_model;
+};
+
+// Bit a (static_cast<int>(Action)) is set when the action is allowed.
+using ActionMask = std::uint16_t;
+
+class Shield {
+ public:
+  explicit Shield(Scenario scenario, ShieldOptions options = {});
+
+  [[nodiscard]] const Scenario& scenario() const noexcept { return scenario_; }
+  [[nodiscard]] const ShieldOptions& options() const noexcept { return options_; }
+
+  // o_i(s), written into buf; the result views buf. \pre agent i is on the grid.
+  [[nodiscard]] Observation observe(std::size_t i, const JointState& s, ObservationBuffer& buf) const;
+
+  // varphi_i(o, a).
+  [[nodiscard]] bool is_safe(const Observation& o, Action a) const;
+  // phi_i(o, a): a when safe, stay otherwise.
+  [[nodiscard]] Action filter(const Observation& o, Action proposal) const {
+    return is_safe(o, proposal) ? proposal : Action::stay;
+  }
+  // Every action of agent o.agent (its motion model's moves and stay) that
+  // varphi_i allows; stay is always among them.
+  [[nodiscard]] ActionMask allowed(const Observation& o) const;
+
+  // R_j(1 | p) as agent i assumes it for neighbour j: p and every cell j can
+  // move to in one step.
+  [[nodiscard]] bool in_assumed_reach(std::size_t neighbour, Cell p, Cell target) const;
+
+ private:
+  Scenario scenario_;
+  ShieldOptions options_;
+};
+
+}  // namespace pshield

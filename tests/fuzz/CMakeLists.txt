@@ -1,0 +1,4 @@
+add_executable(pshield_fuzz_scenario scenario_fuzz.cpp)
+target_compile_options(pshield_fuzz_scenario PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_options(pshield_fuzz_scenario PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(pshield_fuzz_scenario PRIVATE pshield::models)
