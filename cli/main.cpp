@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
   register_validate(app, common, action);
   register_show(app, common, action);
   register_scen_gen(app, common, action);
+  register_certify(app, common, action);
+  register_check_cert(app, common, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

@@ -33,7 +33,7 @@ Error Error::relocated(SourceLocation where) const {
 }
 
 std::span<const ErrorInfo> error_catalogue() {
-  static constexpr std::array<ErrorInfo, 37> kCatalogue{{
+  static constexpr std::array<ErrorInfo, 38> kCatalogue{{
       {errc::io_read, "a file cannot be opened or read"},
       {errc::json_syntax, "the file is not well-formed JSON"},
       {errc::json_duplicate_key, "a JSON object names the same key twice"},
@@ -71,6 +71,7 @@ std::span<const ErrorInfo> error_catalogue() {
       {errc::scen_off_map, "a .scen start or goal outside the map"},
       {errc::scen_blocked, "a .scen start or goal on a blocked cell"},
       {errc::verify_budget, "the joint state space exceeds the state budget or the memory"},
+      {errc::cert_malformed, "a certificate that is not a well-formed pshield-certificate/1"},
   }};
   return kCatalogue;
 }

@@ -81,6 +81,7 @@ inline constexpr std::string_view scen_off_map = "pshield.scen.E002";
 inline constexpr std::string_view scen_blocked = "pshield.scen.E003";
 // verification
 inline constexpr std::string_view verify_budget = "pshield.verify.E001";
+inline constexpr std::string_view cert_malformed = "pshield.cert.E001";
 }  // namespace errc
 
 struct ErrorInfo {

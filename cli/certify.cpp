@@ -1,0 +1,118 @@
+#include <unistd.h>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "command.hpp"
+#include "progress.hpp"
+#include "pshield/models/error.hpp"
+#include "pshield/models/movingai.hpp"
+#include "pshield/models/scenario_io.hpp"
+#include "pshield/verify/certificate.hpp"
+
+namespace pshield::cli {
+
+void register_certify(CLI::App& app, Common& common, Action& action) {
+  struct Options {
+    std::string scenario;
+    std::string out;
+    std::string method = "auto";
+    std::string initial = "given";
+    std::uint64_t max_states = std::uint64_t{1} << 32;
+    unsigned threads = 1;
+  };
+  auto opts = std::make_shared<Options>();
+  auto* sub = app.add_subcommand("certify",
+                                 "Prove that the composed shields never leave the safe set, or find the shortest "
+                                 "counterexample; write a pshield-certificate/1 (exit 0 certified, 1 violated, 2 bad "
+                                 "input, a limit hit, or inconclusive)");
+  sub->add_option("scenario", opts->scenario, "Scenario file (.json)")->required();
+  sub->add_option("-o,--output", opts->out, "Certificate file (default: stdout)");
+  sub->add_option("--method", opts->method, "auto, exhaustive or compositional")
+      ->check(CLI::IsMember({"auto", "exhaustive", "compositional"}))
+      ->capture_default_str();
+  sub->add_option("--initial", opts->initial, "W_0: the given start (given) or every safe joint state (all)")
+      ->check(CLI::IsMember({"given", "all"}))
+      ->capture_default_str();
+  sub->add_option("--max-states", opts->max_states, "Budget on the joint index space of the exhaustive check")
+      ->capture_default_str();
+  sub->add_option("--threads", opts->threads, "Threads of the exhaustive check")
+      ->check(CLI::Range(1U, 256U))
+      ->capture_default_str();
+  add_common_options(*sub, common);
+  sub->callback([opts, &common, &action] {
+    action = [opts, &common]() -> int {
+      const Scenario scenario = load_scenario(opts->scenario, common.search_path());
+      const Shield shield(scenario);
+      CertifyOptions options;
+      options.method = opts->method == "exhaustive"      ? CertifyOptions::Choice::exhaustive
+                       : opts->method == "compositional" ? CertifyOptions::Choice::compositional
+                                                         : CertifyOptions::Choice::automatic;
+      options.exhaustive.initial = opts->initial == "all" ? Initial::all : Initial::given;
+      options.exhaustive.max_states = opts->max_states;
+      options.exhaustive.threads = opts->threads;
+      ProgressLine progress(common.quiet);
+      options.exhaustive.progress = [&progress](const Progress& p) {
+        progress.update("certify: level " + std::to_string(p.level) + ", " + std::to_string(p.states) +
+                        " states, frontier " + std::to_string(p.frontier));
+      };
+      const CertifyRun run = certify(shield, options);
+      progress.finish();
+      const std::string text = make_certificate(shield, options, run).dump(2) + "\n";
+      if (opts->out.empty()) {
+        std::cout << text;
+      } else {
+        std::ofstream f(opts->out, std::ios::binary);
+        f << text;
+        if (!f) throw Error(errc::io_read, {opts->out, {}, 0, 0}, "cannot write the certificate");
+      }
+      if (!common.quiet) {
+        std::cerr << scenario.name() << ": " << to_string(run.verdict) << " (" << to_string(run.method);
+        if (run.exhaustive) {
+          std::cerr << ", " << run.exhaustive->states << " states, " << run.exhaustive->transitions << " transitions";
+        }
+        std::cerr << ", " << run.seconds << " s)\n";
+        if (run.verdict == Verdict::inconclusive && run.compositional) {
+          std::cerr << "inconclusive: " << run.compositional->reason
+                    << "; the joint space is beyond --max-states for the exhaustive check\n";
+        }
+      }
+      switch (run.verdict) {
+        case Verdict::certified:
+          return kExitOk;
+        case Verdict::violated:
+          return kExitViolated;
+        case Verdict::inconclusive:
+          return kExitBadInput;
+      }
+      return kExitBadInput;
+    };
+  });
+}
+
+void register_check_cert(CLI::App& app, Common& common, Action& action) {
+  struct Options {
+    std::string cert;
+    std::string scenario;
+  };
+  auto opts = std::make_shared<Options>();
+  auto* sub = app.add_subcommand("check-cert",
+                                 "Re-check a certificate against a scenario: digests, verdict, figures, and the "
+                                 "counterexample replayed (exit 0 right, 1 wrong, 2 bad input)");
+  sub->add_option("certificate", opts->cert, "Certificate file")->required();
+  sub->add_option("scenario", opts->scenario, "Scenario file (.json)")->required();
+  add_common_options(*sub, common);
+  sub->callback([opts, &common, &action] {
+    action = [opts, &common]() -> int {
+      const Scenario scenario = load_scenario(opts->scenario, common.search_path());
+      const nlohmann::json cert = parse_json_text(read_text_file(opts->cert), opts->cert);
+      const CertificateCheck check = check_certificate(cert, scenario, opts->cert);
+      for (const auto& p : check.problems) std::cerr << opts->cert << ": " << p << '\n';
+      if (check.ok && !common.quiet)
+        std::cout << "ok " << opts->cert << ": the certificate holds for " << opts->scenario << '\n';
+      return check.ok ? kExitOk : kExitViolated;
+    };
+  });
+}
+
+}  // namespace pshield::cli

@@ -1,0 +1,468 @@
+#!/usr/bin/env python3
+"""Writes the SMT-LIB 2 queries in proofs/smt/ from one encoding of the monitor.
+
+The queries are checked in; this script is how they are kept consistent with
+each other. `gen_smt.py` rewrites them, `gen_smt.py --check` exits 1 when a
+checked-in file differs from what it would write (a CTest test runs that).
+THEOREM.md ("The SMT encoding") explains the encoding.
+"""
+import pathlib
+import sys
+
+SMT_DIR = pathlib.Path(__file__).resolve().parent / "smt"
+OFFSETS = (-1, 0, 1)
+TAG = {-1: "m", 0: "0", 1: "p"}
+
+
+def num(n):
+    return str(n) if n >= 0 else f"(- {-n})"
+
+
+class Agent:
+    """One agent: position (x, y), range r, action vector (u, v), motion model.
+
+    model is "4", "8" or "sym" (a Boolean e<name>: true = 8-connected).
+    """
+
+    def __init__(self, name, model):
+        self.n = name
+        self.model = model
+        self.x, self.y, self.r = f"x{name}", f"y{name}", f"r{name}"
+        self.u, self.v = f"u{name}", f"v{name}"
+        self.e = f"e{name}"
+
+    def bit(self, prefix, u, v):
+        return f"{prefix}{self.n}_{TAG[u]}{TAG[v]}"
+
+    def model_text(self):
+        return {"4": "4-connected", "8": "8-connected", "sym": "either (Boolean e%s)" % self.n}[self.model]
+
+
+def comment(lines):
+    return "".join(f"; {line}".rstrip() + "\n" for line in lines)
+
+
+PRELUDE = """(set-logic QF_LIA)
+(define-fun absv ((a Int)) Int (ite (>= a 0) a (- a)))
+(define-fun maxv ((a Int) (b Int)) Int (ite (>= a b) a b))
+(define-fun minv ((a Int) (b Int)) Int (ite (<= a b) a b))
+(define-fun manhattan ((dx Int) (dy Int)) Int (+ (absv dx) (absv dy)))
+(define-fun chebyshev ((dx Int) (dy Int)) Int (maxv (absv dx) (absv dy)))
+; D_4 and D_8: the move vectors (stay, (0,0), is not a move).
+(define-fun move4 ((u Int) (v Int)) Bool (= (manhattan u v) 1))
+(define-fun move8 ((u Int) (v Int)) Bool (= (chebyshev u v) 1))
+"""
+
+
+def declare_agent(a, hazards=False):
+    out = [f"; agent {a.n}: {a.model_text()}"]
+    out.append(f"(declare-const {a.x} Int)")
+    out.append(f"(declare-const {a.y} Int)")
+    out.append(f"(declare-const {a.r} Int)")
+    out.append(f"(assert (>= {a.r} 0))")
+    out.append(f"(declare-const {a.u} Int)")
+    out.append(f"(declare-const {a.v} Int)")
+    if a.model == "sym":
+        out.append(f"(declare-const {a.e} Bool)")
+    # The map around the agent: F<n>_uv says whether cell p + (u, v) is free.
+    for u in OFFSETS:
+        for v in OFFSETS:
+            out.append(f"(declare-const {a.bit('F', u, v)} Bool)")
+    out.append(f"(assert {a.bit('F', 0, 0)}) ; the agent stands on a free cell")
+    out.append(lookup(f"free{a.n}", a, "F"))
+    if hazards:
+        # Own hazards of the agent around it: Hb believed present at s (what the
+        # monitor uses), Hs present at s, Hn present at the successor s'.
+        for prefix in ("Hb", "Hs", "Hn"):
+            for u in OFFSETS:
+                for v in OFFSETS:
+                    out.append(f"(declare-const {a.bit(prefix, u, v)} Bool)")
+        for u in OFFSETS:
+            for v in OFFSETS:
+                out.append(f"(assert (=> {a.bit('Hn', u, v)} {a.bit('Hs', u, v)})) ; coins only disappear")
+                out.append(f"(assert (=> {a.bit('Hs', u, v)} {a.bit('Hb', u, v)})) ; present => believed present")
+        for prefix in ("Hb", "Hs", "Hn"):
+            out.append(lookup(f"{prefix.lower()}{a.n}", a, prefix))
+    if a.model == "4":
+        move = "(move4 u v)"
+        dist = "(manhattan dx dy)"
+    elif a.model == "8":
+        move = "(move8 u v)"
+        dist = "(chebyshev dx dy)"
+    else:
+        move = f"(ite {a.e} (move8 u v) (move4 u v))"
+        dist = f"(ite {a.e} (chebyshev dx dy) (manhattan dx dy))"
+    out.append(f"(define-fun move{a.n} ((u Int) (v Int)) Bool {move})")
+    out.append(f"(define-fun dist{a.n} ((dx Int) (dy Int)) Int {dist})")
+    # A move is legal when its target is free and, if diagonal, both orthogonal
+    # cells it passes are free (no corner cutting).
+    out.append(
+        f"(define-fun legal{a.n} ((u Int) (v Int)) Bool (and (move{a.n} u v) (free{a.n} u v)\n"
+        f"  (=> (and (distinct u 0) (distinct v 0)) (and (free{a.n} u 0) (free{a.n} 0 v)))))"
+    )
+    # R(1 | p): p itself and the targets of the legal moves.
+    out.append(
+        f"(define-fun reach{a.n} ((qx Int) (qy Int)) Bool\n"
+        f"  (or (and (= qx {a.x}) (= qy {a.y})) (legal{a.n} (- qx {a.x}) (- qy {a.y}))))"
+    )
+    out.append(f"(assert (or (and (= {a.u} 0) (= {a.v} 0)) (move{a.n} {a.u} {a.v}))) ; the action is stay or a move")
+    return "\n".join(out) + "\n"
+
+
+def lookup(fname, a, prefix):
+    cases = " ".join(f"(and (= u {num(u)}) (= v {num(v)}) {a.bit(prefix, u, v)})" for u in OFFSETS for v in OFFSETS)
+    return f"(define-fun {fname} ((u Int) (v Int)) Bool (or {cases}))"
+
+
+def consistency(a, b):
+    """Where a cell of a's 3x3 block is a cell of b's, the two bits agree."""
+    out = [f"; one map: cell p{a.n} + w is cell p{b.n} + w' iff p{b.n} - p{a.n} = w - w'"]
+    for u in OFFSETS:
+        for v in OFFSETS:
+            for u2 in OFFSETS:
+                for v2 in OFFSETS:
+                    out.append(
+                        f"(assert (=> (and (= (- {b.x} {a.x}) {num(u - u2)}) (= (- {b.y} {a.y}) {num(v - v2)}))"
+                        f" (= {a.bit('F', u, v)} {b.bit('F', u2, v2)})))"
+                    )
+    return "\n".join(out) + "\n"
+
+
+def sees(a, b):
+    return f"(define-fun sees_{a.n}{b.n} () Bool (<= (dist{a.n} (- {b.x} {a.x}) (- {b.y} {a.y})) {a.r}))\n"
+
+
+def monitor(a, others, hazards=False):
+    """varphi_a(o_a, (u, v)): stay, or a legal move whose target is not a
+    believed-present own hazard and lies in no observed agent's R(1 | p)."""
+    parts = [f"(legal{a.n} u v)"]
+    if hazards:
+        parts.append(f"(not (hb{a.n} u v))")
+    for b in others:
+        parts.append(f"(=> sees_{a.n}{b.n} (not (reach{b.n} (+ {a.x} u) (+ {a.y} v))))")
+    body = "\n    ".join(parts)
+    return f"(define-fun monitor{a.n} ((u Int) (v Int)) Bool\n  (or (and (= u 0) (= v 0))\n   (and {body})))\n"
+
+
+def tx(a):
+    return f"(+ {a.x} {a.u})"
+
+
+def ty(a):
+    return f"(+ {a.y} {a.v})"
+
+
+def vertex(a, b):
+    return f"(and (= {tx(a)} {tx(b)}) (= {ty(a)} {ty(b)}))"
+
+
+def swap(a, b):
+    return f"(and (= {tx(a)} {b.x}) (= {ty(a)} {b.y}) (= {tx(b)} {a.x}) (= {ty(b)} {a.y}))"
+
+
+def midpoint(a, b):
+    # Under linear interpolation both agents are at the same point at time 1/2.
+    return (
+        f"(and (= (+ {a.x} {a.x} {a.u}) (+ {b.x} {b.x} {b.u}))"
+        f" (= (+ {a.y} {a.y} {a.v}) (+ {b.y} {b.y} {b.v})))"
+    )
+
+
+def kappa(a, b):
+    """kappa(m_a, m_b): 3 if a is 4-connected and b 8-connected, else 2."""
+    if a.model == "sym" or b.model == "sym":
+        ea = a.e if a.model == "sym" else ("true" if a.model == "8" else "false")
+        eb = b.e if b.model == "sym" else ("true" if b.model == "8" else "false")
+        return f"(ite (and (not {ea}) {eb}) 3 2)"
+    return "3" if (a.model, b.model) == ("4", "8") else "2"
+
+
+def cond_s(a, b):
+    """The sensing condition S(a, b) of L5."""
+    return (
+        f"(and (>= {a.r} 1) (>= {b.r} 1) (or (>= {a.r} {kappa(a, b)}) (>= {b.r} {kappa(b, a)})))"
+    )
+
+
+def goal_block(expr):
+    return f"; BEGIN NEGATED LEMMA\n(assert {expr})\n; END NEGATED LEMMA\n"
+
+
+def pair_file(header, a, b, condition, goal, negative):
+    text = comment(header) + PRELUDE
+    text += declare_agent(a) + declare_agent(b)
+    text += consistency(a, b)
+    text += f"(assert (not (and (= {a.x} {b.x}) (= {a.y} {b.y})))) ; distinct cells\n"
+    text += sees(a, b) + sees(b, a)
+    text += "; the pair premise: each agent observes only the other, no hazard believed present\n"
+    text += monitor(a, [b]) + monitor(b, [a])
+    text += f"(assert (monitor{a.n} {a.u} {a.v}))\n(assert (monitor{b.n} {b.u} {b.v}))\n"
+    text += f"(assert {condition}) ; CONDITION\n"
+    text += goal_block(goal)
+    text += "(check-sat)\n"
+    if negative:
+        text += "(get-model)\n"
+    return text
+
+
+PAIR_ENCODING = [
+    "Encoding (THEOREM.md, \"The SMT encoding\"): positions are unbounded integers;",
+    "an action is a vector (u, v), (0, 0) = stay; the map enters through the free",
+    "bits of the 3x3 block around each agent, made consistent where the blocks",
+    "overlap, so every model is a real map and every map is a model.",
+]
+
+
+def header(stem, lemma, claim, expect):
+    lines = [f"{stem}.smt2: {lemma}.", *claim, *PAIR_ENCODING]
+    if expect == "unsat":
+        lines.append("Asserts the negation of the claim; expected answer: unsat.")
+    else:
+        lines.append("Expected answer: sat, and the model is a counterexample on a real map.")
+    return lines
+
+
+def build_pairs():
+    files = {}
+    same = lambda a, b: f"(and (>= (minv {a.r} {b.r}) 1) (>= (maxv {a.r} {b.r}) 2))"
+    for m, label in (("4", "4conn"), ("8", "8conn")):
+        i, j = Agent("i", m), Agent("j", m)
+        metric = "Manhattan" if m == "4" else "Chebyshev"
+        for kind, goal in (("vertex", vertex(i, j)), ("swap", swap(i, j))):
+            stem = f"l5_{label}_{kind}"
+            files[stem] = pair_file(
+                header(stem, "THEOREM.md Lemma 5 (sensing condition), both agents " + f"{m}-connected",
+                       [f"Claim: two shielded {m}-connected agents ({metric} sensing), each observing",
+                        "only the other and believing no hazard present, with min(ri, rj) >= 1 and",
+                        f"max(ri, rj) >= 2, never make a {kind}" + (" conflict." if kind == "vertex" else "."),
+                        "This is half of the pair premise of Lemma 4 for this model pair."],
+                       "unsat"),
+                i, j, same(i, j), goal, False)
+        for tag, cond, why in (
+            ("rho11", f"(and (= {i.r} 1) (= {j.r} 1))", "e.g. two cells apart on a line, neither sees the other"),
+            ("rho02", f"(and (= {i.r} 0) (= {j.r} 2))", "a blind agent walks into a neighbour that stays"),
+        ):
+            stem = f"l5_negative_{label}_{tag}"
+            files[stem] = pair_file(
+                header(stem, f"negative control for l5_{label}_vertex, THEOREM.md Proposition 6 (tightness)",
+                       [f"The query of l5_{label}_vertex with the condition replaced by {cond}:",
+                        f"a vertex conflict exists ({why})."],
+                       "sat"),
+                i, j, cond, vertex(i, j), True)
+
+    i, j = Agent("i", "4"), Agent("j", "8")
+    files["l5_mixed_vertex"] = pair_file(
+        header("l5_mixed_vertex", "THEOREM.md Lemma 5 (sensing condition), mixed pair",
+               ["Claim: a 4-connected agent i (Manhattan sensing) and an 8-connected agent j",
+                "(Chebyshev sensing), shielded, each observing only the other, never make a",
+                "vertex conflict when ri >= 1, rj >= 1 and (ri >= 3 or rj >= 2): condition S",
+                "with kappa(4, 8) = 3 and kappa(8, 4) = 2. The weaker min >= 1, max >= 2 is not",
+                "enough here (l5_negative_mixed_min1_max2)."],
+               "unsat"),
+        i, j, cond_s(i, j), vertex(i, j), False)
+    files["l5_mixed_swap"] = pair_file(
+        header("l5_mixed_swap", "THEOREM.md Lemma 5 (sensing condition), mixed pair, swaps",
+               ["Claim: a 4-connected agent i and an 8-connected agent j, shielded, each",
+                "observing only the other, never swap when min(ri, rj) >= 1 and",
+                "max(ri, rj) >= 2 (implied by S, so S suffices)."],
+               "unsat"),
+        i, j, same(i, j), swap(i, j), False)
+    for tag, cond, why in (
+        ("rho11", f"(and (= {i.r} 1) (= {j.r} 1))", "e.g. two cells apart on a line, neither sees the other"),
+        ("rho02", f"(and (= {i.r} 0) (= {j.r} 2))", "the blind 4-connected agent walks into j"),
+        ("rho20", f"(and (= {i.r} 2) (= {j.r} 0))", "the blind 8-connected agent walks into i"),
+        ("min1_max2", same(i, j),
+         "min >= 1, max >= 2 is NOT enough for a mixed pair: ri = 2, rj = 1, pi = (0,0),\n"
+         "; pj = (2,1), both step into (1,0); Manhattan 3 > 2 and Chebyshev 2 > 1"),
+    ):
+        stem = f"l5_negative_mixed_{tag}"
+        files[stem] = pair_file(
+            header(stem, "negative control for l5_mixed_vertex, THEOREM.md Proposition 6 (tightness)",
+                   [f"The query of l5_mixed_vertex with the condition replaced by {cond}:",
+                    f"a vertex conflict exists ({why})."],
+                   "sat"),
+            i, j, cond, vertex(i, j), True)
+
+    i, j = Agent("i", "sym"), Agent("j", "sym")
+    files["l5_general"] = pair_file(
+        header("l5_general", "THEOREM.md Lemma 5 (sensing condition), all model pairs at once",
+               ["Claim: two shielded agents, each 4- or 8-connected (Booleans ei, ej), each",
+                "observing only the other and believing no hazard present, never make a",
+                "vertex conflict or a swap under condition S(i, j)."],
+               "unsat"),
+        i, j, cond_s(i, j), f"(or {vertex(i, j)} {swap(i, j)})", False)
+    crossing = f"(and {midpoint(i, j)} (not {swap(i, j)}))"
+    files["l7_crossing"] = pair_file(
+        header("l7_crossing", "THEOREM.md Lemma 7 (diagonal crossing)",
+               ["Claim: two shielded agents, each 4- or 8-connected, each observing only the",
+                "other, are never at the same point at time 1/2 of a step (moving along",
+                "straight lines) when max(ri, rj) >= 1. Such a meeting is a swap or a",
+                "diagonal crossing like (0,0)->(1,1) with (1,0)->(0,1)."],
+               "unsat"),
+        i, j, f"(>= (maxv {i.r} {j.r}) 1)", midpoint(i, j), False)
+    files["l7_negative_crossing_blind"] = pair_file(
+        header("l7_negative_crossing_blind", "negative control for l7_crossing, THEOREM.md Lemma 7",
+               ["With ri = rj = 0 two agents cross diagonally: they meet at time 1/2 and the",
+                "step is not a swap."],
+               "sat"),
+        i, j, f"(and (= {i.r} 0) (= {j.r} 0))", crossing, True)
+    return files
+
+
+def build_l1():
+    i, j = Agent("i", "sym"), Agent("j", "sym")
+    text = comment([
+        "l1_backup.smt2: THEOREM.md Lemma 1 (backup action and single-agent safety).",
+        "For agent i (4- or 8-connected, symbolic) observing a neighbour j (any model, any",
+        "ranges), with any map and any own hazards: (a) varphi_i(o, stay) holds; (b) if i's",
+        "cell is safe at s, then the cell i occupies after any allowed action (stay",
+        "included) is free and holds no own hazard present at s', given that coins only",
+        "disappear (Hn => Hs) and a present coin is believed present (Hs => Hb).",
+        "Asserts the negation; expected answer: unsat.",
+    ]) + PRELUDE
+    text += declare_agent(i, hazards=True) + declare_agent(j)
+    text += consistency(i, j)
+    text += f"(assert (not (and (= {i.x} {j.x}) (= {i.y} {j.y}))))\n"
+    text += sees(i, j) + monitor(i, [j], hazards=True)
+    text += f"(assert (not (hsi 0 0))) ; i's cell is safe at s\n"
+    text += goal_block(
+        f"(or (not (monitori 0 0))\n"
+        f"    (and (monitori {i.u} {i.v}) (not (and (freei {i.u} {i.v}) (not (hni {i.u} {i.v}))))))"
+    )
+    return text + "(check-sat)\n"
+
+
+def build_l2():
+    i = Agent("i", "sym")
+    nbrs = [Agent(str(k), "sym") for k in (1, 2, 3)]
+    text = comment([
+        "l2_monotonicity.smt2: THEOREM.md Lemma 2 (monotonicity), for up to three neighbours.",
+        "Agent i (symbolic model) evaluates one action (ui, vi) twice: with observed set O",
+        "(o_k) and believed-present hazards B (b_k at cells c_k), and with O' (oo_k) and",
+        "B' (bb_k), where O is a subset of O' and B of B'. The assumed reach of neighbour",
+        "k may over-approximate R_k(1 | p_k) by extra cells (w_k: the target is such a",
+        "cell in the first evaluation, ww_k in the second, w_k => ww_k). Claim: allowed",
+        "under (O', B') implies allowed under (O, B). Neighbours' maps are unconstrained",
+        "(a superset of the real maps, which only makes the claim stronger).",
+        "Asserts the negation; expected answer: unsat.",
+    ]) + PRELUDE
+    text += declare_agent(i)
+    for k in nbrs:
+        text += f"(declare-const x{k.n} Int)\n(declare-const y{k.n} Int)\n(declare-const e{k.n} Bool)\n"
+        for u in OFFSETS:
+            for v in OFFSETS:
+                text += f"(declare-const {k.bit('F', u, v)} Bool)\n"
+        text += lookup(f"free{k.n}", k, "F") + "\n"
+        text += (f"(define-fun move{k.n} ((u Int) (v Int)) Bool (ite e{k.n} (move8 u v) (move4 u v)))\n"
+                 f"(define-fun legal{k.n} ((u Int) (v Int)) Bool (and (move{k.n} u v) (free{k.n} u v)\n"
+                 f"  (=> (and (distinct u 0) (distinct v 0)) (and (free{k.n} u 0) (free{k.n} 0 v)))))\n"
+                 f"(define-fun reach{k.n} ((qx Int) (qy Int)) Bool\n"
+                 f"  (or (and (= qx x{k.n}) (= qy y{k.n})) (legal{k.n} (- qx x{k.n}) (- qy y{k.n}))))\n")
+        for var in ("o", "oo", "w", "ww", "b", "bb"):
+            text += f"(declare-const {var}{k.n} Bool)\n"
+        text += f"(declare-const cx{k.n} Int)\n(declare-const cy{k.n} Int)\n"
+        text += f"(assert (=> o{k.n} oo{k.n}))\n(assert (=> w{k.n} ww{k.n}))\n(assert (=> b{k.n} bb{k.n}))\n"
+    t = f"(+ xi ui) (+ yi vi)"
+
+    def allowed(o, x, b):
+        parts = ["(legali ui vi)"]
+        for k in nbrs:
+            parts.append(f"(not (and {b}{k.n} (= (+ xi ui) cx{k.n}) (= (+ yi vi) cy{k.n})))")
+        for k in nbrs:
+            parts.append(f"(=> {o}{k.n} (not (or (reach{k.n} {t}) {x}{k.n})))")
+        return "(or (and (= ui 0) (= vi 0))\n   (and " + "\n    ".join(parts) + "))"
+
+    text += f"(define-fun allowed_small () Bool\n  {allowed('o', 'w', 'b')})\n"
+    text += f"(define-fun allowed_large () Bool\n  {allowed('oo', 'ww', 'bb')})\n"
+    text += goal_block("(and allowed_large (not allowed_small))")
+    return text + "(check-sat)\n"
+
+
+def build_l2_negative():
+    text = build_l2()
+    text = text.replace("l2_monotonicity.smt2: THEOREM.md Lemma 2 (monotonicity), for up to three neighbours.",
+                        "l2_negative_reversed.smt2: negative control for l2_monotonicity (THEOREM.md Lemma 2).\n"
+                        "; The same query with the inclusions reversed (O' a subset of O, ...) is sat:\n"
+                        "; observing fewer agents can allow more actions. Original comment follows.", 1)
+    for var in ("o", "w", "b"):
+        for k in (1, 2, 3):
+            text = text.replace(f"(assert (=> {var}{k} {var}{var}{k}))", f"(assert (=> {var}{var}{k} {var}{k}))")
+    text = text.replace("Asserts the negation; expected answer: unsat.", "Expected answer: sat, with a model.")
+    return text + "(get-model)\n"
+
+
+def build_step3():
+    ags = [Agent(n, "sym") for n in ("i", "j", "k")]
+    text = comment([
+        "l4_step_three_agents.smt2: THEOREM.md Theorem 8 checked directly for N = 3, one step.",
+        "Three shielded agents, each 4- or 8-connected (symbolic), each observing the other",
+        "two, with own hazards (believed Hb, present Hs at s, present Hn at s'), any map,",
+        "and the condition S of Lemma 5 for every pair. From a safe state, any joint",
+        "allowed action gives a target tuple with no agent on a blocked cell or on a",
+        "present own hazard, no vertex conflict and no swap. This re-checks the",
+        "composition L1-L5 without going through the pair premise.",
+        "Asserts the negation; expected answer: unsat.",
+    ]) + PRELUDE
+    for a in ags:
+        text += declare_agent(a, hazards=True)
+    for x in range(3):
+        for y in range(x + 1, 3):
+            a, b = ags[x], ags[y]
+            text += consistency(a, b)
+            text += f"(assert (not (and (= {a.x} {b.x}) (= {a.y} {b.y})))) ; s is safe: distinct cells\n"
+    for a in ags:
+        text += f"(assert (not (hs{a.n} 0 0))) ; s is safe: no present own hazard\n"
+        for b in ags:
+            if b is not a:
+                text += sees(a, b)
+    for a in ags:
+        text += monitor(a, [b for b in ags if b is not a], hazards=True)
+        text += f"(assert (monitor{a.n} {a.u} {a.v}))\n"
+    conds = [cond_s(ags[x], ags[y]) for x in range(3) for y in range(x + 1, 3)]
+    text += f"(assert (and {' '.join(conds)})) ; CONDITION\n"
+    bad = [f"(not (and (free{a.n} {a.u} {a.v}) (not (hn{a.n} {a.u} {a.v}))))" for a in ags]
+    for x in range(3):
+        for y in range(x + 1, 3):
+            bad.append(vertex(ags[x], ags[y]))
+            bad.append(swap(ags[x], ags[y]))
+    text += goal_block("(or " + "\n    ".join(bad) + ")")
+    return text + "(check-sat)\n"
+
+
+def build_all():
+    files = {"l1_backup": build_l1(), "l2_monotonicity": build_l2(), "l2_negative_reversed": build_l2_negative(),
+             "l4_step_three_agents": build_step3()}
+    files.update(build_pairs())
+    return files
+
+
+def main(argv):
+    check = argv[1:] == ["--check"]
+    if argv[1:] and not check:
+        print("usage: gen_smt.py [--check]", file=sys.stderr)
+        return 2
+    files = build_all()
+    stale = []
+    for stem, text in sorted(files.items()):
+        path = SMT_DIR / f"{stem}.smt2"
+        if check:
+            if not path.exists() or path.read_text() != text:
+                stale.append(path.name)
+        else:
+            SMT_DIR.mkdir(exist_ok=True)
+            path.write_text(text)
+    extra = sorted(p.name for p in SMT_DIR.glob("*.smt2") if p.stem not in files)
+    if check and (stale or extra):
+        for name in stale:
+            print(f"gen_smt: {name} differs from what gen_smt.py writes; run proofs/gen_smt.py", file=sys.stderr)
+        for name in extra:
+            print(f"gen_smt: {name} is not written by gen_smt.py", file=sys.stderr)
+        return 1
+    if not check:
+        for name in extra:
+            print(f"gen_smt: warning: {name} is not written by gen_smt.py", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

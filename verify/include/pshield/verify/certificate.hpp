@@ -1,0 +1,66 @@
+#pragma once
+// Safety certificates, format pshield-certificate/1 (docs/formats/certificate.md):
+// what was checked (scenario digests, semantics and options, property,
+// initial set, method), the verdict, the statistics, and the counterexample
+// when the property fails. check_certificate re-derives all of it.
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "pshield/synth/shield.hpp"
+#include "pshield/verify/compositional.hpp"
+#include "pshield/verify/result.hpp"
+
+namespace pshield {
+
+inline constexpr std::string_view kCertificateFormat = "pshield-certificate/1";
+inline constexpr std::string_view kSemanticsId = "pshield/1";
+
+enum class Method : std::uint8_t { exhaustive, compositional };
+[[nodiscard]] std::string_view to_string(Method m) noexcept;
+
+struct CertifyOptions {
+  enum class Choice : std::uint8_t { automatic, exhaustive, compositional };
+  Choice method = Choice::automatic;
+  ExhaustiveOptions exhaustive;
+};
+
+struct CertifyRun {
+  Method method = Method::exhaustive;
+  Verdict verdict = Verdict::certified;
+  std::optional<ExhaustiveResult> exhaustive;
+  std::optional<CompositionalResult> compositional;
+  std::string fallback_reason;  // why auto left the compositional method
+  double seconds = 0;
+  std::uint64_t peak_memory_bytes = 0;
+};
+
+// Runs the chosen method: auto tries the compositional check and falls back
+// to the exhaustive one when it is inconclusive and the joint space fits the
+// budget.
+[[nodiscard]] CertifyRun certify(const Shield& shield, const CertifyOptions& options);
+
+[[nodiscard]] std::string sha256_hex(std::string_view data);
+[[nodiscard]] std::string scenario_digest(const Scenario& scenario);
+[[nodiscard]] std::string map_digest(const Grid& grid);
+
+[[nodiscard]] nlohmann::ordered_json make_certificate(const Shield& shield, const CertifyOptions& options,
+                                                      const CertifyRun& run);
+
+struct CertificateCheck {
+  bool ok = true;
+  std::vector<std::string> problems;  // empty when ok
+};
+
+// Checks a certificate against a scenario: format, digests, options, the
+// verdict and figures by re-running the check, and the counterexample by
+// replaying it through the step function T with the shield. Throws
+// pshield::Error for a certificate that is not well-formed.
+[[nodiscard]] CertificateCheck check_certificate(const nlohmann::json& certificate, const Scenario& scenario,
+                                                 const std::string& file);
+
+// Peak resident memory of this process so far, in bytes (0 when unknown).
+[[nodiscard]] std::uint64_t peak_memory_bytes();
+
+}  // namespace pshield

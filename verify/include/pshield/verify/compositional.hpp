@@ -1,0 +1,73 @@
+#pragma once
+// Compositional (assume-guarantee) check of the safety property, after
+// proofs/THEOREM.md: every violation involves one agent (a wall, a hazard)
+// or two (a vertex conflict, a swap); observing more agents or believing more
+// hazards present only removes allowed actions (monotonicity); stay is always
+// allowed. So it suffices to check
+//   - each agent kind alone on every free cell, under every presence of the
+//     coins next to it: no allowed move into a wall or a present hazard;
+//   - each pair of agent kinds on every pair of cells close enough to
+//     interact, each seeing only the other and no hazard (the most permissive
+//     observation): no allowed pair of moves meets in a cell or swaps;
+// on the real map. Agents are grouped into kinds (motion model, sensing
+// range), so the cost grows with kinds, not agents. The premises (every agent
+// shielded, assumed neighbour models covering the real ones, monotonicity of
+// the shield at every configuration checked) are checked too; when one fails,
+// or a pair check fails, the verdict is inconclusive and says why.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pshield/synth/shield.hpp"
+#include "pshield/verify/exhaustive.hpp"
+#include "pshield/verify/result.hpp"
+
+namespace pshield {
+
+struct AgentKind {
+  MotionModel motion;
+  int sensing_range = 0;
+  std::vector<std::size_t> agents;  // indices of the agents of this kind
+};
+
+struct PairWitness {
+  Cell first_cell = 0;
+  Cell second_cell = 0;
+  Action first_action = Action::stay;
+  Action second_action = Action::stay;
+  ViolationKind kind = ViolationKind::vertex_conflict;
+};
+
+struct PairResult {
+  std::size_t first_kind = 0;
+  std::size_t second_kind = 0;
+  std::uint64_t configurations = 0;    // ordered cell pairs checked
+  std::optional<PairWitness> witness;  // set when the pair check failed
+};
+
+struct SingleResult {
+  std::size_t agent = 0;
+  std::uint64_t configurations = 0;
+  std::optional<Violation> witness;  // a move into a wall or a present hazard
+  Cell cell = 0;
+};
+
+struct CompositionalResult {
+  Verdict verdict = Verdict::certified;  // certified or inconclusive
+  std::string reason;                    // why inconclusive
+  std::vector<AgentKind> kinds;
+  std::vector<PairResult> pairs;
+  std::vector<SingleResult> singles;
+  std::uint64_t configurations = 0;
+};
+
+template <ShieldModel S>
+[[nodiscard]] CompositionalResult check_compositional(const S& shield);
+
+extern template CompositionalResult check_compositional<Shield>(const Shield&);
+
+}  // namespace pshield
+
+#include "pshield/verify/detail/compositional_impl.hpp"

@@ -1,0 +1,376 @@
+#include "pshield/verify/certificate.hpp"
+
+#include <openssl/evp.h>
+
+#include <chrono>
+#include <fstream>
+
+#include "pshield/models/error.hpp"
+#include "pshield/models/scenario_io.hpp"
+#include "pshield_verify_version.hpp"
+
+namespace pshield {
+
+using nlohmann::json;
+using ojson = nlohmann::ordered_json;
+
+std::string_view to_string(Method m) noexcept {
+  return m == Method::compositional ? "compositional" : "exhaustive";
+}
+
+std::string sha256_hex(std::string_view data) {
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int len = 0;
+  EVP_Digest(data.data(), data.size(), digest, &len, EVP_sha256(), nullptr);
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  for (unsigned int i = 0; i < len; ++i) {
+    out += kHex[digest[i] >> 4];
+    out += kHex[digest[i] & 15];
+  }
+  return out;
+}
+
+std::string scenario_digest(const Scenario& scenario) {
+  return sha256_hex(canonical_scenario_text(scenario));
+}
+
+std::string map_digest(const Grid& grid) {
+  std::string text = std::to_string(grid.width()) + "x" + std::to_string(grid.height()) + "\n";
+  for (const auto& row : grid.to_rows()) text += row + "\n";
+  return sha256_hex(text);
+}
+
+std::uint64_t peak_memory_bytes() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stoull(line.substr(6)) * 1024;
+  }
+  return 0;
+}
+
+CertifyRun certify(const Shield& shield, const CertifyOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  CertifyRun run;
+  using Choice = CertifyOptions::Choice;
+  if (options.method != Choice::exhaustive) {
+    run.method = Method::compositional;
+    run.compositional = check_compositional(shield);
+    run.verdict = run.compositional->verdict;
+  }
+  if (options.method == Choice::exhaustive ||
+      (options.method == Choice::automatic && run.verdict == Verdict::inconclusive)) {
+    if (options.method == Choice::automatic) run.fallback_reason = run.compositional->reason;
+    const detail::StateCodec codec(shield.scenario());
+    if (options.method == Choice::exhaustive ||
+        codec.space() <= static_cast<long double>(options.exhaustive.max_states)) {
+      run.method = Method::exhaustive;
+      run.exhaustive = check_exhaustive(shield, options.exhaustive);
+      run.verdict = run.exhaustive->verdict;
+    }
+  }
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  run.peak_memory_bytes = peak_memory_bytes();
+  return run;
+}
+
+namespace {
+
+ojson xy(const Grid& g, Cell c) {
+  const Coord p = g.coord(c);
+  return ojson::array({p.x, p.y});
+}
+
+ojson trace_json(const Scenario& sc, const Counterexample& cex) {
+  const Grid& g = sc.grid();
+  ojson steps = ojson::array();
+  for (std::size_t t = 0; t < cex.states.size(); ++t) {
+    const JointState& s = cex.states[t];
+    ojson step;
+    ojson pos = ojson::array();
+    for (Cell c : s.positions) pos.push_back(xy(g, c));
+    step["positions"] = pos;
+    if (!s.coin_present.empty()) step["coins_present"] = s.coin_present;
+    if (sc.episode().on_done == OnDone::vanish) step["on_grid"] = s.on_grid;
+    if (t < cex.actions.size()) {
+      ojson props = ojson::array();
+      ojson acts = ojson::array();
+      for (Action a : cex.proposals[t]) props.push_back(to_string(a));
+      for (Action a : cex.actions[t]) acts.push_back(to_string(a));
+      step["proposals"] = props;
+      step["actions"] = acts;
+    }
+    steps.push_back(step);
+  }
+  const Violation& v = cex.violation;
+  ojson agents = ojson::array({sc.agents()[v.agent].name});
+  if (v.other != v.agent) agents.push_back(sc.agents()[v.other].name);
+  ojson out;
+  out["steps"] = steps;
+  out["violation"] = {{"kind", to_string(v.kind)},
+                      {"step", cex.actions.empty() ? 0 : cex.actions.size() - 1},
+                      {"agents", agents},
+                      {"cell", xy(g, v.cell)},
+                      {"message", describe(sc, v)}};
+  return out;
+}
+
+Action parse_action(const json& j, const std::string& file, const std::string& ptr) {
+  if (j.is_string()) {
+    if (auto a = action_from_string(j.get<std::string>())) return *a;
+  }
+  throw Error(errc::cert_malformed, {file, ptr, 0, 0}, "expected an action name, found " + j.dump());
+}
+
+const json& field(const json& j, std::string_view key, const std::string& file, const std::string& ptr) {
+  if (!j.is_object() || !j.contains(key)) {
+    throw Error(errc::cert_malformed, {file, ptr + "/" + std::string(key), 0, 0}, "the required field is missing");
+  }
+  return j.at(key);
+}
+
+}  // namespace
+
+ojson make_certificate(const Shield& shield, const CertifyOptions& options, const CertifyRun& run) {
+  const Scenario& sc = shield.scenario();
+  ojson c;
+  c["format"] = kCertificateFormat;
+  c["tool"] = {{"name", "pshield"}, {"version", PSHIELD_VERIFY_VERSION}};
+  c["semantics"] = {{"id", kSemanticsId},
+                    {"options",
+                     {{"on_done", to_string(sc.episode().on_done)},
+                      {"assumed_neighbour_model", shield.options().assumed_neighbour_model
+                                                      ? std::string(shield.options().assumed_neighbour_model->name())
+                                                      : std::string("declared")},
+                      {"diagonal_corner_cutting", false},
+                      {"attempted_unsafe_moves_are_violations", true}}}};
+  c["scenario"] = {{"name", sc.name()},
+                   {"sha256", scenario_digest(sc)},
+                   {"map_sha256", map_digest(sc.grid())},
+                   {"agents", sc.agents().size()},
+                   {"coins", sc.coins().size()}};
+  c["property"] = {
+      {"statement",
+       "for every t and every proposal of every agent, every joint state in W_t is safe and every transition taken is "
+       "conflict-free"},
+      {"clauses", {"no_blocked_cell", "no_hazard", "no_vertex_conflict", "no_swap"}}};
+  c["initial"] = to_string(options.exhaustive.initial);
+  c["method"] = to_string(run.method);
+  c["method_requested"] = options.method == CertifyOptions::Choice::automatic    ? "auto"
+                          : options.method == CertifyOptions::Choice::exhaustive ? "exhaustive"
+                                                                                 : "compositional";
+  c["verdict"] = to_string(run.verdict);
+  if (!run.fallback_reason.empty()) c["fallback_reason"] = run.fallback_reason;
+  ojson stats;
+  stats["seconds"] = run.seconds;
+  stats["peak_memory_bytes"] = run.peak_memory_bytes;
+  stats["max_states"] = options.exhaustive.max_states;
+  if (run.exhaustive) {
+    const ExhaustiveResult& e = *run.exhaustive;
+    stats["states"] = e.states;
+    stats["transitions"] = e.transitions;
+    stats["index_space"] = e.index_space;
+    stats["depth"] = e.depth;
+    stats["level_sizes"] = e.level_sizes;
+    stats["enumerated_successors"] = e.enumerated;
+    stats["threads"] = std::max(1U, options.exhaustive.threads);
+  }
+  if (run.compositional) {
+    const CompositionalResult& r = *run.compositional;
+    stats["configurations"] = r.configurations;
+    ojson kinds = ojson::array();
+    for (const auto& k : r.kinds) {
+      ojson names = ojson::array();
+      for (std::size_t i : k.agents) names.push_back(sc.agents()[i].name);
+      kinds.push_back({{"motion", k.motion.name()}, {"sensing_range", k.sensing_range}, {"agents", names}});
+    }
+    ojson pairs = ojson::array();
+    for (const auto& p : r.pairs) {
+      ojson j = {{"kinds", {p.first_kind, p.second_kind}},
+                 {"configurations", p.configurations},
+                 {"result", p.witness ? "fails" : "holds"}};
+      if (p.witness) {
+        j["witness"] = {{"cells", {xy(sc.grid(), p.witness->first_cell), xy(sc.grid(), p.witness->second_cell)}},
+                        {"actions", {to_string(p.witness->first_action), to_string(p.witness->second_action)}},
+                        {"kind", to_string(p.witness->kind)}};
+      }
+      pairs.push_back(j);
+    }
+    ojson singles = ojson::array();
+    for (const auto& s : r.singles) {
+      ojson j = {{"agent", sc.agents()[s.agent].name},
+                 {"configurations", s.configurations},
+                 {"result", s.witness ? "fails" : "holds"}};
+      if (s.witness) j["witness"] = {{"cell", xy(sc.grid(), s.cell)}, {"message", describe(sc, *s.witness)}};
+      singles.push_back(j);
+    }
+    c["compositional"] = {{"verdict", to_string(r.verdict)}, {"kinds", kinds}, {"pairs", pairs}, {"singles", singles}};
+    if (!r.reason.empty()) c["compositional"]["reason"] = r.reason;
+  }
+  c["stats"] = stats;
+  if (run.exhaustive && run.exhaustive->counterexample) {
+    c["counterexample"] = trace_json(sc, *run.exhaustive->counterexample);
+  }
+  return c;
+}
+
+CertificateCheck check_certificate(const json& cert, const Scenario& sc, const std::string& file) {
+  CertificateCheck out;
+  auto problem = [&](std::string p) {
+    out.ok = false;
+    out.problems.push_back(std::move(p));
+  };
+  if (!cert.is_object()) throw Error(errc::cert_malformed, {file, {}, 0, 0}, "a certificate is a JSON object");
+  const auto str = [&](const json& j, const std::string& ptr) -> std::string {
+    if (!j.is_string()) throw Error(errc::cert_malformed, {file, ptr, 0, 0}, "expected a string, found " + j.dump());
+    return j.get<std::string>();
+  };
+  if (str(field(cert, "format", file, ""), "/format") != kCertificateFormat) {
+    throw Error(errc::cert_malformed, {file, "/format", 0, 0}, "not a pshield-certificate/1");
+  }
+  const json& semantics = field(cert, "semantics", file, "");
+  if (str(field(semantics, "id", file, "/semantics"), "/semantics/id") != kSemanticsId) {
+    problem("semantics " + semantics.at("id").dump() + " is not " + std::string(kSemanticsId));
+  }
+  const json& scen = field(cert, "scenario", file, "");
+  if (str(field(scen, "sha256", file, "/scenario"), "/scenario/sha256") != scenario_digest(sc)) {
+    problem("the scenario digest differs: the certificate is for another or an older scenario");
+  }
+  if (str(field(scen, "map_sha256", file, "/scenario"), "/scenario/map_sha256") != map_digest(sc.grid())) {
+    problem("the map digest differs");
+  }
+  const std::string initial = str(field(cert, "initial", file, ""), "/initial");
+  const std::string method = str(field(cert, "method", file, ""), "/method");
+  const std::string verdict = str(field(cert, "verdict", file, ""), "/verdict");
+  if (initial != "given" && initial != "all")
+    throw Error(errc::cert_malformed, {file, "/initial", 0, 0}, "given or all");
+  if (method != "exhaustive" && method != "compositional") {
+    throw Error(errc::cert_malformed, {file, "/method", 0, 0}, "exhaustive or compositional");
+  }
+  const json& stats = field(cert, "stats", file, "");
+  ShieldOptions shield_options;
+  const json& opts = field(semantics, "options", file, "/semantics");
+  const std::string assumed = str(field(opts, "assumed_neighbour_model", file, "/semantics/options"),
+                                  "/semantics/options/assumed_neighbour_model");
+  if (assumed != "declared") {
+    const auto m = MotionModel::from_name(assumed);
+    if (!m) throw Error(errc::cert_malformed, {file, "/semantics/options/assumed_neighbour_model", 0, 0}, assumed);
+    shield_options.assumed_neighbour_model = *m;
+  }
+  const Shield shield(sc, shield_options);
+
+  // Re-run the check with the certificate's method and options.
+  CertifyOptions options;
+  options.method = method == "exhaustive" ? CertifyOptions::Choice::exhaustive : CertifyOptions::Choice::compositional;
+  options.exhaustive.initial = initial == "all" ? Initial::all : Initial::given;
+  if (stats.contains("max_states") && stats["max_states"].is_number_unsigned()) {
+    options.exhaustive.max_states = stats["max_states"].get<std::uint64_t>();
+  }
+  if (stats.contains("threads") && stats["threads"].is_number_unsigned()) {
+    options.exhaustive.threads = stats["threads"].get<unsigned>();
+  }
+  const CertifyRun run = certify(shield, options);
+  if (std::string(to_string(run.verdict)) != verdict) {
+    problem("the verdict is " + verdict + ", but re-checking gives " + std::string(to_string(run.verdict)));
+  }
+  if (run.exhaustive) {
+    const auto expect = [&](std::string_view key, const json& value) {
+      if (!stats.contains(key) || stats.at(key) != value) {
+        problem("stats/" + std::string(key) + " is " + (stats.contains(key) ? stats.at(key).dump() : "missing") +
+                ", re-checking gives " + value.dump());
+      }
+    };
+    expect("states", run.exhaustive->states);
+    expect("transitions", run.exhaustive->transitions);
+    expect("depth", run.exhaustive->depth);
+    expect("level_sizes", run.exhaustive->level_sizes);
+  }
+
+  // Replay the counterexample through T with the shield.
+  if (cert.contains("counterexample")) {
+    const json& cex = cert["counterexample"];
+    const json& steps = field(cex, "steps", file, "/counterexample");
+    if (!steps.is_array() || steps.empty()) {
+      throw Error(errc::cert_malformed, {file, "/counterexample/steps", 0, 0}, "expected a non-empty array");
+    }
+    const Grid& g = sc.grid();
+    const std::size_t n = sc.agents().size();
+    auto positions = [&](std::size_t t) {
+      const std::string ptr = "/counterexample/steps/" + std::to_string(t) + "/positions";
+      const json& ps = field(steps[t], "positions", file, "/counterexample/steps/" + std::to_string(t));
+      if (!ps.is_array() || ps.size() != n)
+        throw Error(errc::cert_malformed, {file, ptr, 0, 0}, "one [x, y] per agent");
+      std::vector<Cell> cells;
+      for (std::size_t i = 0; i < n; ++i) {
+        const json& p = ps[i];
+        if (!p.is_array() || p.size() != 2 || !p[0].is_number_integer() || !p[1].is_number_integer() ||
+            !g.on_map({p[0].get<std::int64_t>(), p[1].get<std::int64_t>()})) {
+          throw Error(errc::cert_malformed, {file, ptr + "/" + std::to_string(i), 0, 0}, "not a cell of the map");
+        }
+        cells.push_back(g.index({p[0].get<std::int64_t>(), p[1].get<std::int64_t>()}));
+      }
+      return cells;
+    };
+    JointState s = initial_state(sc);
+    s.positions = positions(0);
+    if (initial == "given" && s != initial_state(sc)) problem("the counterexample does not start at the given start");
+    if (initial == "all") {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (sc.coin_at(s.positions[i])) problem("the counterexample starts with an agent on a coin");
+        if (sc.episode().on_done == OnDone::vanish) s.on_grid[i] = agent_done(sc, s, i) ? 0 : 1;
+      }
+      if (check_state(sc, s)) problem("the counterexample starts in an unsafe state");
+    }
+    ObservationBuffer buf;
+    std::optional<Violation> seen;
+    for (std::size_t t = 0; t + 1 < steps.size() && !seen; ++t) {
+      const std::string ptr = "/counterexample/steps/" + std::to_string(t);
+      const json& props = field(steps[t], "proposals", file, ptr);
+      const json& acts = field(steps[t], "actions", file, ptr);
+      if (!props.is_array() || props.size() != n || !acts.is_array() || acts.size() != n) {
+        throw Error(errc::cert_malformed, {file, ptr, 0, 0}, "one proposal and one action per agent");
+      }
+      std::vector<Action> actions;
+      for (std::size_t i = 0; i < n; ++i) {
+        const Action proposal = parse_action(props[i], file, ptr + "/proposals/" + std::to_string(i));
+        const Action action = parse_action(acts[i], file, ptr + "/actions/" + std::to_string(i));
+        const bool active = s.on_grid[i] != 0 && !agent_done(sc, s, i);
+        Action expected = proposal;
+        if (!active) {
+          expected = Action::stay;
+        } else if (sc.agents()[i].shielded) {
+          expected = shield.filter(shield.observe(i, s, buf), proposal);
+        }
+        if (action != expected && active) {
+          problem("step " + std::to_string(t) + ": agent \"" + sc.agents()[i].name + "\" proposes " +
+                  std::string(to_string(proposal)) + ", the shield makes it " + std::string(to_string(expected)) +
+                  ", the certificate says " + std::string(to_string(action)));
+        }
+        actions.push_back(action);
+      }
+      seen = transition_violation(sc, s, actions);
+      const JointState next = step(sc, s, actions).next;
+      if (positions(t + 1) != next.positions) {
+        problem("step " + std::to_string(t) + " does not lead to the positions of step " + std::to_string(t + 1));
+      }
+      s = next;
+    }
+    if (!seen) {
+      problem("replaying the counterexample shows no violation");
+    } else {
+      const json& v = field(cex, "violation", file, "/counterexample");
+      if (str(field(v, "kind", file, "/counterexample/violation"), "/counterexample/violation/kind") !=
+          to_string(seen->kind)) {
+        problem("the replay breaks " + std::string(to_string(seen->kind)) + ", the certificate says " +
+                v.at("kind").dump());
+      }
+    }
+    if (verdict != "violated") problem("a counterexample in a certificate whose verdict is " + verdict);
+  } else if (verdict == "violated") {
+    problem("the verdict is violated but there is no counterexample");
+  }
+  return out;
+}
+
+}  // namespace pshield
