@@ -68,7 +68,9 @@ if [ "$expect" = unsat ]; then
   main_secs=$secs
   begins=$(grep -c '^; BEGIN NEGATED LEMMA$' "$file")
   ends=$(grep -c '^; END NEGATED LEMMA$' "$file")
-  [ "$begins" -eq 1 ] && [ "$ends" -eq 1 ] || fail "needs exactly one NEGATED LEMMA block (found $begins BEGIN, $ends END)"
+  if [ "$begins" -ne 1 ] || [ "$ends" -ne 1 ]; then
+    fail "needs exactly one NEGATED LEMMA block (found $begins BEGIN, $ends END)"
+  fi
   tmp=$(mktemp "${TMPDIR:-/tmp}/check_smt.XXXXXX")
   trap 'rm -f "$tmp"' EXIT
   sed '/^; BEGIN NEGATED LEMMA$/,/^; END NEGATED LEMMA$/d' "$file" >"$tmp"

@@ -383,7 +383,7 @@ def build_l2_negative():
     text = text.replace("l2_monotonicity.smt2: THEOREM.md Lemma 2 (monotonicity), for up to three neighbours.",
                         "l2_negative_reversed.smt2: negative control for l2_monotonicity (THEOREM.md Lemma 2).\n"
                         "; The same query with the inclusions reversed (O' a subset of O, ...) is sat:\n"
-                        "; observing fewer agents can allow more actions. Original comment follows.", 1)
+                        "; observing fewer agents can allow more actions. The comment of l2_monotonicity follows.", 1)
     for var in ("o", "w", "b"):
         for k in (1, 2, 3):
             text = text.replace(f"(assert (=> {var}{k} {var}{var}{k}))", f"(assert (=> {var}{var}{k} {var}{k}))")

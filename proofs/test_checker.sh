@@ -84,6 +84,17 @@ for f in "$smt"/l5_*.smt2 "$smt"/l4_*.smt2 "$smt"/l7_*.smt2; do
   must_fail "expected unsat, got 'sat'" "$z3" "$tmp/$(basename "$f")"
 done
 
+# Mutant of the monitor: i assumes that the 8-connected j is 4-connected (an
+# under-approximating model, for which the compositional check must answer
+# "inconclusive"); the lemma must then fail.
+sed 's/(legalj (- qx xj) (- qy yj))/(and (move4 (- qx xj) (- qy yj)) (legalj (- qx xj) (- qy yj)))/' \
+  "$smt/l5_8conn_vertex.smt2" >"$tmp/l5_8conn_vertex_underapprox.smt2"
+if cmp -s "$smt/l5_8conn_vertex.smt2" "$tmp/l5_8conn_vertex_underapprox.smt2"; then
+  echo "FAIL: the under-approximation mutant of l5_8conn_vertex did not change the file"
+  failures=$((failures + 1))
+fi
+must_fail "expected unsat, got 'sat'" "$z3" "$tmp/l5_8conn_vertex_underapprox.smt2"
+
 if [ "$failures" -ne 0 ]; then
   echo "$failures check(s) failed"
   exit 1

@@ -24,6 +24,18 @@ target_link_libraries(pshield_models_tests PRIVATE pshield::models rapidcheck_gt
 gtest_discover_tests(pshield_models_tests PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}"
                      DISCOVERY_TIMEOUT 60)
 
+add_executable(pshield_verify_tests
+  verify/certificate_test.cpp
+  verify/compositional_test.cpp
+  verify/exhaustive_test.cpp
+  verify/mutation_test.cpp
+  verify/verify_prop.cpp)
+target_include_directories(pshield_verify_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pshield_verify_tests PRIVATE pshield::verify rapidcheck_gtest rapidcheck GTest::gtest_main
+                                                   pshield_warnings)
+gtest_discover_tests(pshield_verify_tests PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}"
+                     DISCOVERY_TIMEOUT 60)
+
 add_test(NAME cli.end_to_end
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.end_to_end PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}")

@@ -1,6 +1,6 @@
 ; l2_negative_reversed.smt2: negative control for l2_monotonicity (THEOREM.md Lemma 2).
 ; The same query with the inclusions reversed (O' a subset of O, ...) is sat:
-; observing fewer agents can allow more actions. Original comment follows.
+; observing fewer agents can allow more actions. The comment of l2_monotonicity follows.
 ; Agent i (symbolic model) evaluates one action (ui, vi) twice: with observed set O
 ; (o_k) and believed-present hazards B (b_k at cells c_k), and with O' (oo_k) and
 ; B' (bb_k), where O is a subset of O' and B of B'. The assumed reach of neighbour

@@ -6,6 +6,16 @@ namespace pshield {
 
 Shield::Shield(Scenario scenario, ShieldOptions options) : scenario_(std::move(scenario)), options_(options) {}
 
+Shield Shield::restricted_to(std::span<const std::size_t> agents) const {
+  std::vector<AgentSpec> sub;
+  sub.reserve(agents.size());
+  for (std::size_t i : agents) sub.push_back(scenario_.agents()[i]);
+  return Shield(
+      Scenario(scenario_.name(), scenario_.grid(), std::move(sub), {scenario_.coins().begin(), scenario_.coins().end()},
+               scenario_.rewards(), scenario_.episode(), scenario_.horizons(), scenario_.map_source()),
+      options_);
+}
+
 Observation Shield::observe(std::size_t i, const JointState& s, ObservationBuffer& buf) const {
   const Grid& g = scenario_.grid();
   const AgentSpec& me = scenario_.agents()[i];

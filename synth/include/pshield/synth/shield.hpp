@@ -69,6 +69,11 @@ class Shield {
   // varphi_i allows; stay is always among them.
   [[nodiscard]] ActionMask allowed(const Observation& o) const;
 
+  // The same shield for a sub-fleet: the scenario keeps the map, coins and
+  // settings but only the listed agents (renumbered in the order given). The
+  // compositional check uses it to look at one or two agents at a time.
+  [[nodiscard]] Shield restricted_to(std::span<const std::size_t> agents) const;
+
   // R_j(1 | p) as agent i assumes it for neighbour j: p and every cell j can
   // move to in one step.
   [[nodiscard]] bool in_assumed_reach(std::size_t neighbour, Cell p, Cell target) const;

@@ -10,10 +10,12 @@
 //     interact, each seeing only the other and no hazard (the most permissive
 //     observation): no allowed pair of moves meets in a cell or swaps;
 // on the real map. Agents are grouped into kinds (motion model, sensing
-// range), so the cost grows with kinds, not agents. The premises (every agent
-// shielded, assumed neighbour models covering the real ones, monotonicity of
-// the shield at every configuration checked) are checked too; when one fails,
-// or a pair check fails, the verdict is inconclusive and says why.
+// range), so the cost grows with kinds, not agents. The pair enumeration
+// moves each agent by its real motion model, so it is exact for the pair
+// whatever model the shield assumes for neighbours. The premises (every agent
+// shielded, the shield monotone at every configuration checked) are checked
+// too; when one fails, or a pair check fails, the verdict is inconclusive and
+// says why.
 
 #include <cstdint>
 #include <optional>
@@ -48,7 +50,7 @@ struct PairResult {
 };
 
 struct SingleResult {
-  std::size_t agent = 0;
+  std::size_t agent = 0;  // the representative of its motion, range and colour
   std::uint64_t configurations = 0;
   std::optional<Violation> witness;  // a move into a wall or a present hazard
   Cell cell = 0;

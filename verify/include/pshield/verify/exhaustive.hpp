@@ -30,6 +30,7 @@ concept ShieldModel = requires(const S& s, std::size_t i, const JointState& js, 
   { s.scenario() } -> std::convertible_to<const Scenario&>;
   { s.observe(i, js, buf) } -> std::same_as<Observation>;
   { s.allowed(o) } -> std::same_as<ActionMask>;
+  { s.restricted_to(std::span<const std::size_t>{}) } -> std::same_as<S>;
 };
 
 template <ShieldModel S>

@@ -50,19 +50,30 @@ CompositionalResult compositional(const S& shield) {
     it->agents.push_back(i);
   }
 
-  // A state with agent i alone (or with j) at the given cells; every other
-  // agent off the grid, coins as given.
-  JointState s;
-  s.positions.assign(agents.size(), 0);
-  s.on_grid.assign(agents.size(), 0);
-  s.coin_present.assign(sc.coins().size(), 0);
-  ObservationBuffer buf;
-  std::vector<std::uint8_t> none(sc.coins().size(), 0);
-
   // Single agents: walls and hazards, under every presence of the coins
-  // within one step. One representative per (kind, hazard set) is enough, but
-  // agents are cheap here: check each.
+  // within one step. Agents that share motion model, sensing range and task
+  // colour behave alike alone; one representative of each is checked, on the
+  // shield restricted to it.
+  std::vector<std::size_t> representatives;
+  auto colour_of = [&](std::size_t i) {
+    const auto* t = std::get_if<CoinTask>(&agents[i].task);
+    return t ? t->colour : std::string();
+  };
   for (std::size_t i = 0; i < agents.size(); ++i) {
+    const bool seen = std::any_of(representatives.begin(), representatives.end(), [&](std::size_t r) {
+      return agents[r].motion == agents[i].motion && agents[r].sensing_range == agents[i].sensing_range &&
+             colour_of(r) == colour_of(i);
+    });
+    if (!seen) representatives.push_back(i);
+  }
+  ObservationBuffer buf;
+  for (std::size_t i : representatives) {
+    const std::size_t one[] = {i};
+    const S alone = shield.restricted_to(one);
+    JointState s;
+    s.positions.assign(1, 0);
+    s.on_grid.assign(1, 1);
+    s.coin_present.assign(sc.coins().size(), 1);
     SingleResult single{i, 0, std::nullopt, 0};
     const MotionModel m = agents[i].motion;
     for (Cell p = 0; p < g.cell_count() && !single.witness; ++p) {
@@ -71,14 +82,12 @@ CompositionalResult compositional(const S& shield) {
       for (std::size_t c = 0; c < sc.coins().size(); ++c) {
         if (m.distance(g.coord(p), g.coord(sc.coins()[c].cell)) <= 1 && sc.coins()[c].cell != p) near.push_back(c);
       }
-      s.on_grid.assign(agents.size(), 0);
-      s.on_grid[i] = 1;
-      s.positions[i] = p;
+      s.positions[0] = p;
       for (std::uint64_t subset = 0; subset < (std::uint64_t{1} << near.size()) && !single.witness; ++subset) {
         std::fill(s.coin_present.begin(), s.coin_present.end(), std::uint8_t{1});
         for (std::size_t k = 0; k < near.size(); ++k) s.coin_present[near[k]] = (subset >> k) & 1U;
         ++single.configurations;
-        const ActionMask mask = shield.allowed(shield.observe(i, s, buf));
+        const ActionMask mask = alone.allowed(alone.observe(0, s, buf));
         std::vector<Action> acts;
         const auto ts = targets_of(g, m, p, mask, &acts);
         for (std::size_t k = 1; k < ts.size(); ++k) {
@@ -108,6 +117,15 @@ CompositionalResult compositional(const S& shield) {
       const std::size_t j = ka == kb ? res.kinds[ka].agents[1] : res.kinds[kb].agents[0];
       const MotionModel mi = agents[i].motion;
       const MotionModel mj = agents[j].motion;
+      // The shield of just these two agents; they observe each other through
+      // the shield's own observe(). Coins are all absent: the most permissive
+      // beliefs (present coins only remove moves, and hazards are the single
+      // agents' part above).
+      const std::size_t two[] = {i, j};
+      const S pair = shield.restricted_to(two);
+      JointState s;
+      s.positions.assign(2, 0);
+      s.coin_present.assign(sc.coins().size(), 0);
       PairResult pr{ka, kb, 0, std::nullopt};
       std::vector<Action> ai;
       std::vector<Action> aj;
@@ -120,21 +138,18 @@ CompositionalResult compositional(const S& shield) {
             if ((dx == 0 && dy == 0) || !g.is_free(cq)) continue;
             const Cell q = g.index(cq);
             ++pr.configurations;
-            const Neighbour nj{static_cast<std::uint32_t>(j), q};
-            const Neighbour ni{static_cast<std::uint32_t>(i), p};
-            const bool i_sees = mi.distance(cp, cq) <= agents[i].sensing_range;
-            const bool j_sees = mj.distance(cq, cp) <= agents[j].sensing_range;
-            const Observation oi{static_cast<std::uint32_t>(i), p,
-                                 i_sees ? std::span<const Neighbour>(&nj, 1) : std::span<const Neighbour>(), none};
-            const Observation oj{static_cast<std::uint32_t>(j), q,
-                                 j_sees ? std::span<const Neighbour>(&ni, 1) : std::span<const Neighbour>(), none};
-            const ActionMask mask_i = shield.allowed(oi);
-            const ActionMask mask_j = shield.allowed(oj);
+            s.positions[0] = p;
+            s.positions[1] = q;
+            s.on_grid.assign(2, 1);
+            const ActionMask mask_i = pair.allowed(pair.observe(0, s, buf));
+            const ActionMask mask_j = pair.allowed(pair.observe(1, s, buf));
             // Monotonicity at this configuration: seeing the other agent may
             // only remove actions.
-            const Observation oi_alone{oi.agent, p, {}, none};
-            const Observation oj_alone{oj.agent, q, {}, none};
-            if ((mask_i & ~shield.allowed(oi_alone)) != 0 || (mask_j & ~shield.allowed(oj_alone)) != 0) {
+            s.on_grid = {1, 0};
+            const ActionMask alone_i = pair.allowed(pair.observe(0, s, buf));
+            s.on_grid = {0, 1};
+            const ActionMask alone_j = pair.allowed(pair.observe(1, s, buf));
+            if ((mask_i & ~alone_i) != 0 || (mask_j & ~alone_j) != 0) {
               inconclusive("the shield is not monotone: seeing a neighbour allows a move it forbids alone at " +
                            to_string(cp));
             }

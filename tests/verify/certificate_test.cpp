@@ -1,0 +1,106 @@
+#include "pshield/verify/certificate.hpp"
+
+#include <gtest/gtest.h>
+
+#include "pshield/models/scenario_io.hpp"
+#include "test_support.hpp"
+
+namespace pshield {
+namespace {
+
+Scenario good(const char* name) {
+  return load_scenario(std::filesystem::path(PSHIELD_TEST_DATA_DIR) / "good" / name, MapSearchPath{});
+}
+
+nlohmann::json certificate_for(const Scenario& sc, CertifyOptions::Choice method, Initial initial = Initial::given) {
+  const Shield shield(sc);
+  CertifyOptions o;
+  o.method = method;
+  o.exhaustive.initial = initial;
+  return nlohmann::json::parse(make_certificate(shield, o, certify(shield, o)).dump());
+}
+
+TEST(Sha256, KnownVector) {
+  EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+}
+
+TEST(Certificate, CertifiedRoundTrips) {
+  const Scenario sc = good("two_agents_see_each_other.json");
+  for (auto m :
+       {CertifyOptions::Choice::exhaustive, CertifyOptions::Choice::compositional, CertifyOptions::Choice::automatic}) {
+    const auto cert = certificate_for(sc, m, Initial::all);
+    EXPECT_EQ(cert["verdict"], "certified");
+    EXPECT_EQ(cert["scenario"]["sha256"], scenario_digest(sc));
+    const auto check = check_certificate(cert, sc, "c.json");
+    EXPECT_TRUE(check.ok) << (check.problems.empty() ? "" : check.problems[0]);
+  }
+}
+
+TEST(Certificate, ViolatedCarriesAReplayingTrace) {
+  const Scenario sc = good("blind_agents_two_apart_collide.json");
+  const auto cert = certificate_for(sc, CertifyOptions::Choice::automatic);
+  EXPECT_EQ(cert["verdict"], "violated");
+  EXPECT_EQ(cert["method"], "exhaustive");  // auto fell back
+  ASSERT_TRUE(cert.contains("counterexample"));
+  const auto& steps = cert["counterexample"]["steps"];
+  ASSERT_EQ(steps.size(), 2u);
+  EXPECT_EQ(steps[0]["positions"], nlohmann::json::parse("[[1, 1], [3, 1]]"));
+  EXPECT_EQ(steps[0]["actions"], nlohmann::json::parse(R"(["right", "left"])"));
+  EXPECT_EQ(cert["counterexample"]["violation"]["kind"], "vertex_conflict");
+  EXPECT_TRUE(check_certificate(cert, sc, "c.json").ok);
+}
+
+TEST(Certificate, TamperingIsDetected) {
+  const Scenario sc = good("blind_agents_two_apart_collide.json");
+  const auto cert = certificate_for(sc, CertifyOptions::Choice::exhaustive);
+  auto expect_rejected = [&](nlohmann::json c, const char* what) {
+    const auto check = check_certificate(c, sc, "c.json");
+    EXPECT_FALSE(check.ok) << what;
+    EXPECT_FALSE(check.problems.empty()) << what;
+  };
+  auto c1 = cert;
+  c1["verdict"] = "certified";
+  expect_rejected(c1, "wrong verdict");
+  auto c2 = cert;
+  c2["counterexample"]["steps"][0]["actions"][0] = "stay";
+  expect_rejected(c2, "an action the trace does not take");
+  auto c3 = cert;
+  c3["counterexample"]["steps"][1]["positions"][0] = nlohmann::json::parse("[2, 1]");
+  expect_rejected(c3, "positions that do not follow");
+  auto c4 = cert;
+  c4["stats"]["states"] = 7;
+  expect_rejected(c4, "wrong state count");
+  auto c5 = cert;
+  c5["counterexample"]["violation"]["kind"] = "swap";
+  expect_rejected(c5, "wrong clause");
+  auto c6 = cert;
+  c6.erase("counterexample");
+  expect_rejected(c6, "violated without a trace");
+  // A certificate for another scenario is stale.
+  const Scenario other = good("two_agents_see_each_other.json");
+  EXPECT_FALSE(check_certificate(cert, other, "c.json").ok);
+}
+
+TEST(Certificate, ProposalsTheShieldWouldOverrideAreCaught) {
+  const Scenario sc = good("blind_agents_two_apart_collide.json");
+  auto cert = certificate_for(sc, CertifyOptions::Choice::exhaustive);
+  // Claim agent a proposed "left" (into the wall): the shield makes that
+  // stay, not the recorded "right".
+  cert["counterexample"]["steps"][0]["proposals"][0] = "left";
+  EXPECT_FALSE(check_certificate(cert, sc, "c.json").ok);
+}
+
+TEST(Certificate, MalformedCertificatesAreBadInput) {
+  const Scenario sc = good("two_agents_see_each_other.json");
+  test::expect_error([&] { (void)check_certificate(nlohmann::json::array(), sc, "c.json"); }, errc::cert_malformed);
+  auto cert = certificate_for(sc, CertifyOptions::Choice::exhaustive);
+  cert.erase("scenario");
+  test::expect_error([&] { (void)check_certificate(cert, sc, "c.json"); }, errc::cert_malformed);
+  auto c2 = certificate_for(good("blind_agents_two_apart_collide.json"), CertifyOptions::Choice::exhaustive);
+  c2["counterexample"]["steps"][0]["actions"][0] = "jump";
+  test::expect_error([&] { (void)check_certificate(c2, good("blind_agents_two_apart_collide.json"), "c.json"); },
+                     errc::cert_malformed);
+}
+
+}  // namespace
+}  // namespace pshield

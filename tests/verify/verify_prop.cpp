@@ -1,0 +1,112 @@
+// Properties of the checkers over random small scenarios.
+
+#include <gtest/gtest.h>
+#include <rapidcheck.h>
+#include <rapidcheck/gtest.h>
+
+#include "pshield/verify/certificate.hpp"
+#include "random_scenario.hpp"
+
+namespace pshield {
+namespace {
+
+ExhaustiveOptions opts(Initial initial = Initial::given, unsigned threads = 1,
+                       std::uint64_t max_states = std::uint64_t{1} << 32) {
+  ExhaustiveOptions o;
+  o.initial = initial;
+  o.threads = threads;
+  o.max_states = max_states;
+  return o;
+}
+
+test::RandomLimits small() {
+  test::RandomLimits l;
+  l.max_side = 4;
+  l.max_agents = 3;
+  l.max_coins = 2;
+  l.max_range = 3;
+  return l;
+}
+
+// Exhaustive says violated exactly when its counterexample replays to a
+// violation through T (and a certified verdict carries no trace).
+RC_GTEST_PROP(VerifyProperties, ViolatedIffTheCounterexampleReplays, ()) {
+  const Scenario sc = test::random_scenario(small());
+  const Shield shield(sc);
+  const Initial init = *rc::gen::element(Initial::given, Initial::all);
+  const auto r = check_exhaustive(shield, opts(init));
+  RC_ASSERT(r.verdict != Verdict::inconclusive);
+  RC_ASSERT((r.verdict == Verdict::violated) == r.counterexample.has_value());
+  if (r.counterexample) {
+    const auto& c = *r.counterexample;
+    for (std::size_t t = 0; t < c.actions.size(); ++t)
+      RC_ASSERT(step(sc, c.states[t], c.actions[t]).next == c.states[t + 1]);
+    const auto v = transition_violation(sc, c.states[c.states.size() - 2], c.actions.back());
+    RC_ASSERT(v.has_value());
+    RC_ASSERT(*v == c.violation);
+  }
+}
+
+// Compositional "certified" implies exhaustive "certified", from every safe
+// start.
+RC_GTEST_PROP(VerifyProperties, CompositionalCertifiedImpliesExhaustiveCertified, ()) {
+  auto limits = small();
+  limits.all_shielded = true;
+  const Scenario sc = test::random_scenario(limits);
+  const Shield shield(sc);
+  const auto comp = check_compositional(shield);
+  RC_TAG(std::string(to_string(comp.verdict)));
+  if (comp.verdict == Verdict::certified) {
+    RC_ASSERT(check_exhaustive(shield, opts(Initial::all)).verdict == Verdict::certified);
+  }
+}
+
+// The sensing condition, corrected for mixed fleets (proofs/THEOREM.md,
+// condition S): same motion model, min range >= 1 and max >= 2; a 4- and an
+// 8-connected agent, both >= 1 and the 8-connected one >= 2 (or the
+// 4-connected one >= 3). Under it the shields are safe.
+RC_GTEST_PROP(VerifyProperties, SensingConditionSuffices, ()) {
+  auto limits = small();
+  limits.all_shielded = true;
+  const Scenario base = test::random_scenario(limits);
+  std::vector<AgentSpec> agents(base.agents().begin(), base.agents().end());
+  const bool mixed =
+      std::any_of(agents.begin(), agents.end(), [&](const AgentSpec& a) { return a.motion != agents[0].motion; });
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    const bool eight = agents[i].motion.kind() == MotionModel::Kind::eight_connected;
+    // One agent may have range 1 when all share a model; with a mix every
+    // 8-connected agent needs 2 and every 4-connected one 1 (pairs of
+    // 4-connected agents then still need one with 2: give it to agent 0).
+    int lo = 1;
+    if (mixed && eight) lo = 2;
+    if (i == 0) lo = 2;
+    agents[i].sensing_range = std::max(lo, *rc::gen::inRange(1, 4));
+  }
+  // Pairs of 4-connected agents with range 1 each break min>=1, max>=2.
+  for (std::size_t i = 1; i < agents.size(); ++i) {
+    for (std::size_t j = i + 1; j < agents.size(); ++j) {
+      if (std::max(agents[i].sensing_range, agents[j].sensing_range) < 2) agents[j].sensing_range = 2;
+    }
+  }
+  const Scenario sc(base.name(), base.grid(), agents, {base.coins().begin(), base.coins().end()}, base.rewards(),
+                    base.episode(), base.horizons());
+  const Shield shield(sc);
+  RC_ASSERT(check_compositional(shield).verdict == Verdict::certified);
+  RC_ASSERT(check_exhaustive(shield, opts(Initial::all)).verdict == Verdict::certified);
+}
+
+// Certificates round-trip: what certify writes, check_certificate accepts.
+RC_GTEST_PROP(VerifyProperties, CertificatesRoundTrip, ()) {
+  const Scenario sc = test::random_scenario(small());
+  const Shield shield(sc);
+  CertifyOptions o;
+  o.method = *rc::gen::element(CertifyOptions::Choice::automatic, CertifyOptions::Choice::exhaustive,
+                               CertifyOptions::Choice::compositional);
+  o.exhaustive.initial = *rc::gen::element(Initial::given, Initial::all);
+  const auto cert = nlohmann::json::parse(make_certificate(shield, o, certify(shield, o)).dump());
+  const auto check = check_certificate(cert, sc, "c.json");
+  RC_ASSERT(check.ok);
+}
+
+}  // namespace
+}  // namespace pshield
