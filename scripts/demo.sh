@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job on a shipped example, from a fresh Debian 12 machine: install
-# what is missing, build pshield, validate the example and draw it.
+# what is missing, build pshield, validate the example, draw it, certify it
+# (writing a safety certificate) and re-check the certificate.
 # Usage: scripts/demo.sh [SCENARIO]   (default: examples/exp1-narrow-corridor.json)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -13,3 +14,7 @@ cmake --build build --target pshield
 
 build/cli/pshield validate "$scenario"
 build/cli/pshield show "$scenario"
+cert=${CERT:-build/$(basename "$scenario" .json).cert.json}
+build/cli/pshield certify "$scenario" -o "$cert"
+build/cli/pshield check-cert "$cert" "$scenario"
+echo "certificate: $cert"

@@ -8,6 +8,9 @@ failures=0
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
+py=/usr/bin/python3
+[ -x "$py" ] || py=$(command -v python3)
+
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 
 # run EXPECTED_RC ARGS...: runs pshield, keeps stdout/stderr in $tmp/out, $tmp/err
@@ -26,7 +29,7 @@ run() {
 # --version and --help everywhere
 run 0 --version && grep -q '^pshield [0-9]\+\.[0-9]\+\.[0-9]\+$' "$tmp/out" || fail "--version output: $(cat "$tmp/out")"
 run 0 --help && grep -q 'validate' "$tmp/out" || fail "--help lists no subcommands"
-for sub in validate show scen-gen; do
+for sub in validate show scen-gen certify check-cert; do
   run 0 "$sub" --help && grep -qi 'usage' "$tmp/out" || fail "$sub --help prints no usage"
 done
 run 2 no-such-command
@@ -56,7 +59,7 @@ run 2 validate "$src"/examples/exp1-narrow-corridor.json "$src"/tests/data/bad/a
 
 # validate --json: one object, one entry per file, machine-readable error
 run 2 validate --json "$src"/examples/exp1-narrow-corridor.json "$src"/tests/data/bad/agent_on_wall.json
-python3 - "$tmp/out" <<'PY' || fail "validate --json output"
+"$py" - "$tmp/out" <<'PY' || fail "validate --json output"
 import json, sys
 r = json.load(open(sys.argv[1]))
 assert [f["valid"] for f in r["files"]] == [True, False], r
@@ -71,6 +74,54 @@ sed -n 3p "$tmp/out" | grep -qx '#A..#...#' || fail "show: row 1 is $(sed -n 3p 
 run 0 show --color always "$src"/examples/exp1-narrow-corridor.json && grep -q $'\x1b\\[' "$tmp/out" || fail "show --color always has no colour"
 run 2 show "$src"/tests/data/bad/goal_unreachable.json && grep -q 'pshield.scenario.E015' "$tmp/err" || fail "show of a bad file"
 
+# certify: exit 0 certified, 1 violated (the certificate holds the trace), 2 limits
+run 0 certify "$src"/examples/exp1-narrow-corridor.json -o "$tmp/exp1.cert" --quiet
+"$py" - "$tmp/exp1.cert" <<'PY' || fail "certify: certificate content"
+import json, sys
+c = json.load(open(sys.argv[1]))
+assert c["format"] == "pshield-certificate/1" and c["verdict"] == "certified", c["verdict"]
+assert len(c["scenario"]["sha256"]) == 64 and c["semantics"]["id"] == "pshield/1"
+PY
+run 0 check-cert "$tmp/exp1.cert" "$src"/examples/exp1-narrow-corridor.json
+bad="$src/tests/data/good/blind_agents_two_apart_collide.json"
+run 1 certify "$bad" -o "$tmp/bad.cert" --quiet
+"$py" - "$tmp/bad.cert" <<'PY' || fail "certify: counterexample content"
+import json, sys
+c = json.load(open(sys.argv[1]))
+assert c["verdict"] == "violated"
+steps = c["counterexample"]["steps"]
+assert steps[0]["positions"] == [[1, 1], [3, 1]] and steps[0]["actions"] == ["right", "left"], steps
+assert c["counterexample"]["violation"]["kind"] == "vertex_conflict"
+PY
+run 0 check-cert "$tmp/bad.cert" "$bad"
+# without -o the certificate goes to stdout
+run 1 certify "$bad" --quiet && "$py" -c 'import json,sys; json.load(open(sys.argv[1]))' "$tmp/out" || fail "certify to stdout"
+# a tampered certificate, or one for another scenario, is rejected with exit 1
+sed 's/"verdict": "violated"/"verdict": "certified"/' "$tmp/bad.cert" >"$tmp/tampered.cert"
+run 1 check-cert "$tmp/tampered.cert" "$bad"
+run 1 check-cert "$tmp/exp1.cert" "$src"/examples/exp2-symmetric.json && grep -q 'digest' "$tmp/err" || fail "stale certificate not named"
+# a malformed certificate is bad input
+echo '[1, 2]' >"$tmp/junk.cert"
+run 2 check-cert "$tmp/junk.cert" "$bad" && grep -q 'pshield.cert.E001' "$tmp/err" || fail "malformed certificate id"
+# the state budget: exit 2 with advice, never an out-of-memory kill
+run 2 certify "$src"/examples/exp2-symmetric.json --method exhaustive --max-states 1000 && grep -q 'pshield.verify.E001' "$tmp/err" || fail "budget id"
+grep -q 'compositional' "$tmp/err" || fail "budget message gives no advice"
+# auto falls back to the compositional proof when the joint space is too big
+run 0 certify "$src"/examples/exp3-crowded-passage.json --quiet -o "$tmp/exp3.cert"
+grep -q '"method": "compositional"' "$tmp/exp3.cert" || fail "exp3 was not certified compositionally"
+run 0 check-cert "$tmp/exp3.cert" "$src"/examples/exp3-crowded-passage.json
+# every certificate written above matches the certificate schema
+"$py" "$src/tests/schema/check_certificates.py" "$src" "$tmp/exp1.cert" "$tmp/bad.cert" "$tmp/exp3.cert" ||
+  fail "certificates do not match docs/formats/certificate.schema.json"
+# threads give the same figures
+run 0 certify "$src"/examples/exp1-narrow-corridor.json --method exhaustive --initial all --threads 2 -o "$tmp/t2.cert" --quiet
+run 0 certify "$src"/examples/exp1-narrow-corridor.json --method exhaustive --initial all --threads 1 -o "$tmp/t1.cert" --quiet
+"$py" - "$tmp/t1.cert" "$tmp/t2.cert" <<'PY' || fail "threads change the figures"
+import json, sys
+a, b = (json.load(open(f))["stats"] for f in sys.argv[1:])
+assert (a["states"], a["transitions"], a["level_sizes"]) == (b["states"], b["transitions"], b["level_sizes"])
+PY
+
 # MovingAI examples and scen-gen, when the maps are on PSHIELD_MAP_PATH
 if [ -n "${PSHIELD_MAP_PATH:-}" ] && [ -f "${PSHIELD_MAP_PATH%%:*}/Berlin_1_256.map" ]; then
   run 0 validate "$src"/examples/movingai/*.json
@@ -79,6 +130,8 @@ if [ -n "${PSHIELD_MAP_PATH:-}" ] && [ -f "${PSHIELD_MAP_PATH%%:*}/Berlin_1_256.
   cmp -s "$tmp/a.scen" "$tmp/b.scen" || fail "scen-gen is not deterministic in its seed"
   [ "$(grep -vc '^version' "$tmp/a.scen")" -eq 50 ] || fail "scen-gen wrote the wrong number of agents"
   run 0 validate "$tmp/a.scen"
+  run 0 certify "$src"/examples/movingai/berlin-200.json --quiet -o "$tmp/berlin.cert"
+  grep -q '"verdict": "certified"' "$tmp/berlin.cert" || fail "berlin-200 not certified"
 else
   echo "SKIP: MovingAI maps not on PSHIELD_MAP_PATH; the movingai examples and scen-gen were not run"
 fi

@@ -183,3 +183,28 @@ TEST(Exhaustive, MixedMotionPairMeetingTheFourConnectedConditionCollides) {
 
 }  // namespace
 }  // namespace pshield
+
+namespace pshield {
+namespace {
+
+TEST(Exhaustive, SkippingCompleteLayersKeepsEveryFigure) {
+  const Scenario sc = inline_scenario(
+      R"("map": {"rows": ["....", ".#..", "...."]}, "agents": [{"name": "a", "start": [0, 0], "goal": [3, 2]},
+         {"name": "b", "start": [3, 0], "goal": [0, 2]}, {"name": "c", "start": [0, 2], "goal": [3, 0], "sensing_range": 3}])");
+  const Shield shield(sc);
+  for (Initial init : {Initial::given, Initial::all}) {
+    ExhaustiveOptions fast = opts(init);
+    ExhaustiveOptions slow = opts(init);
+    slow.skip_complete_layers = false;
+    const auto a = check_exhaustive(shield, fast);
+    const auto b = check_exhaustive(shield, slow);
+    EXPECT_EQ(a.states, b.states);
+    EXPECT_EQ(a.transitions, b.transitions);
+    EXPECT_EQ(a.level_sizes, b.level_sizes);
+    EXPECT_LE(a.enumerated, b.enumerated);
+    EXPECT_EQ(b.enumerated, b.transitions);  // every successor generated once per transition
+  }
+}
+
+}  // namespace
+}  // namespace pshield

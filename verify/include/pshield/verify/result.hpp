@@ -43,6 +43,11 @@ struct ExhaustiveOptions {
   // throws pshield.verify.E001 before allocating.
   std::uint64_t max_states = std::uint64_t{1} << 32;
   unsigned threads = 1;
+  // Once every safe state of a layer without coin or on-grid bits has been
+  // seen, the successors of its states (all safe: the pair checks passed) are
+  // known to be seen too, and are not generated one by one. Counts are the
+  // same either way; false generates every successor (for benchmarks).
+  bool skip_complete_layers = true;
   std::function<void(const Progress&)> progress;  // called once per level
 };
 

@@ -326,7 +326,7 @@ ExhaustiveResult Exhaustive<S>::run() {
                 "not enough memory for " + std::to_string(space) +
                     " joint states; lower --max-states or use --method compositional");
   }
-  if (!codec_.has_flags()) {
+  if (!codec_.has_flags() && opt_.skip_complete_layers) {
     capacity_ = 1;
     for (std::size_t i = 0; i < n_; ++i) capacity_ *= codec_.free_cells() - i;
   }
