@@ -24,12 +24,21 @@ target_link_libraries(pshield_models_tests PRIVATE pshield::models rapidcheck_gt
 gtest_discover_tests(pshield_models_tests PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}"
                      DISCOVERY_TIMEOUT 60)
 
+add_executable(pshield_synth_tests
+  synth/reach_test.cpp)
+target_include_directories(pshield_synth_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pshield_synth_tests PRIVATE pshield::synth rapidcheck_gtest rapidcheck GTest::gtest_main
+                                                  pshield_warnings)
+gtest_discover_tests(pshield_synth_tests PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}"
+                     DISCOVERY_TIMEOUT 60)
+
 add_executable(pshield_verify_tests
   verify/certificate_test.cpp
   verify/compositional_test.cpp
   verify/exhaustive_test.cpp
   verify/mutation_test.cpp
-  verify/verify_prop.cpp)
+  verify/verify_prop.cpp
+  verify/winning_graph_test.cpp)
 target_include_directories(pshield_verify_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pshield_verify_tests PRIVATE pshield::verify rapidcheck_gtest rapidcheck GTest::gtest_main
                                                    pshield_warnings)

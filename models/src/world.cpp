@@ -17,6 +17,10 @@ JointState initial_state(const Scenario& scenario) {
   return s;
 }
 
+std::string_view to_string(Initial i) noexcept {
+  return i == Initial::all ? "all" : "given";
+}
+
 bool agent_done(const Scenario& scenario, const JointState& s, std::size_t i) {
   const AgentSpec& a = scenario.agents()[i];
   if (const auto* g = std::get_if<GoalTask>(&a.task)) return s.positions[i] == g->goal;

@@ -14,10 +14,6 @@ std::string_view to_string(Verdict v) noexcept {
   return "?";
 }
 
-std::string_view to_string(Initial i) noexcept {
-  return i == Initial::all ? "all" : "given";
-}
-
 std::optional<Violation> transition_violation(const Scenario& scenario, const JointState& from,
                                               std::span<const Action> actions) {
   const Grid& g = scenario.grid();

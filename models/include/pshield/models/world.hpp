@@ -27,6 +27,11 @@ struct JointState {
 
 [[nodiscard]] JointState initial_state(const Scenario& scenario);
 
+// W_0 of SEMANTICS.md: the scenario's start (given) or every safe joint state
+// with all coins present and no agent on a coin cell (all).
+enum class Initial : std::uint8_t { given, all };
+[[nodiscard]] std::string_view to_string(Initial i) noexcept;
+
 // Whether agent i has finished its task in state s: a goal agent stands on
 // its goal, a collecting agent has no coin of its colour left.
 [[nodiscard]] bool agent_done(const Scenario& scenario, const JointState& s, std::size_t i);

@@ -17,8 +17,6 @@ namespace pshield {
 enum class Verdict : std::uint8_t { certified, violated, inconclusive };
 [[nodiscard]] std::string_view to_string(Verdict v) noexcept;
 
-enum class Initial : std::uint8_t { given, all };
-[[nodiscard]] std::string_view to_string(Initial i) noexcept;
 
 // A trace of the joint shielded system: states[0] in W_0, and for each step t
 // the proposals, the shielded actions and the state they lead to. The last
