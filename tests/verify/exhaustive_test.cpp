@@ -208,3 +208,33 @@ TEST(Exhaustive, SkippingCompleteLayersKeepsEveryFigure) {
 
 }  // namespace
 }  // namespace pshield
+
+namespace pshield {
+namespace {
+
+TEST(Exhaustive, ImplicitFrontiersGiveTheSameFiguresAndTrace) {
+  for (const char* name :
+       {"two_agents_see_each_other.json", "coin_hazard_passage.json", "mixed_motion_pair_collides.json"}) {
+    const Shield shield(good(name));
+    for (Initial init : {Initial::given, Initial::all}) {
+      for (unsigned threads : {1U, 2U}) {
+        ExhaustiveOptions a = opts(init, threads);
+        ExhaustiveOptions b = opts(init, threads);
+        b.frontier_cap = 1;  // every level beyond one state is scanned
+        const auto ra = check_exhaustive(shield, a);
+        const auto rb = check_exhaustive(shield, b);
+        EXPECT_EQ(ra.verdict, rb.verdict) << name;
+        EXPECT_EQ(ra.states, rb.states) << name;
+        EXPECT_EQ(ra.transitions, rb.transitions) << name;
+        EXPECT_EQ(ra.level_sizes, rb.level_sizes) << name;
+        ASSERT_EQ(ra.counterexample.has_value(), rb.counterexample.has_value());
+        if (ra.counterexample) {
+          EXPECT_EQ(ra.counterexample->states, rb.counterexample->states);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace pshield

@@ -13,7 +13,7 @@
 // reports "errors: 0" exactly when pshield's exhaustive check certifies.
 //
 // Check a model with
-//   spin -a model.pml && gcc -O2 -DSAFETY -o pan pan.c && ./pan -m10000000
+//   spin -a model.pml && gcc -O2 -DSAFETY -o pan pan.c && ./pan -m1000000
 // (pan searches depth-first; raise -m if it says the depth was too small).
 
 #include <string>

@@ -17,7 +17,6 @@ namespace pshield {
 enum class Verdict : std::uint8_t { certified, violated, inconclusive };
 [[nodiscard]] std::string_view to_string(Verdict v) noexcept;
 
-
 // A trace of the joint shielded system: states[0] in W_0, and for each step t
 // the proposals, the shielded actions and the state they lead to. The last
 // step's transition (or state) breaks the property as `violation` says.
@@ -37,7 +36,7 @@ struct Progress {
 struct ExhaustiveOptions {
   Initial initial = Initial::given;
   // Budget on the size of the joint index space (positions x coin and on-grid
-  // bits). The check needs about 1.1 bytes per index; beyond the budget it
+  // bits). The check needs about 1.25 bytes per index; beyond the budget it
   // throws pshield.verify.E001 before allocating.
   std::uint64_t max_states = std::uint64_t{1} << 32;
   unsigned threads = 1;
@@ -46,6 +45,10 @@ struct ExhaustiveOptions {
   // known to be seen too, and are not generated one by one. Counts are the
   // same either way; false generates every successor (for benchmarks).
   bool skip_complete_layers = true;
+  // Longest explicit frontier (state indices) kept between levels; beyond it
+  // the next level is found by scanning the level bytes. 0: index space / 64
+  // (at least 65536), so the frontier never costs more than the bitset.
+  std::uint64_t frontier_cap = 0;
   std::function<void(const Progress&)> progress;  // called once per level
 };
 

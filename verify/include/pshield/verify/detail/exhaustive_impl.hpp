@@ -143,6 +143,20 @@ class Exhaustive {
     return (std::atomic_ref<std::uint64_t>(word).fetch_or(bit, std::memory_order_relaxed) & bit) == 0;
   }
 
+  // A state seen for the first time: its level, and the next frontier while
+  // that stays small (beyond frontier_cap_ the next level is found by
+  // scanning the level bytes instead, so memory stays ~1.25 bytes per index).
+  void record(std::uint64_t idx, std::uint8_t level_byte, Workspace& ws) {
+    level_[idx] = level_byte;
+    ++ws.new_states;
+    if (overflow_.load(std::memory_order_relaxed)) return;
+    ws.next.push_back(idx);
+    if (ws.next.size() * std::max(1U, opt_.threads) > frontier_cap_) {
+      overflow_.store(true, std::memory_order_relaxed);
+      std::vector<std::uint64_t>().swap(ws.next);
+    }
+  }
+
   void choices_of(Workspace& ws) const;
   std::optional<std::vector<Action>> find_violation(const Workspace& ws) const;
   void expand(std::uint64_t idx, std::uint8_t level_byte, Workspace& ws);
@@ -160,6 +174,8 @@ class Exhaustive {
   std::vector<std::uint64_t> visited_;
   std::vector<std::uint8_t> level_;
   std::atomic<std::uint64_t> visited_count_{0};
+  std::atomic<bool> overflow_{false};
+  std::uint64_t frontier_cap_ = 0;
   std::uint64_t capacity_ = 0;  // safe states in the flag-free layer (0: not known)
 };
 
@@ -261,11 +277,7 @@ void Exhaustive<S>::enumerate(std::size_t agent, std::uint64_t partial, std::uin
     for (const Choice& c : list) {
       const std::uint64_t idx = partial + codec_.rank(c.target) * stride;
       ++ws.enumerated;
-      if (test_and_set(idx)) {
-        level_[idx] = level_byte;
-        ws.next.push_back(idx);
-        ++ws.new_states;
-      }
+      if (test_and_set(idx)) record(idx, level_byte, ws);
     }
     return;
   }
@@ -280,11 +292,7 @@ void Exhaustive<S>::enumerate(std::size_t agent, std::uint64_t partial, std::uin
     }
     const std::uint64_t idx = p + successor_flags(ws, next_coins, pick) * codec_.flag_stride();
     ++ws.enumerated;
-    if (test_and_set(idx)) {
-      level_[idx] = level_byte;
-      ws.next.push_back(idx);
-      ++ws.new_states;
-    }
+    if (test_and_set(idx)) record(idx, level_byte, ws);
   }
 }
 
@@ -314,7 +322,7 @@ ExhaustiveResult Exhaustive<S>::run() {
     throw Error(errc::verify_budget, {},
                 "the joint state space has " + std::to_string(static_cast<double>(codec_.space())) +
                     " states, beyond the budget of " + std::to_string(opt_.max_states) +
-                    " (--max-states); use --method compositional, or raise --max-states (about 1.1 bytes each)");
+                    " (--max-states); use --method compositional, or raise --max-states (about 1.25 bytes each)");
   }
   const auto space = static_cast<std::uint64_t>(codec_.space());
   res.index_space = space;
@@ -331,13 +339,24 @@ ExhaustiveResult Exhaustive<S>::run() {
     for (std::size_t i = 0; i < n_; ++i) capacity_ *= codec_.free_cells() - i;
   }
 
-  // W_0.
+  // W_0. A frontier is a sorted list of state indices, or, when that list
+  // would be large, implicit: every index whose level byte marks the level.
+  frontier_cap_ =
+      opt_.frontier_cap != 0 ? opt_.frontier_cap : std::max<std::uint64_t>(std::uint64_t{1} << 16, space / 64);
   std::vector<std::uint64_t> frontier;
+  bool implicit = false;
+  std::uint8_t frontier_byte = 0;
   auto seed = [&](const JointState& s) {
     const std::uint64_t idx = codec_.encode(s);
     if (test_and_set(idx)) {
       level_[idx] = 0;
-      frontier.push_back(idx);
+      visited_count_.fetch_add(1, std::memory_order_relaxed);
+      if (!implicit && frontier.size() < frontier_cap_) {
+        frontier.push_back(idx);
+      } else if (!implicit) {
+        implicit = true;
+        std::vector<std::uint64_t>().swap(frontier);
+      }
     }
   };
   if (opt_.initial == Initial::given) {
@@ -375,23 +394,30 @@ ExhaustiveResult Exhaustive<S>::run() {
       more = k < n_;
     }
   }
-  visited_count_ = frontier.size();
-  res.level_sizes.push_back(frontier.size());
+  res.level_sizes.push_back(visited_count_.load());
 
   const unsigned threads = std::max(1U, opt_.threads);
   std::vector<Workspace> ws(threads);
+  std::uint64_t frontier_size = visited_count_.load();
   for (std::size_t level = 0;; ++level) {
-    if (opt_.progress) opt_.progress({level, visited_count_.load(), frontier.size()});
+    if (opt_.progress) opt_.progress({level, visited_count_.load(), frontier_size});
     const auto byte = static_cast<std::uint8_t>((level + 1) % kUnseen);
-    constexpr std::size_t kChunk = 4096;
-    std::atomic<std::size_t> cursor{0};
+    const std::uint64_t before = visited_count_.load();
+    overflow_ = false;
+    constexpr std::uint64_t kChunk = 4096;
+    const std::uint64_t range = implicit ? space : frontier.size();
+    std::atomic<std::uint64_t> cursor{0};
     auto worker = [&](Workspace& w) {
       for (;;) {
-        const std::size_t begin = cursor.fetch_add(kChunk);
-        if (begin >= frontier.size()) break;
-        const std::size_t end = std::min(frontier.size(), begin + kChunk);
-        for (std::size_t k = begin; k < end; ++k) {
-          expand(frontier[k], byte, w);
+        const std::uint64_t begin = cursor.fetch_add(kChunk);
+        if (begin >= range) break;
+        const std::uint64_t end = std::min(range, begin + kChunk);
+        for (std::uint64_t k = begin; k < end; ++k) {
+          if (implicit) {
+            if (level_[k] == frontier_byte) expand(k, byte, w);
+          } else {
+            expand(frontier[k], byte, w);
+          }
           if (w.new_states > 0) {
             visited_count_.fetch_add(w.new_states, std::memory_order_relaxed);
             w.new_states = 0;
@@ -408,25 +434,29 @@ ExhaustiveResult Exhaustive<S>::run() {
     }
     std::optional<std::pair<std::uint64_t, std::vector<Action>>> witness;
     frontier.clear();
+    implicit = overflow_.load();
+    frontier_byte = byte;
     for (auto& w : ws) {
       if (w.witness && (!witness || w.witness->first < witness->first)) witness = w.witness;
       w.witness.reset();
-      frontier.insert(frontier.end(), w.next.begin(), w.next.end());
-      w.next.clear();
+      if (!implicit) frontier.insert(frontier.end(), w.next.begin(), w.next.end());
+      std::vector<std::uint64_t>().swap(w.next);
     }
     if (witness) {
       res.verdict = Verdict::violated;
       res.counterexample = reconstruct(witness->first, level, witness->second);
       break;
     }
-    if (frontier.empty()) {
+    frontier_size = visited_count_.load() - before;
+    if (frontier_size == 0) {
       res.depth = level;
       break;
     }
-    // Sorted frontiers make the order of exploration, and so every reported
-    // figure, independent of the number of threads.
+    // Sorted frontiers (and implicit ones, scanned in index order) make the
+    // order of exploration, and so every reported figure, independent of
+    // the number of threads.
     std::sort(frontier.begin(), frontier.end());
-    res.level_sizes.push_back(res.level_sizes.back() + frontier.size());
+    res.level_sizes.push_back(visited_count_.load());
   }
   res.states = visited_count_.load();
   for (const auto& w : ws) {
