@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   register_scen_gen(app, common, action);
   register_certify(app, common, action);
   register_check_cert(app, common, action);
+  register_export(app, common, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

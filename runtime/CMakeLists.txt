@@ -1,5 +1,6 @@
-# pshield::runtime: filled by its own issue (see docs/roadmap.md). Until then an
-# interface target, so that dependants link the final name from the start.
-add_library(pshield_runtime INTERFACE)
+add_library(pshield_runtime
+  src/simulator.cpp)
 add_library(pshield::runtime ALIAS pshield_runtime)
-target_link_libraries(pshield_runtime INTERFACE pshield::synth)
+target_include_directories(pshield_runtime PUBLIC include)
+target_compile_features(pshield_runtime PUBLIC cxx_std_20)
+target_link_libraries(pshield_runtime PUBLIC pshield::synth PRIVATE pshield_warnings)

@@ -32,6 +32,16 @@ target_link_libraries(pshield_synth_tests PRIVATE pshield::synth rapidcheck_gtes
 gtest_discover_tests(pshield_synth_tests PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}"
                      DISCOVERY_TIMEOUT 60)
 
+add_executable(pshield_runtime_tests
+  runtime/simulator_test.cpp)
+target_include_directories(pshield_runtime_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pshield_runtime_tests PRIVATE pshield::runtime rapidcheck_gtest rapidcheck GTest::gtest_main
+                                                    pshield_warnings)
+# One CTest test for the whole binary: the coverage check reads what the
+# property before it counted.
+add_test(NAME runtime.simulator COMMAND pshield_runtime_tests)
+set_tests_properties(runtime.simulator PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}")
+
 add_executable(pshield_verify_tests
   verify/certificate_test.cpp
   verify/compositional_test.cpp
@@ -48,6 +58,9 @@ gtest_discover_tests(pshield_verify_tests PROPERTIES ENVIRONMENT "PSHIELD_MAP_PA
 add_test(NAME cli.end_to_end
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.end_to_end PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}")
+
+add_test(NAME spin.crosscheck
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/spin/spin_crosscheck.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})
 
 add_test(NAME schema.scenario_examples
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/schema/check_schema.py ${PROJECT_SOURCE_DIR})

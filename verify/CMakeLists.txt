@@ -2,7 +2,8 @@ configure_file(pshield_verify_version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/pshield
 add_library(pshield_verify
   src/certificate.cpp
   src/compositional.cpp
-  src/exhaustive.cpp)
+  src/exhaustive.cpp
+  src/promela.cpp)
 add_library(pshield::verify ALIAS pshield_verify)
 target_include_directories(pshield_verify PUBLIC include PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 target_compile_features(pshield_verify PUBLIC cxx_std_20)

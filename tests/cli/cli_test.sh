@@ -29,7 +29,7 @@ run() {
 # --version and --help everywhere
 run 0 --version && grep -q '^pshield [0-9]\+\.[0-9]\+\.[0-9]\+$' "$tmp/out" || fail "--version output: $(cat "$tmp/out")"
 run 0 --help && grep -q 'validate' "$tmp/out" || fail "--help lists no subcommands"
-for sub in validate show scen-gen certify check-cert; do
+for sub in validate show scen-gen certify check-cert export; do
   run 0 "$sub" --help && grep -qi 'usage' "$tmp/out" || fail "$sub --help prints no usage"
 done
 run 2 no-such-command
@@ -110,6 +110,13 @@ grep -q 'compositional' "$tmp/err" || fail "budget message gives no advice"
 run 0 certify "$src"/examples/exp3-crowded-passage.json --quiet -o "$tmp/exp3.cert"
 grep -q '"method": "compositional"' "$tmp/exp3.cert" || fail "exp3 was not certified compositionally"
 run 0 check-cert "$tmp/exp3.cert" "$src"/examples/exp3-crowded-passage.json
+# export: the joint graph of a small instance, and a refusal for a big one
+run 0 export "$bad" --format graphml -o "$tmp/g.graphml" --quiet && grep -q '<graphml' "$tmp/g.graphml" || fail "graphml export"
+run 0 export "$bad" --format dot && grep -q '^digraph' "$tmp/out" || fail "dot export"
+run 2 export "$src"/examples/exp2-symmetric.json --format dot --max-states 100 && grep -q 'pshield.verify.E001' "$tmp/err" || fail "graph export budget"
+run 0 export "$bad" --format promela -o "$tmp/m.pml" --quiet && grep -q 'assert' "$tmp/m.pml" || fail "promela export"
+run 2 export "$bad" --format xml
+
 # every certificate written above matches the certificate schema
 "$py" "$src/tests/schema/check_certificates.py" "$src" "$tmp/exp1.cert" "$tmp/bad.cert" "$tmp/exp3.cert" ||
   fail "certificates do not match docs/formats/certificate.schema.json"

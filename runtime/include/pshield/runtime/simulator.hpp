@@ -1,0 +1,85 @@
+#pragma once
+// The Dec-POMDP simulator of SEMANTICS.md: synchronous steps in which every
+// agent proposes from its own observation only, the shield filters each
+// shielded agent's proposal (the runtime applies no action except through
+// Shield::filter), and the step function T of models/world.hpp moves the
+// world. Reports what the runtime issue asks per episode and records
+// pshield-trace/1 traces.
+
+#include <cstdint>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "pshield/models/world.hpp"
+#include "pshield/synth/shield.hpp"
+
+namespace pshield {
+
+// A decentralized proposer: one instance per episode, asked once per active
+// agent and step, seeing only that agent's observation. Any randomness must
+// come from the generator it is given.
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  [[nodiscard]] virtual std::string_view name() const = 0;
+  virtual void reset(const Scenario& scenario, std::uint64_t seed) = 0;
+  [[nodiscard]] virtual Action propose(std::size_t agent, const Observation& observation) = 0;
+};
+
+// Proposes a uniformly random move of the agent's motion model (or stay):
+// the adversary of the safety property tests.
+class RandomController final : public Controller {
+ public:
+  [[nodiscard]] std::string_view name() const override { return "random"; }
+  void reset(const Scenario& scenario, std::uint64_t seed) override;
+  [[nodiscard]] Action propose(std::size_t agent, const Observation& observation) override;
+
+ private:
+  std::vector<MotionModel> motion_;
+  std::mt19937_64 rng_;
+};
+
+// Follows a shortest path to the goal (or the nearest own coin) on the static
+// map, ignoring other agents, ties broken at random: the nominal policy of an
+// agent trained alone, with the shield on top it is the paper's MIS baseline
+// without learning.
+class GreedyController final : public Controller {
+ public:
+  [[nodiscard]] std::string_view name() const override { return "greedy"; }
+  void reset(const Scenario& scenario, std::uint64_t seed) override;
+  [[nodiscard]] Action propose(std::size_t agent, const Observation& observation) override;
+
+ private:
+  const Scenario* scenario_ = nullptr;
+  std::vector<std::vector<std::vector<std::int32_t>>> distance_;  // per agent, per target: BFS distances
+  std::vector<std::vector<Cell>> targets_;                        // per agent: goal or own coins
+  std::mt19937_64 rng_;
+};
+
+struct EpisodeResult {
+  double total_return = 0;
+  std::optional<int> steps;         // until all done; none when max_steps was reached
+  std::vector<bool> success;        // per agent
+  std::uint64_t collisions = 0;     // vertex conflicts and swaps attempted
+  std::uint64_t unsafe_moves = 0;   // attempted moves into walls or hazards
+  std::uint64_t interventions = 0;  // proposals the shield replaced by stay
+  std::uint64_t agent_steps = 0;    // active agent-steps
+  double decision_seconds = 0;      // time spent proposing and filtering (T_dep)
+};
+
+struct EpisodeOptions {
+  std::uint64_t seed = 1;
+  bool record_trace = false;
+};
+
+struct Episode {
+  EpisodeResult result;
+  nlohmann::ordered_json trace;  // pshield-trace/1, when recorded
+};
+
+[[nodiscard]] Episode run_episode(const Shield& shield, Controller& controller, const EpisodeOptions& options);
+
+}  // namespace pshield

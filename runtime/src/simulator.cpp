@@ -1,0 +1,163 @@
+#include "pshield/runtime/simulator.hpp"
+
+#include <algorithm>
+#include <chrono>
+
+namespace pshield {
+
+void RandomController::reset(const Scenario& scenario, std::uint64_t seed) {
+  motion_.clear();
+  for (const auto& a : scenario.agents()) motion_.push_back(a.motion);
+  rng_.seed(seed);
+}
+
+Action RandomController::propose(std::size_t agent, const Observation& /*observation*/) {
+  const auto moves = motion_[agent].moves();
+  std::uniform_int_distribution<std::size_t> pick(0, moves.size());
+  const std::size_t k = pick(rng_);
+  return k == moves.size() ? Action::stay : moves[k];
+}
+
+void GreedyController::reset(const Scenario& scenario, std::uint64_t seed) {
+  scenario_ = &scenario;
+  rng_.seed(seed);
+  distance_.assign(scenario.agents().size(), {});
+  targets_.assign(scenario.agents().size(), {});
+  for (std::size_t i = 0; i < scenario.agents().size(); ++i) {
+    const AgentSpec& a = scenario.agents()[i];
+    if (const auto* g = std::get_if<GoalTask>(&a.task)) {
+      targets_[i].push_back(g->goal);
+    } else {
+      for (const auto& c : scenario.coins()) {
+        if (c.colour == std::get<CoinTask>(a.task).colour) targets_[i].push_back(c.cell);
+      }
+    }
+    for (Cell t : targets_[i]) distance_[i].push_back(bfs_distances(scenario.grid(), a.motion, t));
+  }
+}
+
+Action GreedyController::propose(std::size_t agent, const Observation& o) {
+  const AgentSpec& a = scenario_->agents()[agent];
+  // The nearest target the agent still believes there (a goal always is).
+  std::size_t best_target = 0;
+  std::int32_t best = INT32_MAX;
+  for (std::size_t k = 0; k < targets_[agent].size(); ++k) {
+    if (std::holds_alternative<CoinTask>(a.task)) {
+      const auto coin = scenario_->coin_at(targets_[agent][k]);
+      if (coin && o.coin_believed[*coin] == 0) continue;
+    }
+    const std::int32_t d = distance_[agent][k][o.self];
+    if (d >= 0 && d < best) {
+      best = d;
+      best_target = k;
+    }
+  }
+  if (best == INT32_MAX || best == 0) return Action::stay;
+  std::vector<Action> downhill;
+  for (Action m : a.motion.moves()) {
+    const auto t = a.motion.step(scenario_->grid(), o.self, m);
+    if (t && distance_[agent][best_target][*t] == best - 1) downhill.push_back(m);
+  }
+  if (downhill.empty()) return Action::stay;
+  std::uniform_int_distribution<std::size_t> pick(0, downhill.size() - 1);
+  return downhill[pick(rng_)];
+}
+
+namespace {
+
+nlohmann::ordered_json xy(const Grid& g, Cell c) {
+  const Coord p = g.coord(c);
+  return nlohmann::ordered_json::array({p.x, p.y});
+}
+
+}  // namespace
+
+Episode run_episode(const Shield& shield, Controller& controller, const EpisodeOptions& options) {
+  const Scenario& sc = shield.scenario();
+  const Grid& g = sc.grid();
+  const std::size_t n = sc.agents().size();
+  controller.reset(sc, options.seed);
+  Episode ep;
+  EpisodeResult& res = ep.result;
+  JointState s = initial_state(sc);
+  ObservationBuffer buf;
+  nlohmann::ordered_json steps = nlohmann::ordered_json::array();
+  std::vector<Action> proposals(n);
+  std::vector<Action> actions(n);
+  int t = 0;
+  auto all_done = [&] {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (s.on_grid[i] != 0 && !agent_done(sc, s, i)) return false;
+    }
+    return true;
+  };
+  for (; t < sc.episode().max_steps && !all_done(); ++t) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (std::size_t i = 0; i < n; ++i) {
+      proposals[i] = actions[i] = Action::stay;
+      if (s.on_grid[i] == 0 || agent_done(sc, s, i)) continue;
+      ++res.agent_steps;
+      const Observation o = shield.observe(i, s, buf);
+      proposals[i] = controller.propose(i, o);
+      actions[i] = sc.agents()[i].shielded ? shield.filter(o, proposals[i]) : proposals[i];
+      if (actions[i] != proposals[i]) ++res.interventions;
+    }
+    res.decision_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const StepResult r = step(sc, s, actions);
+    res.collisions += r.conflicts.size();
+    for (const auto& e : r.events) {
+      if (e.kind == StepEvent::Kind::obstacle || e.kind == StepEvent::Kind::wrong_coin) ++res.unsafe_moves;
+    }
+    for (double x : r.rewards) res.total_return += x;
+    if (options.record_trace) {
+      nlohmann::ordered_json step;
+      step["t"] = t;
+      nlohmann::ordered_json pos = nlohmann::ordered_json::array();
+      for (Cell c : s.positions) pos.push_back(xy(g, c));
+      step["positions"] = pos;
+      nlohmann::ordered_json props = nlohmann::ordered_json::array();
+      nlohmann::ordered_json acts = nlohmann::ordered_json::array();
+      for (std::size_t i = 0; i < n; ++i) {
+        props.push_back(to_string(proposals[i]));
+        acts.push_back(to_string(actions[i]));
+      }
+      step["proposals"] = props;
+      step["actions"] = acts;
+      step["rewards"] = r.rewards;
+      nlohmann::ordered_json events = nlohmann::ordered_json::array();
+      for (const auto& e : r.events) {
+        events.push_back({{"kind", to_string(e.kind)}, {"agent", sc.agents()[e.agent].name}, {"cell", xy(g, e.cell)}});
+      }
+      for (std::size_t i = 0; i < n; ++i) {
+        if (actions[i] != proposals[i]) {
+          events.push_back(
+              {{"kind", "shield_intervention"}, {"agent", sc.agents()[i].name}, {"cell", xy(g, s.positions[i])}});
+        }
+      }
+      step["events"] = events;
+      steps.push_back(step);
+    }
+    s = r.next;
+  }
+  if (all_done()) res.steps = t;
+  res.success.resize(n);
+  for (std::size_t i = 0; i < n; ++i) res.success[i] = agent_done(sc, s, i);
+  if (options.record_trace) {
+    nlohmann::ordered_json final_pos = nlohmann::ordered_json::array();
+    for (Cell c : s.positions) final_pos.push_back(xy(g, c));
+    nlohmann::ordered_json names = nlohmann::ordered_json::array();
+    for (const auto& a : sc.agents()) names.push_back(a.name);
+    ep.trace = {{"format", "pshield-trace/1"},
+                {"scenario", sc.name()},
+                {"controller", controller.name()},
+                {"seed", options.seed},
+                {"agents", names},
+                {"steps", steps},
+                {"final_positions", final_pos},
+                {"return", res.total_return},
+                {"episode_steps", res.steps ? nlohmann::ordered_json(*res.steps) : nlohmann::ordered_json(nullptr)}};
+  }
+  return ep;
+}
+
+}  // namespace pshield

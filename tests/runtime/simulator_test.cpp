@@ -1,0 +1,136 @@
+#include "pshield/runtime/simulator.hpp"
+
+#include <gtest/gtest.h>
+#include <rapidcheck.h>
+#include <rapidcheck/gtest.h>
+
+#include "pshield/models/scenario_io.hpp"
+#include "random_scenario.hpp"
+#include "test_support.hpp"
+
+namespace pshield {
+namespace {
+
+Scenario example(const char* name) {
+  return load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / name, MapSearchPath{});
+}
+
+TEST(Simulator, ShieldedRandomAgentsNeverCollideOnThePaperScenarios) {
+  std::uint64_t agent_steps = 0;
+  for (const char* name : {"exp1-narrow-corridor.json", "exp2-symmetric.json", "exp3-crowded-passage.json"}) {
+    const Shield shield(example(name));
+    RandomController random;
+    for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+      const Episode ep = run_episode(shield, random, {.seed = seed, .record_trace = false});
+      EXPECT_EQ(ep.result.collisions, 0u) << name << " seed " << seed;
+      EXPECT_EQ(ep.result.unsafe_moves, 0u) << name << " seed " << seed;
+      agent_steps += ep.result.agent_steps;
+    }
+  }
+  EXPECT_GE(agent_steps, 50'000u);
+}
+
+// The same shields, unshielded: the counters do see collisions and walls.
+TEST(Simulator, UnshieldedRandomAgentsDoCollide) {
+  const Scenario base = example("exp2-symmetric.json");
+  std::vector<AgentSpec> agents(base.agents().begin(), base.agents().end());
+  for (auto& a : agents) a.shielded = false;
+  const Shield shield(Scenario(base.name(), base.grid(), agents, {}, base.rewards(), base.episode(), base.horizons()));
+  RandomController random;
+  std::uint64_t collisions = 0;
+  std::uint64_t unsafe = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const Episode ep = run_episode(shield, random, {.seed = seed, .record_trace = false});
+    collisions += ep.result.collisions;
+    unsafe += ep.result.unsafe_moves;
+    EXPECT_EQ(ep.result.interventions, 0u);
+  }
+  EXPECT_GT(collisions, 0u);
+  EXPECT_GT(unsafe, 0u);
+}
+
+TEST(Simulator, SameSeedSameTraceByteForByte) {
+  const Shield shield(example("exp3-crowded-passage.json"));
+  RandomController a;
+  RandomController b;
+  const std::string t1 = run_episode(shield, a, {.seed = 7, .record_trace = true}).trace.dump();
+  const std::string t2 = run_episode(shield, b, {.seed = 7, .record_trace = true}).trace.dump();
+  const std::string t3 = run_episode(shield, a, {.seed = 8, .record_trace = true}).trace.dump();
+  EXPECT_EQ(t1, t2);
+  EXPECT_NE(t1, t3);
+  GreedyController g;
+  EXPECT_EQ(run_episode(shield, g, {.seed = 3, .record_trace = true}).trace.dump(),
+            run_episode(shield, g, {.seed = 3, .record_trace = true}).trace.dump());
+}
+
+TEST(Simulator, GreedyAloneTakesAShortestPath) {
+  const Scenario sc = parse_scenario(
+      R"({"format": "pshield-scenario/1", "name": "one", "map": {"rows": ["#######", "#.....#", "#.###.#", "#.....#", "#######"]},
+          "agents": [{"name": "a", "start": [1, 1], "goal": [5, 3]}]})",
+      "one.json", ".");
+  const Shield shield(sc);
+  GreedyController g;
+  const Episode ep = run_episode(shield, g, {.seed = 1, .record_trace = true});
+  ASSERT_TRUE(ep.result.steps);
+  EXPECT_EQ(*ep.result.steps, 6);
+  EXPECT_DOUBLE_EQ(ep.result.total_return, 100 - 6);
+  EXPECT_TRUE(ep.result.success[0]);
+  EXPECT_EQ(ep.trace["steps"].size(), 6u);
+  EXPECT_EQ(ep.trace["final_positions"][0], nlohmann::json::parse("[5, 3]"));
+  EXPECT_EQ(ep.trace["format"], "pshield-trace/1");
+}
+
+TEST(Simulator, InterventionsAreCountedAndTraced) {
+  // Head-on in a one-cell corridor: the shield holds both greedy agents.
+  const Scenario sc = parse_scenario(
+      R"({"format": "pshield-scenario/1", "name": "head-on", "map": {"rows": ["#####", "#...#", "#####"]},
+          "agents": [{"name": "a", "start": [1, 1], "goal": [3, 1]}, {"name": "b", "start": [3, 1], "goal": [1, 1]}],
+          "episode": {"max_steps": 10}})",
+      "h.json", ".");
+  const Shield shield(sc);
+  GreedyController g;
+  const Episode ep = run_episode(shield, g, {.seed = 1, .record_trace = true});
+  EXPECT_FALSE(ep.result.steps);  // livelock: the cap is reached
+  EXPECT_EQ(ep.result.interventions, 20u);
+  EXPECT_EQ(ep.result.collisions, 0u);
+  EXPECT_EQ(ep.trace["steps"][0]["events"][0]["kind"], "shield_intervention");
+}
+
+// Over random scenarios that meet the sensing condition (proofs/THEOREM.md,
+// condition S: every range >= 2 satisfies it for any mix of motion models),
+// shielded random agents never collide; at least 10^5 agent-steps in all.
+std::uint64_t g_agent_steps = 0;
+
+RC_GTEST_PROP(SimulatorProp, ShieldedAgentsNeverCollide, ()) {
+  test::RandomLimits l;
+  l.max_side = 8;
+  l.max_agents = 5;
+  l.all_shielded = true;
+  const Scenario base = test::random_scenario(l);
+  std::vector<AgentSpec> agents(base.agents().begin(), base.agents().end());
+  for (auto& a : agents) a.sensing_range = *rc::gen::inRange(2, 5);
+  EpisodeSettings ep = base.episode();
+  ep.max_steps = 200;
+  const Shield shield(Scenario(base.name(), base.grid(), agents, {base.coins().begin(), base.coins().end()},
+                               base.rewards(), ep, base.horizons()));
+  RandomController random;
+  const auto seed = *rc::gen::arbitrary<std::uint64_t>();
+  // Episodes until this scenario has seen 3000 agent-steps (or 300 episodes).
+  std::uint64_t steps = 0;
+  for (std::uint64_t k = 0; k < 300 && steps < 3000; ++k) {
+    const Episode e = run_episode(shield, random, {.seed = seed + k, .record_trace = false});
+    RC_ASSERT(e.result.collisions == 0u);
+    RC_ASSERT(e.result.unsafe_moves == 0u);
+    steps += e.result.agent_steps;
+  }
+  g_agent_steps += steps;
+}
+
+TEST(SimulatorProp, CoveredAtLeastOneHundredThousandAgentSteps) {
+  // Runs after the property above (same binary, declaration order).
+  if (g_agent_steps == 0) GTEST_SKIP() << "run together with SimulatorProp.ShieldedAgentsNeverCollide";
+  EXPECT_GE(g_agent_steps, 100'000u);
+}
+
+}  // namespace
+}  // namespace pshield
