@@ -50,5 +50,9 @@ int main(int argc, char** argv) {
   } catch (const std::bad_alloc&) {
     std::cerr << "pshield: out of memory\n";
     return kExitBadInput;
+  } catch (const std::exception& e) {
+    // Not bad input as far as we know, but never a crash either.
+    std::cerr << "pshield: " << e.what() << '\n';
+    return kExitBadInput;
   }
 }

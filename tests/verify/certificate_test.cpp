@@ -76,9 +76,31 @@ TEST(Certificate, TamperingIsDetected) {
   auto c6 = cert;
   c6.erase("counterexample");
   expect_rejected(c6, "violated without a trace");
+  auto c7 = cert;
+  c7["semantics"]["options"]["attempted_unsafe_moves_are_violations"] = false;
+  expect_rejected(c7, "an edited semantics option");
+  auto c8 = cert;
+  c8["property"]["clauses"] = nlohmann::json::parse(R"(["no_blocked_cell"])");
+  expect_rejected(c8, "a weaker property");
+  auto c9 = cert;
+  c9["counterexample"]["violation"]["cell"] = nlohmann::json::parse("[1, 1]");
+  expect_rejected(c9, "a violation somewhere else");
+  auto c10 = cert;
+  c10["compositional"]["pairs"][0]["result"] = "holds";
+  expect_rejected(c10, "an edited pair result");
   // A certificate for another scenario is stale.
   const Scenario other = good("two_agents_see_each_other.json");
   EXPECT_FALSE(check_certificate(cert, other, "c.json").ok);
+}
+
+TEST(Certificate, ResourceSettingsInTheFileAreBounded) {
+  const Scenario sc = good("two_agents_see_each_other.json");
+  auto cert = certificate_for(sc, CertifyOptions::Choice::exhaustive);
+  cert["stats"]["threads"] = 100000;  // clamped to 256, not 100000 threads
+  EXPECT_TRUE(check_certificate(cert, sc, "c.json").ok);
+  cert["stats"]["max_states"] = std::uint64_t{1} << 62;  // bounded by the caller's limit
+  EXPECT_TRUE(check_certificate(cert, sc, "c.json", {.max_states = std::uint64_t{1} << 20}).ok);
+  test::expect_error([&] { (void)check_certificate(cert, sc, "c.json", {.max_states = 10}); }, errc::verify_budget);
 }
 
 TEST(Certificate, ProposalsTheShieldWouldOverrideAreCaught) {

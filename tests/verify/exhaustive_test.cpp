@@ -120,11 +120,20 @@ TEST(Exhaustive, ThreadsGiveTheSameFigures) {
       EXPECT_EQ(a.counterexample->states, b.counterexample->states);
     }
   }
-  const Shield exp1(load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / "exp1-narrow-corridor.json", {}));
-  const auto a = check_exhaustive(exp1, opts(Initial::given, 1));
-  const auto b = check_exhaustive(exp1, opts(Initial::given, 2));
-  EXPECT_EQ(a.states, b.states);
-  EXPECT_EQ(a.transitions, b.transitions);
+  // Large enough (about 250,000 states) for both threads to take chunks.
+  const Scenario open = inline_scenario(
+      R"("map": {"rows": ["........", "........", "........", "........", "........", "........", "........", "........"]},
+         "agents": [{"name": "a", "start": [0, 0], "goal": [7, 7]}, {"name": "b", "start": [7, 0], "goal": [0, 7]},
+                    {"name": "c", "start": [3, 3], "goal": [4, 0]}])");
+  const Shield big(open);
+  for (Initial init : {Initial::given, Initial::all}) {
+    const auto a = check_exhaustive(big, opts(init, 1));
+    const auto b = check_exhaustive(big, opts(init, 2));
+    EXPECT_GT(a.states, 200'000u);
+    EXPECT_EQ(a.states, b.states);
+    EXPECT_EQ(a.transitions, b.transitions);
+    EXPECT_EQ(a.level_sizes, b.level_sizes);
+  }
 }
 
 TEST(Exhaustive, StateBudgetStopsBeforeAllocating) {

@@ -215,7 +215,8 @@ ojson make_certificate(const Shield& shield, const CertifyOptions& options, cons
   return c;
 }
 
-CertificateCheck check_certificate(const json& cert, const Scenario& sc, const std::string& file) {
+CertificateCheck check_certificate(const json& cert, const Scenario& sc, const std::string& file,
+                                   const CheckLimits& limits) {
   CertificateCheck out;
   auto problem = [&](std::string p) {
     out.ok = false;
@@ -260,31 +261,55 @@ CertificateCheck check_certificate(const json& cert, const Scenario& sc, const s
   }
   const Shield shield(sc, shield_options);
 
-  // Re-run the check with the certificate's method and options.
+  // Re-run the check as the certificate says it was run (the method asked
+  // for, W_0, the budget; threads within the CLI's range, a budget no larger
+  // than the caller allows), then rebuild the certificate and compare every
+  // field but the ones that depend on the machine or the thread schedule.
   CertifyOptions options;
-  options.method = method == "exhaustive" ? CertifyOptions::Choice::exhaustive : CertifyOptions::Choice::compositional;
+  const std::string requested = cert.contains("method_requested") && cert["method_requested"].is_string()
+                                    ? cert["method_requested"].get<std::string>()
+                                    : method;
+  if (requested == "auto") {
+    options.method = CertifyOptions::Choice::automatic;
+  } else if (requested == "exhaustive" || requested == "compositional") {
+    options.method =
+        requested == "exhaustive" ? CertifyOptions::Choice::exhaustive : CertifyOptions::Choice::compositional;
+  } else {
+    throw Error(errc::cert_malformed, {file, "/method_requested", 0, 0}, "auto, exhaustive or compositional");
+  }
   options.exhaustive.initial = initial == "all" ? Initial::all : Initial::given;
   if (stats.contains("max_states") && stats["max_states"].is_number_unsigned()) {
-    options.exhaustive.max_states = stats["max_states"].get<std::uint64_t>();
+    options.exhaustive.max_states = std::min(stats["max_states"].get<std::uint64_t>(), limits.max_states);
   }
   if (stats.contains("threads") && stats["threads"].is_number_unsigned()) {
-    options.exhaustive.threads = stats["threads"].get<unsigned>();
+    options.exhaustive.threads =
+        static_cast<unsigned>(std::clamp<std::uint64_t>(stats["threads"].get<std::uint64_t>(), 1, 256));
   }
   const CertifyRun run = certify(shield, options);
   if (std::string(to_string(run.verdict)) != verdict) {
     problem("the verdict is " + verdict + ", but re-checking gives " + std::string(to_string(run.verdict)));
   }
-  if (run.exhaustive) {
-    const auto expect = [&](std::string_view key, const json& value) {
-      if (!stats.contains(key) || stats.at(key) != value) {
-        problem("stats/" + std::string(key) + " is " + (stats.contains(key) ? stats.at(key).dump() : "missing") +
-                ", re-checking gives " + value.dump());
+  {
+    json expected = json::parse(make_certificate(shield, options, run).dump());
+    json given = cert;
+    for (json* c : {&expected, &given}) {
+      c->erase("tool");
+      if (c->contains("stats") && (*c)["stats"].is_object()) {
+        for (const char* k : {"seconds", "peak_memory_bytes", "enumerated_successors", "max_states", "threads"}) {
+          (*c)["stats"].erase(k);
+        }
       }
-    };
-    expect("states", run.exhaustive->states);
-    expect("transitions", run.exhaustive->transitions);
-    expect("depth", run.exhaustive->depth);
-    expect("level_sizes", run.exhaustive->level_sizes);
+    }
+    const json diff = json::diff(given, expected);
+    std::size_t shown = 0;
+    for (const auto& d : diff) {
+      if (shown++ == 8) {
+        problem("... and " + std::to_string(diff.size() - 8) + " more differences");
+        break;
+      }
+      problem("the certificate says " + std::string(d.value("op", "")) + " at " + d.value("path", "") +
+              (d.contains("value") ? "; re-checking gives " + d["value"].dump().substr(0, 120) : ""));
+    }
   }
 
   // Replay the counterexample through T with the shield.

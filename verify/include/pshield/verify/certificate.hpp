@@ -57,8 +57,13 @@ struct CertificateCheck {
 // verdict and figures by re-running the check, and the counterexample by
 // replaying it through the step function T with the shield. Throws
 // pshield::Error for a certificate that is not well-formed.
+struct CheckLimits {
+  // The re-run uses the certificate's budget, but never more than this.
+  std::uint64_t max_states = std::uint64_t{1} << 32;
+};
+
 [[nodiscard]] CertificateCheck check_certificate(const nlohmann::json& certificate, const Scenario& scenario,
-                                                 const std::string& file);
+                                                 const std::string& file, const CheckLimits& limits = {});
 
 // Peak resident memory of this process so far, in bytes (0 when unknown).
 [[nodiscard]] std::uint64_t peak_memory_bytes();

@@ -140,15 +140,22 @@ CompositionalResult compositional(const S& shield) {
             ++pr.configurations;
             s.positions[0] = p;
             s.positions[1] = q;
+            // Neighbours as the shield's observe() senses them; no coin
+            // believed present, whatever the range (the most permissive case).
+            auto permissive = [&](std::size_t who) {
+              Observation o = pair.observe(who, s, buf);
+              std::fill(buf.coin_believed.begin(), buf.coin_believed.end(), std::uint8_t{0});
+              return pair.allowed(o);
+            };
             s.on_grid.assign(2, 1);
-            const ActionMask mask_i = pair.allowed(pair.observe(0, s, buf));
-            const ActionMask mask_j = pair.allowed(pair.observe(1, s, buf));
+            const ActionMask mask_i = permissive(0);
+            const ActionMask mask_j = permissive(1);
             // Monotonicity at this configuration: seeing the other agent may
             // only remove actions.
             s.on_grid = {1, 0};
-            const ActionMask alone_i = pair.allowed(pair.observe(0, s, buf));
+            const ActionMask alone_i = permissive(0);
             s.on_grid = {0, 1};
-            const ActionMask alone_j = pair.allowed(pair.observe(1, s, buf));
+            const ActionMask alone_j = permissive(1);
             if ((mask_i & ~alone_i) != 0 || (mask_j & ~alone_j) != 0) {
               inconclusive("the shield is not monotone: seeing a neighbour allows a move it forbids alone at " +
                            to_string(cp));

@@ -107,7 +107,9 @@ class Exhaustive {
     for (std::size_t i = 0; i < n_; ++i) {
       std::uint64_t m = 0;
       if (const auto* t = std::get_if<CoinTask>(&sc_.agents()[i].task)) {
-        for (std::size_t c = 0; c < sc_.coins().size(); ++c) {
+        // More than 63 coins never fit the index (run() refuses them); keep
+        // the shifts defined meanwhile.
+        for (std::size_t c = 0; c < std::min<std::size_t>(sc_.coins().size(), 63); ++c) {
           if (sc_.coins()[c].colour == t->colour) m |= std::uint64_t{1} << c;
         }
       }
@@ -444,6 +446,7 @@ ExhaustiveResult Exhaustive<S>::run() {
     }
     if (witness) {
       res.verdict = Verdict::violated;
+      res.depth = level;  // the level whose expansion broke the property
       res.counterexample = reconstruct(witness->first, level, witness->second);
       break;
     }
