@@ -59,13 +59,7 @@ void register_certify(CLI::App& app, Common& common, Action& action) {
       const CertifyRun run = certify(shield, options);
       progress.finish();
       const std::string text = make_certificate(shield, options, run).dump(2) + "\n";
-      if (opts->out.empty()) {
-        std::cout << text;
-      } else {
-        std::ofstream f(opts->out, std::ios::binary);
-        f << text;
-        if (!f) throw Error(errc::io_read, {opts->out, {}, 0, 0}, "cannot write the certificate");
-      }
+      write_output(opts->out, text);
       if (!common.quiet) {
         std::cerr << scenario.name() << ": " << to_string(run.verdict) << " (" << to_string(run.method);
         if (run.exhaustive) {

@@ -29,6 +29,10 @@ struct Common {
 
 void add_common_options(CLI::App& sub, Common& common);
 
+// Writes text to the file, or to stdout when the path is empty; throws
+// pshield.io.E001 when the file cannot be written.
+void write_output(const std::string& path, const std::string& text);
+
 void register_validate(CLI::App& app, Common& common, Action& action);
 void register_show(CLI::App& app, Common& common, Action& action);
 void register_scen_gen(CLI::App& app, Common& common, Action& action);

@@ -46,13 +46,7 @@ void register_export(CLI::App& app, Common& common, Action& action) {
         const JointGraph graph = build_joint_graph(shield, initial, opts->max_states);
         text = opts->format == "dot" ? joint_graph_dot(scenario, graph) : joint_graph_graphml(scenario, graph);
       }
-      if (opts->out.empty()) {
-        std::cout << text;
-      } else {
-        std::ofstream f(opts->out, std::ios::binary);
-        f << text;
-        if (!f) throw Error(errc::io_read, {opts->out, {}, 0, 0}, "cannot write the model");
-      }
+      write_output(opts->out, text);
       if (!common.quiet && !opts->out.empty()) {
         std::cerr << scenario.name() << ": wrote " << opts->format << " (initial " << opts->initial << ") to "
                   << opts->out << '\n';

@@ -1,3 +1,4 @@
+#include <fstream>
 #include <iostream>
 
 #include "command.hpp"
@@ -17,6 +18,16 @@ void add_common_options(CLI::App& sub, Common& common) {
   sub.add_option("--map-path", common.map_path,
                  "Folder to search for map and .scen files (before PSHIELD_MAP_PATH); repeatable");
   sub.add_flag("-q,--quiet", common.quiet, "Print nothing but errors");
+}
+
+void write_output(const std::string& path, const std::string& text) {
+  if (path.empty()) {
+    std::cout << text;
+    return;
+  }
+  std::ofstream f(path, std::ios::binary);
+  f << text;
+  if (!f) throw pshield::Error(pshield::errc::io_read, {path, {}, 0, 0}, "cannot write the file");
 }
 
 }  // namespace pshield::cli

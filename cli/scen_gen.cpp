@@ -28,14 +28,9 @@ void register_scen_gen(CLI::App& app, Common& common, Action& action) {
       const Grid grid = read_movingai_map(path);
       const auto entries = generate_scen(grid, path.filename().string(), opts->count, opts->seed);
       const std::string text = write_movingai_scen(entries);
-      if (opts->out.empty()) {
-        std::cout << text;
-      } else {
-        std::ofstream f(opts->out, std::ios::binary);
-        f << text;
-        if (!f) throw Error(errc::io_read, {opts->out, {}, 0, 0}, "cannot write the file");
-        if (!common.quiet) std::cerr << "wrote " << entries.size() << " agents to " << opts->out << '\n';
-      }
+      write_output(opts->out, text);
+      if (!opts->out.empty() && !common.quiet)
+        std::cerr << "wrote " << entries.size() << " agents to " << opts->out << '\n';
       return kExitOk;
     };
   });

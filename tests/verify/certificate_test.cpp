@@ -4,13 +4,12 @@
 
 #include "pshield/models/scenario_io.hpp"
 #include "test_support.hpp"
+#include "verify_support.hpp"
 
 namespace pshield {
 namespace {
 
-Scenario good(const char* name) {
-  return load_scenario(std::filesystem::path(PSHIELD_TEST_DATA_DIR) / "good" / name, MapSearchPath{});
-}
+using test::good;
 
 nlohmann::json certificate_for(const Scenario& sc, CertifyOptions::Choice method, Initial initial = Initial::given) {
   const Shield shield(sc);

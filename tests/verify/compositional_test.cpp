@@ -7,13 +7,12 @@
 #include "pshield/models/movingai.hpp"
 #include "pshield/models/scenario_io.hpp"
 #include "test_support.hpp"
+#include "verify_support.hpp"
 
 namespace pshield {
 namespace {
 
-Scenario good(const char* name) {
-  return load_scenario(std::filesystem::path(PSHIELD_TEST_DATA_DIR) / "good" / name, MapSearchPath{});
-}
+using test::good;
 
 TEST(Compositional, CertifiesAgentsThatMeetTheSensingCondition) {
   for (const char* name :

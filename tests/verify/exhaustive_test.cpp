@@ -5,22 +5,14 @@
 
 #include "pshield/models/scenario_io.hpp"
 #include "test_support.hpp"
+#include "verify_support.hpp"
 
 namespace pshield {
 namespace {
 
-ExhaustiveOptions opts(Initial initial = Initial::given, unsigned threads = 1,
-                       std::uint64_t max_states = std::uint64_t{1} << 32) {
-  ExhaustiveOptions o;
-  o.initial = initial;
-  o.threads = threads;
-  o.max_states = max_states;
-  return o;
-}
+using test::opts;
 
-Scenario good(const char* name) {
-  return load_scenario(std::filesystem::path(PSHIELD_TEST_DATA_DIR) / "good" / name, MapSearchPath{});
-}
+using test::good;
 
 Scenario inline_scenario(const std::string& body) {
   return parse_scenario(R"({"format": "pshield-scenario/1", "name": "t", )" + body + "}", "t.json", ".");

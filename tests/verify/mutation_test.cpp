@@ -10,18 +10,12 @@
 #include "pshield/verify/compositional.hpp"
 #include "pshield/verify/exhaustive.hpp"
 #include "test_support.hpp"
+#include "verify_support.hpp"
 
 namespace pshield {
 namespace {
 
-ExhaustiveOptions opts(Initial initial = Initial::given, unsigned threads = 1,
-                       std::uint64_t max_states = std::uint64_t{1} << 32) {
-  ExhaustiveOptions o;
-  o.initial = initial;
-  o.threads = threads;
-  o.max_states = max_states;
-  return o;
-}
+using test::opts;
 
 struct MutantCase {
   test::Flaw flaw;

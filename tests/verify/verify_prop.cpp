@@ -6,18 +6,12 @@
 
 #include "pshield/verify/certificate.hpp"
 #include "random_scenario.hpp"
+#include "verify_support.hpp"
 
 namespace pshield {
 namespace {
 
-ExhaustiveOptions opts(Initial initial = Initial::given, unsigned threads = 1,
-                       std::uint64_t max_states = std::uint64_t{1} << 32) {
-  ExhaustiveOptions o;
-  o.initial = initial;
-  o.threads = threads;
-  o.max_states = max_states;
-  return o;
-}
+using test::opts;
 
 test::RandomLimits small() {
   test::RandomLimits l;

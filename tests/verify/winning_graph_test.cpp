@@ -7,13 +7,12 @@
 #include "pshield/synth/winning.hpp"
 #include "pshield/verify/exhaustive.hpp"
 #include "test_support.hpp"
+#include "verify_support.hpp"
 
 namespace pshield {
 namespace {
 
-Scenario good(const char* name) {
-  return load_scenario(std::filesystem::path(PSHIELD_TEST_DATA_DIR) / "good" / name, MapSearchPath{});
-}
+using test::good;
 
 TEST(WinningGraph, AgreesWithTheExhaustiveChecker) {
   for (const char* name : {"two_agents_see_each_other.json", "coin_hazard_passage.json",
