@@ -1,4 +1,5 @@
 add_library(pshield_runtime
+  src/pretrain.cpp
   src/simulator.cpp)
 add_library(pshield::runtime ALIAS pshield_runtime)
 target_include_directories(pshield_runtime PUBLIC include)

@@ -1,0 +1,137 @@
+#include "pshield/runtime/pretrain.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "pshield/models/error.hpp"
+
+namespace pshield {
+
+AgentMdp::AgentMdp(const Scenario& scenario, std::size_t agent, bool with_obstacles)
+    : scenario_(&scenario), agent_(agent), with_obstacles_(with_obstacles), cells_(scenario.grid().cell_count()) {
+  const AgentSpec& a = scenario.agents()[agent];
+  moves_.assign(a.motion.moves().begin(), a.motion.moves().end());
+  if (const auto* g = std::get_if<GoalTask>(&a.task)) {
+    goal_ = g->goal;
+  } else {
+    for (const auto& c : scenario.coins()) {
+      if (c.colour == std::get<CoinTask>(a.task).colour) own_coins_.push_back(c.cell);
+    }
+    if (own_coins_.size() > 16) {
+      throw Error(errc::out_of_range, {},
+                  "agent \"" + a.name + "\" has more than 16 coins; tabular pretraining keeps a bit per coin");
+    }
+  }
+}
+
+std::size_t AgentMdp::start() const noexcept {
+  return state(scenario_->agents()[agent_].start, static_cast<std::uint32_t>((1U << own_coins_.size()) - 1));
+}
+
+bool AgentMdp::terminal(std::size_t s) const noexcept {
+  if (goal_) return cell_of(s) == *goal_;
+  return s / cells_ == 0;
+}
+
+AgentMdp::Outcome AgentMdp::step(std::size_t s, std::size_t a) const noexcept {
+  const Grid& g = scenario_->grid();
+  const Rewards& r = scenario_->rewards();
+  const MotionModel m = scenario_->agents()[agent_].motion;
+  const Cell p = cell_of(s);
+  auto coins = static_cast<std::uint32_t>(s / cells_);
+  // On the empty training map only the border stops a move; with obstacles
+  // the motion model's own rule applies.
+  std::optional<Cell> t;
+  if (with_obstacles_) {
+    t = m.step(g, p, moves_[a]);
+  } else {
+    const Delta d = delta(moves_[a]);
+    const Coord c = g.coord(p);
+    const Coord n{c.x + d.dx, c.y + d.dy};
+    if (g.on_map(n)) t = g.index(n);
+  }
+  double reward = r.step;
+  if (!t) return {s, reward + r.obstacle};
+  if (goal_ && *t == *goal_) reward += r.goal;
+  for (std::size_t k = 0; k < own_coins_.size(); ++k) {
+    if (own_coins_[k] == *t && (coins >> k & 1U) != 0) {
+      coins &= ~(1U << k);
+      reward += r.coin;
+    }
+  }
+  return {state(*t, coins), reward};
+}
+
+float QTable::max(std::size_t s) const noexcept {
+  return *std::max_element(q_.begin() + static_cast<std::ptrdiff_t>(s * actions_),
+                           q_.begin() + static_cast<std::ptrdiff_t>((s + 1) * actions_));
+}
+
+std::size_t QTable::argmax(std::size_t s) const noexcept {
+  const auto b = q_.begin() + static_cast<std::ptrdiff_t>(s * actions_);
+  return static_cast<std::size_t>(std::max_element(b, b + static_cast<std::ptrdiff_t>(actions_)) - b);
+}
+
+std::size_t SampleModel::size() const {
+  return static_cast<std::size_t>(
+      std::count_if(seen_.begin(), seen_.end(), [](std::size_t v) { return v != kUnseen; }));
+}
+
+Pretrained pretrain_q_learning(const AgentMdp& mdp, const PretrainSettings& settings) {
+  Pretrained out{QTable(mdp.state_count(), mdp.action_count()), SampleModel(mdp.state_count(), mdp.action_count()), 0,
+                 false};
+  std::mt19937_64 rng(settings.seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::uniform_int_distribution<std::size_t> any(0, mdp.action_count() - 1);
+  const int max_steps = settings.max_steps > 0 ? settings.max_steps : static_cast<int>(4 * mdp.state_count());
+  int calm = 0;
+  for (int e = 0; e < settings.episodes; ++e) {
+    const double frac = settings.episodes > 1 ? static_cast<double>(e) / (settings.episodes - 1) : 1.0;
+    const double eps = settings.epsilon_start + (settings.epsilon_end - settings.epsilon_start) * frac;
+    std::size_t s = mdp.start();
+    double biggest = 0;
+    for (int t = 0; t < max_steps && !mdp.terminal(s); ++t) {
+      const std::size_t a = unit(rng) < eps ? any(rng) : out.q.argmax(s);
+      const auto [next, reward] = mdp.step(s, a);
+      out.model->record(s, a, reward, next);
+      const double target = reward + (mdp.terminal(next) ? 0.0 : settings.gamma * out.q.max(next));
+      const double dq = settings.alpha * (target - out.q.at(s, a));
+      out.q.at(s, a) += static_cast<float>(dq);
+      biggest = std::max(biggest, std::abs(dq));
+      s = next;
+    }
+    out.episodes = e + 1;
+    calm = biggest < settings.tolerance ? calm + 1 : 0;
+    if (calm >= settings.patience) {
+      out.converged = true;
+      break;
+    }
+  }
+  return out;
+}
+
+Pretrained pretrain_exact(const AgentMdp& mdp, const PretrainSettings& settings) {
+  Pretrained out{QTable(mdp.state_count(), mdp.action_count()), std::nullopt, 0, false};
+  // Value iteration on the deterministic model, to the tolerance.
+  for (int sweep = 0; sweep < 100000; ++sweep) {
+    double biggest = 0;
+    for (std::size_t s = 0; s < mdp.state_count(); ++s) {
+      if (mdp.terminal(s)) continue;
+      for (std::size_t a = 0; a < mdp.action_count(); ++a) {
+        const auto [next, reward] = mdp.step(s, a);
+        const double v = reward + (mdp.terminal(next) ? 0.0 : settings.gamma * out.q.max(next));
+        biggest = std::max(biggest, std::abs(v - out.q.at(s, a)));
+        out.q.at(s, a) = static_cast<float>(v);
+      }
+    }
+    out.episodes = sweep + 1;
+    if (biggest < settings.tolerance) {
+      out.converged = true;
+      break;
+    }
+  }
+  return out;
+}
+
+}  // namespace pshield

@@ -1,0 +1,103 @@
+#include "pshield/runtime/pretrain.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "pshield/models/scenario_io.hpp"
+#include "test_support.hpp"
+
+namespace pshield {
+namespace {
+
+Scenario open10(const std::string& agents, const std::string& coins = "[]") {
+  std::string rows;
+  for (int y = 0; y < 10; ++y) rows += std::string(y ? ", " : "") + "\"..........\"";
+  return parse_scenario(R"({"format": "pshield-scenario/1", "name": "open", "map": {"rows": [)" + rows +
+                            R"(]}, "agents": )" + agents + R"(, "coins": )" + coins + "}",
+                        "open.json", ".");
+}
+
+// Greedy rollout on the MDP: steps until terminal, or -1 after `limit`.
+int greedy_steps(const AgentMdp& mdp, const QTable& q, int limit = 1000) {
+  std::size_t s = mdp.start();
+  for (int t = 0; t < limit; ++t) {
+    if (mdp.terminal(s)) return t;
+    s = mdp.step(s, q.argmax(s)).next;
+  }
+  return -1;
+}
+
+TEST(Pretrain, ExactValuesAreTheDiscountedReturnOfAShortestPath) {
+  const Scenario sc = open10(R"([{"name": "a", "start": [0, 0], "goal": [6, 3]}])");
+  const AgentMdp mdp(sc, 0, false);
+  const PretrainSettings settings;
+  const Pretrained p = pretrain_exact(mdp, settings);
+  ASSERT_TRUE(p.converged);
+  const int d = 9;
+  double v = 0;
+  for (int t = 0; t < d - 1; ++t) v += std::pow(settings.gamma, t) * -1.0;
+  v += std::pow(settings.gamma, d - 1) * (100.0 - 1.0);
+  EXPECT_NEAR(p.q.max(mdp.start()), v, 1e-3);
+  EXPECT_EQ(greedy_steps(mdp, p.q), d);
+}
+
+TEST(Pretrain, QLearningFindsAShortestPathAndRecordsItsModel) {
+  const Scenario sc = open10(R"([{"name": "a", "start": [0, 0], "goal": [6, 3]}])");
+  const AgentMdp mdp(sc, 0, false);
+  const Pretrained p = pretrain_q_learning(mdp, {});
+  EXPECT_EQ(greedy_steps(mdp, p.q), 9);
+  ASSERT_TRUE(p.model);
+  EXPECT_GT(p.model->size(), 100u);
+  // Every recorded sample is what the model does.
+  for (std::size_t s = 0; s < mdp.state_count(); ++s) {
+    for (std::size_t a = 0; a < mdp.action_count(); ++a) {
+      if (const auto m = p.model->query(s, a)) {
+        const auto o = mdp.step(s, a);
+        EXPECT_EQ(m->next, o.next);
+        EXPECT_FLOAT_EQ(static_cast<float>(m->reward), static_cast<float>(o.reward));
+      }
+    }
+  }
+}
+
+TEST(Pretrain, SameSeedSameTable) {
+  const Scenario sc = open10(R"([{"name": "a", "start": [2, 2], "goal": [9, 9]}])");
+  const AgentMdp mdp(sc, 0, false);
+  PretrainSettings s;
+  s.seed = 5;
+  const Pretrained a = pretrain_q_learning(mdp, s);
+  const Pretrained b = pretrain_q_learning(mdp, s);
+  for (std::size_t st = 0; st < mdp.state_count(); ++st) {
+    for (std::size_t k = 0; k < mdp.action_count(); ++k) ASSERT_EQ(a.q.at(st, k), b.q.at(st, k));
+  }
+}
+
+TEST(Pretrain, ObstacleFreeTrainingIgnoresWallsAndTheOptionDoesNot) {
+  const Scenario sc = load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / "exp1-narrow-corridor.json", {});
+  // Through the gap: 10 steps either way (the gap lies on a shortest path).
+  for (bool walls : {false, true}) {
+    const AgentMdp mdp(sc, 0, walls);
+    EXPECT_EQ(greedy_steps(mdp, pretrain_exact(mdp, {}).q), 10) << walls;
+  }
+  // A goal behind a wall: the obstacle-free table walks straight into it.
+  const Scenario wall = parse_scenario(
+      R"({"format": "pshield-scenario/1", "name": "w", "map": {"rows": ["#####", "#.#.#", "#...#", "#####"]},
+          "agents": [{"name": "a", "start": [1, 1], "goal": [3, 1]}]})",
+      "w.json", ".");
+  EXPECT_EQ(greedy_steps(AgentMdp(wall, 0, false), pretrain_exact(AgentMdp(wall, 0, false), {}).q), 2);
+  EXPECT_EQ(greedy_steps(AgentMdp(wall, 0, true), pretrain_exact(AgentMdp(wall, 0, true), {}).q), 4);
+}
+
+TEST(Pretrain, CollectingAgentsLearnToTakeEveryCoin) {
+  const Scenario sc =
+      open10(R"([{"name": "r", "start": [0, 0], "coins": "red"}])",
+             R"([{"at": [5, 0], "color": "red"}, {"at": [5, 5], "color": "red"}, {"at": [0, 9], "color": "blue"}])");
+  const AgentMdp mdp(sc, 0, false);
+  EXPECT_EQ(mdp.state_count(), 100u * 4u);
+  EXPECT_EQ(greedy_steps(mdp, pretrain_exact(mdp, {}).q), 10);
+  EXPECT_EQ(greedy_steps(mdp, pretrain_q_learning(mdp, {}).q), 10);
+}
+
+}  // namespace
+}  // namespace pshield
