@@ -1,4 +1,5 @@
 add_library(pshield_runtime
+  src/baselines.cpp
   src/pretrain.cpp
   src/simulator.cpp)
 add_library(pshield::runtime ALIAS pshield_runtime)

@@ -29,7 +29,7 @@ run() {
 # --version and --help everywhere
 run 0 --version && grep -q '^pshield [0-9]\+\.[0-9]\+\.[0-9]\+$' "$tmp/out" || fail "--version output: $(cat "$tmp/out")"
 run 0 --help && grep -q 'validate' "$tmp/out" || fail "--help lists no subcommands"
-for sub in validate show scen-gen certify check-cert export; do
+for sub in validate show scen-gen certify check-cert export run; do
   run 0 "$sub" --help && grep -qi 'usage' "$tmp/out" || fail "$sub --help prints no usage"
 done
 run 2 no-such-command
@@ -116,6 +116,21 @@ run 0 export "$bad" --format dot && grep -q '^digraph' "$tmp/out" || fail "dot e
 run 2 export "$src"/examples/exp2-symmetric.json --format dot --max-states 100 && grep -q 'pshield.verify.E001' "$tmp/err" || fail "graph export budget"
 run 0 export "$bad" --format promela -o "$tmp/m.pml" --quiet && grep -q 'assert' "$tmp/m.pml" || fail "promela export"
 run 2 export "$bad" --format xml
+
+# run: a summary per episode and the means; --json is one object; same seed, same trace
+run 0 run "$src"/examples/exp1-narrow-corridor.json --method mis --episodes 2 --json
+"$py" - "$tmp/out" <<'PY' || fail "run --json"
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["method"] == "mis" and len(r["episodes"]) == 2
+assert all(e["collisions"] == 0 for e in r["episodes"])
+assert r["mean"]["t_pre_s"] > 0 and "t_dep_s" in r["mean"]
+PY
+run 0 run "$src"/examples/exp2-symmetric.json --method random --seed 4 --episodes 1 --trace "$tmp/t1.json" --quiet
+run 0 run "$src"/examples/exp2-symmetric.json --method random --seed 4 --episodes 1 --trace "$tmp/t2.json" --quiet
+cmp -s "$tmp/t1.json" "$tmp/t2.json" || fail "run: same seed, different traces"
+grep -q '"format": "pshield-trace/1"' "$tmp/t1.json" || fail "run: trace format"
+run 2 run "$src"/examples/exp1-narrow-corridor.json --method ours
 
 # every certificate written above matches the certificate schema
 "$py" "$src/tests/schema/check_certificates.py" "$src" "$tmp/exp1.cert" "$tmp/bad.cert" "$tmp/exp3.cert" ||

@@ -134,3 +134,47 @@ TEST(SimulatorProp, CoveredAtLeastOneHundredThousandAgentSteps) {
 
 }  // namespace
 }  // namespace pshield
+
+#include "pshield/runtime/baselines.hpp"
+
+namespace pshield {
+namespace {
+
+// The head-on meeting of the runtime issue: a corridor with one passing bay.
+// MIS (greedy on Q^tr, stay as backup) deadlocks for every seed.
+TEST(Mis, StaysStuckInAHeadOnCorridorMeeting) {
+  const Scenario sc = parse_scenario(
+      R"({"format": "pshield-scenario/1", "name": "head-on", "map": {"rows": ["#######", "#.....#", "###.###", "#######"]},
+          "agents": [{"name": "a", "start": [1, 1], "goal": [5, 1]}, {"name": "b", "start": [5, 1], "goal": [1, 1]}],
+          "episode": {"max_steps": 100}})",
+      "head-on.json", ".");
+  const Shield shield(sc);
+  int reached = 0;
+  for (std::uint64_t seed = 1; seed <= 100; ++seed) {
+    PretrainSettings settings;
+    settings.seed = seed;
+    const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::q_learning, settings);
+    MisController mis(fleet);
+    const Episode ep = run_episode(shield, mis, {.seed = seed, .record_trace = false});
+    EXPECT_EQ(ep.result.collisions, 0u);
+    if (ep.result.steps) ++reached;
+  }
+  EXPECT_EQ(reached, 0);
+}
+
+TEST(Mis, AloneItFollowsItsTrainedPolicyToTheGoal) {
+  const Scenario sc = parse_scenario(
+      R"({"format": "pshield-scenario/1", "name": "one", "map": {"rows": ["......", "......", "......"]},
+          "agents": [{"name": "a", "start": [0, 0], "goal": [5, 2]}]})",
+      "one.json", ".");
+  const Shield shield(sc);
+  const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::exact, {});
+  MisController mis(fleet);
+  const Episode ep = run_episode(shield, mis, {.seed = 1, .record_trace = false});
+  ASSERT_TRUE(ep.result.steps);
+  EXPECT_EQ(*ep.result.steps, 7);
+  EXPECT_GT(fleet.seconds, 0.0);
+}
+
+}  // namespace
+}  // namespace pshield

@@ -1,0 +1,135 @@
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "command.hpp"
+#include "progress.hpp"
+#include "pshield/models/scenario_io.hpp"
+#include "pshield/runtime/baselines.hpp"
+
+namespace pshield::cli {
+
+void register_run(CLI::App& app, Common& common, Action& action) {
+  struct Options {
+    std::string scenario;
+    std::string method = "mis";
+    std::string pretrain = "q-learning";
+    bool with_obstacles = false;
+    int episodes = 10;
+    std::uint64_t seed = 1;
+    std::string trace;
+    bool json = false;
+  };
+  auto opts = std::make_shared<Options>();
+  auto* sub = app.add_subcommand(
+      "run", "Run shielded episodes in the simulator and report return, steps, success, collisions, T_pre and T_dep");
+  sub->add_option("scenario", opts->scenario, "Scenario file (.json)")->required();
+  sub->add_option("--method", opts->method,
+                  "mis (greedy on the pretrained Q-table, shield with stay), greedy (shortest path on the static map), "
+                  "random (uniform proposals)")
+      ->check(CLI::IsMember({"mis", "greedy", "random"}))
+      ->capture_default_str();
+  sub->add_option("--pretrain", opts->pretrain, "How mis gets Q^tr: q-learning or exact (value iteration)")
+      ->check(CLI::IsMember({"q-learning", "exact"}))
+      ->capture_default_str();
+  sub->add_flag("--with-obstacles", opts->with_obstacles, "Pretrain on the real map instead of an empty one");
+  sub->add_option("--episodes", opts->episodes, "Number of episodes")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  sub->add_option("--seed", opts->seed, "Seed of episode 0 (episode k uses seed + k); same seed, same trace")
+      ->capture_default_str();
+  sub->add_option("--trace", opts->trace, "Write the pshield-trace/1 of episode 0 to this file");
+  sub->add_flag("--json", opts->json, "Print one JSON object instead of a table");
+  add_common_options(*sub, common);
+  sub->callback([opts, &common, &action] {
+    action = [opts, &common]() -> int {
+      const Scenario scenario = load_scenario(opts->scenario, common.search_path());
+      const Shield shield(scenario);
+      std::optional<PretrainedFleet> fleet;
+      std::unique_ptr<Controller> controller;
+      double t_pre = 0;
+      if (opts->method == "mis") {
+        PretrainSettings settings;
+        settings.with_obstacles = opts->with_obstacles;
+        settings.seed = opts->seed;
+        fleet = pretrain_fleet(scenario, opts->pretrain == "exact" ? PretrainMethod::exact : PretrainMethod::q_learning,
+                               settings);
+        t_pre = fleet->seconds;
+        controller = std::make_unique<MisController>(*fleet);
+      } else if (opts->method == "greedy") {
+        controller = std::make_unique<GreedyController>();
+      } else {
+        controller = std::make_unique<RandomController>();
+      }
+      nlohmann::ordered_json episodes = nlohmann::ordered_json::array();
+      double sum_return = 0;
+      double sum_success = 0;
+      double sum_dep = 0;
+      double sum_steps = 0;
+      int finished = 0;
+      std::uint64_t collisions = 0;
+      ProgressLine progress(common.quiet || opts->json);
+      for (int e = 0; e < opts->episodes; ++e) {
+        progress.update("run: episode " + std::to_string(e + 1) + " of " + std::to_string(opts->episodes));
+        const Episode ep = run_episode(
+            shield, *controller,
+            {.seed = opts->seed + static_cast<std::uint64_t>(e), .record_trace = e == 0 && !opts->trace.empty()});
+        if (e == 0 && !opts->trace.empty()) write_output(opts->trace, ep.trace.dump(1) + "\n");
+        const EpisodeResult& r = ep.result;
+        const double success = static_cast<double>(std::count(r.success.begin(), r.success.end(), true)) /
+                               static_cast<double>(r.success.size());
+        episodes.push_back({{"seed", opts->seed + static_cast<std::uint64_t>(e)},
+                            {"return", r.total_return},
+                            {"steps", r.steps ? nlohmann::ordered_json(*r.steps) : nlohmann::ordered_json(nullptr)},
+                            {"success", success},
+                            {"collisions", r.collisions},
+                            {"interventions", r.interventions},
+                            {"t_pre_s", t_pre},
+                            {"t_dep_s", r.decision_seconds}});
+        sum_return += r.total_return;
+        sum_success += success;
+        sum_dep += r.decision_seconds;
+        collisions += r.collisions;
+        if (r.steps) {
+          sum_steps += *r.steps;
+          ++finished;
+        }
+      }
+      progress.finish();
+      const double n = opts->episodes;
+      nlohmann::ordered_json mean = {{"return", sum_return / n},
+                                     {"steps", finished == opts->episodes ? nlohmann::ordered_json(sum_steps / n)
+                                                                          : nlohmann::ordered_json(nullptr)},
+                                     {"success", sum_success / n},
+                                     {"collisions", static_cast<double>(collisions) / n},
+                                     {"t_pre_s", t_pre},
+                                     {"t_dep_s", sum_dep / n}};
+      if (opts->json) {
+        std::cout << nlohmann::ordered_json{{"scenario", scenario.name()},
+                                            {"method", opts->method},
+                                            {"episodes", episodes},
+                                            {"mean", mean}}
+                         .dump(2)
+                  << '\n';
+      } else if (!common.quiet) {
+        std::printf("%s, %s, %d episodes\n", scenario.name().c_str(), opts->method.c_str(), opts->episodes);
+        std::printf("  %-8s %10s %8s %8s %10s %10s\n", "seed", "return", "steps", "success", "collisions", "t_dep_s");
+        for (const auto& e : episodes) {
+          const std::string steps = e["steps"].is_null() ? "inf" : std::to_string(e["steps"].get<int>());
+          std::printf("  %-8llu %10.1f %8s %8.2f %10llu %10.4f\n",
+                      static_cast<unsigned long long>(e["seed"].get<std::uint64_t>()), e["return"].get<double>(),
+                      steps.c_str(), e["success"].get<double>(),
+                      static_cast<unsigned long long>(e["collisions"].get<std::uint64_t>()),
+                      e["t_dep_s"].get<double>());
+        }
+        std::printf("  mean: return %.1f, steps %s, success %.2f, collisions %.2f, T_pre %.4f s, T_dep %.4f s\n",
+                    mean["return"].get<double>(),
+                    mean["steps"].is_null() ? "inf" : std::to_string(mean["steps"].get<double>()).c_str(),
+                    mean["success"].get<double>(), mean["collisions"].get<double>(), t_pre, sum_dep / n);
+      }
+      return kExitOk;
+    };
+  });
+}
+
+}  // namespace pshield::cli

@@ -1,0 +1,44 @@
+#include "pshield/runtime/baselines.hpp"
+
+namespace pshield {
+
+PretrainedFleet pretrain_fleet(const Scenario& scenario, PretrainMethod method, const PretrainSettings& settings) {
+  PretrainedFleet fleet;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < scenario.agents().size(); ++i) {
+    fleet.mdps.emplace_back(scenario, i, settings.with_obstacles);
+    PretrainSettings s = settings;
+    s.seed = settings.seed + i;  // one stream per agent, all from the user's seed
+    fleet.tables.push_back(method == PretrainMethod::exact ? pretrain_exact(fleet.mdps.back(), s)
+                                                           : pretrain_q_learning(fleet.mdps.back(), s));
+  }
+  fleet.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return fleet;
+}
+
+void MisController::reset(const Scenario& scenario, std::uint64_t /*seed*/) {
+  scenario_ = &scenario;
+  coins_left_.assign(scenario.agents().size(), 0);
+  for (std::size_t i = 0; i < scenario.agents().size(); ++i) {
+    const std::size_t s = fleet_.mdps[i].start();
+    coins_left_[i] = static_cast<std::uint32_t>(s / scenario.grid().cell_count());
+  }
+}
+
+Action MisController::propose(std::size_t agent, const Observation& o) {
+  const AgentMdp& mdp = fleet_.mdps[agent];
+  // An agent knows which of its coins it has taken: the ones on cells it has
+  // stood on, and the ones it sees gone.
+  if (const auto* task = std::get_if<CoinTask>(&scenario_->agents()[agent].task)) {
+    std::size_t k = 0;
+    for (std::size_t c = 0; c < scenario_->coins().size(); ++c) {
+      if (scenario_->coins()[c].colour != task->colour) continue;
+      if (scenario_->coins()[c].cell == o.self || o.coin_believed[c] == 0) coins_left_[agent] &= ~(1U << k);
+      ++k;
+    }
+  }
+  const std::size_t s = mdp.state(o.self, coins_left_[agent]);
+  return mdp.action(fleet_.tables[agent].q.argmax(s));
+}
+
+}  // namespace pshield
