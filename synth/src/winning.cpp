@@ -30,23 +30,27 @@ std::string action_label(const std::vector<Action>& a) {
   return out;
 }
 
-// Agent i's choices at s: its distinct targets with an action that takes it
-// there (what the shield allows; unshielded agents try every move).
-std::vector<std::pair<Cell, Action>> choices(const Shield& shield, const JointState& s, std::size_t i,
-                                             ObservationBuffer& buf, bool& attempts_unsafe) {
+// Agent i's choices at s: an action for each distinct attempted target (what
+// the shield allows; unshielded agents try every move). An attempt into a
+// wall or a present hazard is kept: the world leaves the agent in place, and
+// the transition is marked unsafe.
+struct Choice {
+  Cell target;
+  Action action;
+  bool unsafe;
+};
+
+std::vector<Choice> choices(const Shield& shield, const JointState& s, std::size_t i, ObservationBuffer& buf) {
   const Scenario& sc = shield.scenario();
-  std::vector<std::pair<Cell, Action>> out{{s.positions[i], Action::stay}};
+  std::vector<Choice> out{{s.positions[i], Action::stay, false}};
   if (s.on_grid[i] == 0 || agent_done(sc, s, i)) return out;
   const AgentSpec& a = sc.agents()[i];
   const ActionMask mask = a.shielded ? shield.allowed(shield.observe(i, s, buf)) : ActionMask{0xFFFF};
   for (Action m : a.motion.moves()) {
     if ((mask & (ActionMask{1} << static_cast<int>(m))) == 0) continue;
     const auto t = a.motion.step(sc.grid(), s.positions[i], m);
-    if (!t || is_hazard_for(sc, i, *t, s.coin_present)) {
-      attempts_unsafe = true;
-      continue;
-    }
-    out.emplace_back(*t, m);
+    const bool unsafe = !t || is_hazard_for(sc, i, *t, s.coin_present);
+    out.push_back({unsafe ? s.positions[i] : *t, m, unsafe});
   }
   return out;
 }
@@ -101,22 +105,24 @@ JointGraph build_joint_graph(const Shield& shield, Initial initial, std::size_t 
     const std::size_t end = out.states.size();
     for (std::size_t id = begin; id < end; ++id) {
       const JointState s = out.states[id];
-      bool unsafe = false;
-      std::vector<std::vector<std::pair<Cell, Action>>> per(n);
-      for (std::size_t i = 0; i < n; ++i) per[i] = choices(shield, s, i, buf, unsafe);
+      std::vector<std::vector<Choice>> per(n);
+      for (std::size_t i = 0; i < n; ++i) per[i] = choices(shield, s, i, buf);
       std::vector<std::size_t> pick(n, 0);
       for (;;) {
         std::vector<Action> acts(n);
-        for (std::size_t i = 0; i < n; ++i) acts[i] = per[i][pick[i]].second;
+        bool attempts_unsafe = false;
+        for (std::size_t i = 0; i < n; ++i) {
+          acts[i] = per[i][pick[i]].action;
+          attempts_unsafe = attempts_unsafe || per[i][pick[i]].unsafe;
+        }
         const StepResult r = step(sc, s, acts);
-        const bool safe = r.conflicts.empty() && !check_state(sc, r.next);
+        const bool safe = !attempts_unsafe && r.conflicts.empty() && !check_state(sc, r.next);
         const std::uint32_t to = add(r.next, level + 1);
         out.edges.push_back({static_cast<std::uint32_t>(id), to, acts, safe});
         std::size_t k = 0;
         while (k < n && ++pick[k] == per[k].size()) pick[k++] = 0;
         if (k == n) break;
       }
-      (void)unsafe;
     }
     if (out.states.size() == end) break;
     // States first reached through an unsafe transition are not expanded.

@@ -54,3 +54,23 @@ TEST(WinningGraph, RefusesLargeInstances) {
 
 }  // namespace
 }  // namespace pshield
+
+namespace pshield {
+namespace {
+
+TEST(WinningGraph, UnshieldedAttemptsIntoWallsAreUnsafeEdges) {
+  const Scenario sc = parse_scenario(
+      R"({"format": "pshield-scenario/1", "name": "u", "map": {"rows": ["#..#"]},
+          "agents": [{"name": "a", "start": [1, 0], "goal": [2, 0], "shielded": false}]})",
+      "u.json", ".");
+  const JointGraph g = build_joint_graph(Shield(sc), Initial::given);
+  // From [1,0]: stay and right are safe; left into the wall, up and down off
+  // the map are unsafe attempts. From [2,0] the agent is done: stay.
+  ASSERT_EQ(g.edges.size(), 6u);
+  EXPECT_EQ(std::count_if(g.edges.begin(), g.edges.end(), [](const JointEdge& e) { return !e.safe; }), 3);
+  ExhaustiveOptions o;
+  EXPECT_EQ(check_exhaustive(Shield(sc), o).verdict, Verdict::violated);
+}
+
+}  // namespace
+}  // namespace pshield
