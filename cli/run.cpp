@@ -25,9 +25,10 @@ void register_run(CLI::App& app, Common& common, Action& action) {
       "run", "Run shielded episodes in the simulator and report return, steps, success, collisions, T_pre and T_dep");
   sub->add_option("scenario", opts->scenario, "Scenario file (.json)")->required();
   sub->add_option("--method", opts->method,
-                  "mis (greedy on the pretrained Q-table, shield with stay), greedy (shortest path on the static map), "
-                  "random (uniform proposals)")
-      ->check(CLI::IsMember({"mis", "greedy", "random"}))
+                  "mis (greedy on the pretrained Q-table, shield with stay), dynaq (Dyna-Q shield: re-plan on the "
+                  "local frame when the greedy rollout is unsafe), greedy (shortest path on the static map), random "
+                  "(uniform proposals)")
+      ->check(CLI::IsMember({"mis", "dynaq", "greedy", "random"}))
       ->capture_default_str();
   sub->add_option("--pretrain", opts->pretrain, "How mis gets Q^tr: q-learning or exact (value iteration)")
       ->check(CLI::IsMember({"q-learning", "exact"}))
@@ -48,14 +49,20 @@ void register_run(CLI::App& app, Common& common, Action& action) {
       std::optional<PretrainedFleet> fleet;
       std::unique_ptr<Controller> controller;
       double t_pre = 0;
-      if (opts->method == "mis") {
+      if (opts->method == "mis" || opts->method == "dynaq") {
         PretrainSettings settings;
         settings.with_obstacles = opts->with_obstacles;
         settings.seed = opts->seed;
         fleet = pretrain_fleet(scenario, opts->pretrain == "exact" ? PretrainMethod::exact : PretrainMethod::q_learning,
                                settings);
         t_pre = fleet->seconds;
-        controller = std::make_unique<MisController>(*fleet);
+        if (opts->method == "mis") {
+          controller = std::make_unique<MisController>(*fleet);
+        } else {
+          StaticShieldSettings st;
+          st.horizon = scenario.horizons().stat;
+          controller = std::make_unique<DynaQController>(*fleet, st);
+        }
       } else if (opts->method == "greedy") {
         controller = std::make_unique<GreedyController>();
       } else {

@@ -1,7 +1,8 @@
 add_library(pshield_runtime
   src/baselines.cpp
   src/pretrain.cpp
-  src/simulator.cpp)
+  src/simulator.cpp
+  src/static_shield.cpp)
 add_library(pshield::runtime ALIAS pshield_runtime)
 target_include_directories(pshield_runtime PUBLIC include)
 target_compile_features(pshield_runtime PUBLIC cxx_std_20)

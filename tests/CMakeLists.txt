@@ -34,7 +34,8 @@ gtest_discover_tests(pshield_synth_tests PROPERTIES ENVIRONMENT "PSHIELD_MAP_PAT
 
 add_executable(pshield_runtime_tests
   runtime/pretrain_test.cpp
-  runtime/simulator_test.cpp)
+  runtime/simulator_test.cpp
+  runtime/static_shield_test.cpp)
 target_include_directories(pshield_runtime_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pshield_runtime_tests PRIVATE pshield::runtime rapidcheck_gtest rapidcheck GTest::gtest_main
                                                     pshield_warnings)

@@ -25,7 +25,7 @@ void MisController::reset(const Scenario& scenario, std::uint64_t /*seed*/) {
   }
 }
 
-Action MisController::propose(std::size_t agent, const Observation& o) {
+std::size_t MisController::known_state(std::size_t agent, const Observation& o) {
   const AgentMdp& mdp = fleet_.mdps[agent];
   // An agent knows which of its coins it has taken: the ones on cells it has
   // stood on, and the ones it sees gone.
@@ -37,8 +37,42 @@ Action MisController::propose(std::size_t agent, const Observation& o) {
       ++k;
     }
   }
-  const std::size_t s = mdp.state(o.self, coins_left_[agent]);
-  return mdp.action(fleet_.tables[agent].q.argmax(s));
+  return mdp.state(o.self, coins_left_[agent]);
+}
+
+Action MisController::propose(std::size_t agent, const Observation& o) {
+  const std::size_t s = known_state(agent, o);
+  return fleet_.mdps[agent].action(fleet_.tables[agent].q.argmax(s));
+}
+
+void DynaQController::reset(const Scenario& scenario, std::uint64_t seed) {
+  scenario_ = &scenario;
+  mis_.reset(scenario, seed);
+  rng_.seed(seed);
+  replans_ = 0;
+}
+
+Action DynaQController::propose(std::size_t agent, const Observation& o) {
+  const AgentMdp& mdp = fleet_.mdps[agent];
+  const QTable& q = fleet_.tables[agent].q;
+  const std::size_t s = mis_.known_state(agent, o);
+  std::vector<Cell> others;
+  for (const Neighbour& n : o.neighbours) others.push_back(n.cell);
+  const StaticFrameProblem problem(*scenario_, agent, mdp, q, s, o, others, settings_);
+  // Is the greedy rollout of Q^tr safe for k steps under the static model?
+  Cell c = o.self;
+  bool safe = true;
+  for (int t = 0; t < settings_.horizon && safe; ++t) {
+    const std::size_t a = q.argmax(mdp.state(c, static_cast<std::uint32_t>(s / scenario_->grid().cell_count())));
+    const auto out = problem.step(c, a);
+    if (!out.terminal && out.next == c) safe = false;  // a static constraint stopped it
+    if (out.terminal) break;
+    c = out.next;
+  }
+  if (safe) return mdp.action(q.argmax(s));
+  ++replans_;
+  const FrameQ local = problem.solve_sampled(rng_);
+  return mdp.action(local.argmax(o.self));
 }
 
 }  // namespace pshield

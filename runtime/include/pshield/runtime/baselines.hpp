@@ -10,6 +10,7 @@
 
 #include "pshield/runtime/pretrain.hpp"
 #include "pshield/runtime/simulator.hpp"
+#include "pshield/runtime/static_shield.hpp"
 
 namespace pshield {
 
@@ -32,10 +33,37 @@ class MisController final : public Controller {
   void reset(const Scenario& scenario, std::uint64_t seed) override;
   [[nodiscard]] Action propose(std::size_t agent, const Observation& observation) override;
 
+  // The agent's MDP state as it knows it (its cell and its coins left),
+  // updated from the observation.
+  [[nodiscard]] std::size_t known_state(std::size_t agent, const Observation& observation);
+
  private:
   const PretrainedFleet& fleet_;
   const Scenario* scenario_ = nullptr;
   std::vector<std::uint32_t> coins_left_;  // per agent: what it knows of its own coins
+};
+
+// The Dyna-Q shield (Jin, Krasowski, Vanneaux 2025): follow argmax Q_i^tr
+// while its greedy rollout is safe for k steps on the real map (walls,
+// believed hazards, and the observed agents' cells treated as static
+// obstacles); otherwise re-plan on the local frame R_{i,k} with sampled
+// model-based Q-learning (StaticFrameProblem::solve_sampled) and act on it.
+class DynaQController final : public Controller {
+ public:
+  DynaQController(const PretrainedFleet& fleet, StaticShieldSettings settings) : fleet_(fleet), settings_(settings) {}
+  [[nodiscard]] std::string_view name() const override { return "dynaq"; }
+  void reset(const Scenario& scenario, std::uint64_t seed) override;
+  [[nodiscard]] Action propose(std::size_t agent, const Observation& observation) override;
+
+  [[nodiscard]] std::uint64_t replans() const noexcept { return replans_; }
+
+ private:
+  const PretrainedFleet& fleet_;
+  StaticShieldSettings settings_;
+  MisController mis_{fleet_};
+  const Scenario* scenario_ = nullptr;
+  std::mt19937_64 rng_;
+  std::uint64_t replans_ = 0;
 };
 
 }  // namespace pshield

@@ -1,0 +1,87 @@
+#pragma once
+// The static predictive shield (the paper, "Predictive shield for static
+// obstacles", after the Dyna-Q shield of Jin, Krasowski and Vanneaux 2025):
+// re-plan on the local frame R_{i,k}(p) of the agent's current cell, on the
+// real map, with the static constraints the pretrained table never saw
+// (walls, hazards believed present, and for the Dyna-Q baseline the cells of
+// observed agents as if they were static). A move that breaks a constraint
+// leaves the agent in place with the obstacle reward; a move out of the frame,
+// or one that changes the agent's task state (a coin taken), ends the local
+// problem with value max_a Q^tr of where it lands. Solved two ways:
+//   - exact: value iteration on the frame's deterministic model;
+//   - sampled: model-based Q-learning, epsilon-greedy episodes from the
+//     current cell, initialised from Q^tr, until the updates fall under a
+//     tolerance (the paper's Q^st).
+
+#include <cstdint>
+#include <random>
+#include <span>
+#include <vector>
+
+#include "pshield/runtime/pretrain.hpp"
+#include "pshield/synth/shield.hpp"
+
+namespace pshield {
+
+struct StaticShieldSettings {
+  int horizon = 7;  // k_stat
+  double gamma = 0.99;
+  double alpha = 0.1;
+  double epsilon = 0.2;
+  int max_episodes = 400;
+  double tolerance = 1e-3;
+  int patience = 20;
+};
+
+// Q^st over the frame's cells (the task state is the agent's current one).
+class FrameQ {
+ public:
+  [[nodiscard]] std::span<const Cell> cells() const noexcept { return cells_; }
+  [[nodiscard]] std::size_t index(Cell c) const;  // \pre c in the frame
+  [[nodiscard]] bool contains(Cell c) const;
+  [[nodiscard]] float at(Cell c, std::size_t a) const { return q_[index(c) * actions_ + a]; }
+  [[nodiscard]] std::size_t argmax(Cell c) const;
+  [[nodiscard]] std::size_t actions() const noexcept { return actions_; }
+
+ private:
+  friend class StaticFrameProblem;
+  std::vector<Cell> cells_;  // sorted
+  std::size_t actions_ = 0;
+  std::vector<float> q_;
+};
+
+// The local problem of one agent at one moment.
+class StaticFrameProblem {
+ public:
+  // `state` is the agent's MDP state (cell and coins left); `blocked` are
+  // extra cells to treat as static obstacles (observed agents, for Dyna-Q).
+  StaticFrameProblem(const Scenario& scenario, std::size_t agent, const AgentMdp& mdp, const QTable& q_tr,
+                     std::size_t state, const Observation& observation, std::span<const Cell> blocked,
+                     const StaticShieldSettings& settings);
+
+  [[nodiscard]] FrameQ solve_exact() const;
+  [[nodiscard]] FrameQ solve_sampled(std::mt19937_64& rng) const;
+
+  struct Outcome {
+    bool terminal;  // left the frame, changed task state, or reached the goal
+    Cell next;      // next cell (valid when not terminal)
+    double value;   // reward, plus the discounted terminal value when terminal
+  };
+  [[nodiscard]] Outcome step(Cell c, std::size_t a) const;
+
+ private:
+  [[nodiscard]] FrameQ empty_table(bool from_q_tr) const;
+
+  const Scenario& scenario_;
+  std::size_t agent_;
+  const AgentMdp& mdp_;
+  const QTable& q_tr_;
+  std::uint32_t coins_left_;
+  Cell start_;
+  std::vector<Cell> frame_;  // sorted
+  std::vector<Cell> blocked_;
+  std::vector<std::uint8_t> hazard_believed_;  // per coin
+  StaticShieldSettings settings_;
+};
+
+}  // namespace pshield

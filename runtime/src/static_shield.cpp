@@ -1,0 +1,132 @@
+#include "pshield/runtime/static_shield.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "pshield/models/world.hpp"
+
+namespace pshield {
+
+std::size_t FrameQ::index(Cell c) const {
+  return static_cast<std::size_t>(std::lower_bound(cells_.begin(), cells_.end(), c) - cells_.begin());
+}
+
+bool FrameQ::contains(Cell c) const {
+  return std::binary_search(cells_.begin(), cells_.end(), c);
+}
+
+std::size_t FrameQ::argmax(Cell c) const {
+  const auto b = q_.begin() + static_cast<std::ptrdiff_t>(index(c) * actions_);
+  return static_cast<std::size_t>(std::max_element(b, b + static_cast<std::ptrdiff_t>(actions_)) - b);
+}
+
+StaticFrameProblem::StaticFrameProblem(const Scenario& scenario, std::size_t agent, const AgentMdp& mdp,
+                                       const QTable& q_tr, std::size_t state, const Observation& observation,
+                                       std::span<const Cell> blocked, const StaticShieldSettings& settings)
+    : scenario_(scenario),
+      agent_(agent),
+      mdp_(mdp),
+      q_tr_(q_tr),
+      coins_left_(static_cast<std::uint32_t>(state / scenario.grid().cell_count())),
+      start_(mdp.cell_of(state)),
+      blocked_(blocked.begin(), blocked.end()),
+      hazard_believed_(observation.coin_believed.begin(), observation.coin_believed.end()),
+      settings_(settings) {
+  std::sort(blocked_.begin(), blocked_.end());
+  // R_{i,k}(p) on the real map, by breadth-first search to depth k.
+  const Grid& g = scenario.grid();
+  const MotionModel m = scenario.agents()[agent].motion;
+  const auto dist = bfs_distances(g, m, start_);
+  for (Cell c = 0; c < g.cell_count(); ++c) {
+    if (dist[c] >= 0 && dist[c] <= settings.horizon) frame_.push_back(c);
+  }
+}
+
+StaticFrameProblem::Outcome StaticFrameProblem::step(Cell c, std::size_t a) const {
+  const Grid& g = scenario_.grid();
+  const Rewards& r = scenario_.rewards();
+  const MotionModel m = scenario_.agents()[agent_].motion;
+  const auto t = m.step(g, c, mdp_.action(a));
+  const bool hazard = t && [&] {
+    const auto coin = scenario_.coin_at(*t);
+    return coin && hazard_believed_[*coin] != 0 && coin_is_hazard_for(scenario_, agent_, *coin);
+  }();
+  if (!t || hazard || std::binary_search(blocked_.begin(), blocked_.end(), *t)) {
+    return {false, c, r.step + r.obstacle};  // a static constraint: the agent stays
+  }
+  // The move itself is possible on the real map, so the pretraining model
+  // (with or without walls) agrees on where it lands and what it pays.
+  const auto [next_state, reward] = mdp_.step(mdp_.state(c, coins_left_), a);
+  const bool task_changed = next_state != mdp_.state(*t, coins_left_);
+  if (mdp_.terminal(next_state)) return {true, *t, reward};
+  if (task_changed || !std::binary_search(frame_.begin(), frame_.end(), *t)) {
+    return {true, *t, reward + settings_.gamma * q_tr_.max(next_state)};
+  }
+  return {false, *t, reward};
+}
+
+FrameQ StaticFrameProblem::empty_table(bool from_q_tr) const {
+  FrameQ q;
+  q.cells_ = frame_;
+  q.actions_ = mdp_.action_count();
+  q.q_.assign(frame_.size() * q.actions_, 0.0F);
+  if (from_q_tr) {
+    for (std::size_t k = 0; k < frame_.size(); ++k) {
+      for (std::size_t a = 0; a < q.actions_; ++a)
+        q.q_[k * q.actions_ + a] = q_tr_.at(mdp_.state(frame_[k], coins_left_), a);
+    }
+  }
+  return q;
+}
+
+FrameQ StaticFrameProblem::solve_exact() const {
+  FrameQ q = empty_table(true);
+  const std::size_t A = q.actions_;
+  auto vmax = [&](Cell c) {
+    const std::size_t k = q.index(c);
+    return *std::max_element(q.q_.begin() + static_cast<std::ptrdiff_t>(k * A),
+                             q.q_.begin() + static_cast<std::ptrdiff_t>((k + 1) * A));
+  };
+  for (int sweep = 0; sweep < 100000; ++sweep) {
+    double biggest = 0;
+    for (std::size_t k = 0; k < frame_.size(); ++k) {
+      for (std::size_t a = 0; a < A; ++a) {
+        const Outcome o = step(frame_[k], a);
+        const double v = o.terminal ? o.value : o.value + settings_.gamma * vmax(o.next);
+        biggest = std::max(biggest, std::abs(v - q.q_[k * A + a]));
+        q.q_[k * A + a] = static_cast<float>(v);
+      }
+    }
+    if (biggest < 1e-6) break;
+  }
+  return q;
+}
+
+FrameQ StaticFrameProblem::solve_sampled(std::mt19937_64& rng) const {
+  FrameQ q = empty_table(true);
+  const std::size_t A = q.actions_;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::uniform_int_distribution<std::size_t> any(0, A - 1);
+  const int max_len = 4 * settings_.horizon + 4;
+  int calm = 0;
+  for (int e = 0; e < settings_.max_episodes && calm < settings_.patience; ++e) {
+    Cell c = start_;
+    double biggest = 0;
+    for (int t = 0; t < max_len; ++t) {
+      const std::size_t k = q.index(c);
+      const std::size_t a = unit(rng) < settings_.epsilon ? any(rng) : q.argmax(c);
+      const Outcome o = step(c, a);
+      const double target =
+          o.terminal ? o.value : o.value + settings_.gamma * q.q_[q.index(o.next) * A + q.argmax(o.next)];
+      const double dq = settings_.alpha * (target - q.q_[k * A + a]);
+      q.q_[k * A + a] += static_cast<float>(dq);
+      biggest = std::max(biggest, std::abs(dq));
+      if (o.terminal) break;
+      c = o.next;
+    }
+    calm = biggest < settings_.tolerance ? calm + 1 : 0;
+  }
+  return q;
+}
+
+}  // namespace pshield

@@ -1,0 +1,120 @@
+#include "pshield/runtime/static_shield.hpp"
+
+#include <gtest/gtest.h>
+
+#include "pshield/models/scenario_io.hpp"
+
+namespace pshield {
+namespace {
+
+// The agent was trained without walls; at deployment a wall stands between
+// it and its goal. Row 1 is blocked except at x = 5.
+//   ........
+//   #####.##
+//   ........
+const char* kDetour = R"({"format": "pshield-scenario/1", "name": "detour",
+    "map": {"rows": ["........", "#####.##", "........"]},
+    "agents": [{"name": "a", "start": [1, 0], "goal": [1, 2]}]})";
+
+struct Fixture {
+  Scenario sc = parse_scenario(kDetour, "d.json", ".");
+  AgentMdp mdp{sc, 0, false};
+  Pretrained tr = pretrain_exact(mdp, {});
+  Shield shield{sc};
+  ObservationBuffer buf;
+};
+
+TEST(StaticShield, TheTrainedPolicyRunsIntoTheWall) {
+  Fixture f;
+  const std::size_t s = f.mdp.start();
+  EXPECT_EQ(f.mdp.action(f.tr.q.argmax(s)), Action::down);
+}
+
+TEST(StaticShield, ExactReplanningFindsTheDetourThroughTheGap) {
+  Fixture f;
+  const Observation o = f.shield.observe(0, initial_state(f.sc), f.buf);
+  const StaticFrameProblem p(f.sc, 0, f.mdp, f.tr.q, f.mdp.start(), o, {}, {});
+  const FrameQ q = p.solve_exact();
+  const Cell start = f.sc.grid().index({1, 0});
+  EXPECT_EQ(f.mdp.action(q.argmax(start)), Action::right);
+  // Follow Q^st: right to the gap (4), down twice (2), then left along the
+  // bottom row; R_7([1, 0]) ends at [4, 2], so the eighth move leaves the
+  // frame at [3, 2], on the shortest path to the goal.
+  Cell c = start;
+  int steps = 0;
+  for (; steps < 30; ++steps) {
+    const auto out = p.step(c, q.argmax(c));
+    c = out.next;
+    if (out.terminal) {
+      ++steps;
+      break;
+    }
+  }
+  EXPECT_EQ(steps, 8);
+  EXPECT_EQ(c, f.sc.grid().index({3, 2}));
+}
+
+TEST(StaticShield, SampledAgreesWithExactOnTheFirstMove) {
+  Fixture f;
+  const Observation o = f.shield.observe(0, initial_state(f.sc), f.buf);
+  const StaticFrameProblem p(f.sc, 0, f.mdp, f.tr.q, f.mdp.start(), o, {}, {});
+  const FrameQ exact = p.solve_exact();
+  const Cell start = f.sc.grid().index({1, 0});
+  int agree = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    std::mt19937_64 rng(seed);
+    const FrameQ sampled = p.solve_sampled(rng);
+    if (sampled.argmax(start) == exact.argmax(start)) ++agree;
+  }
+  EXPECT_GE(agree, 18);
+}
+
+TEST(StaticShield, BlockedCellsActLikeWalls) {
+  Fixture f;
+  const Observation o = f.shield.observe(0, initial_state(f.sc), f.buf);
+  const Cell gap_side = f.sc.grid().index({2, 0});
+  const Cell blocked[] = {gap_side};
+  const StaticFrameProblem p(f.sc, 0, f.mdp, f.tr.q, f.mdp.start(), o, blocked, {});
+  const auto out = p.step(f.sc.grid().index({1, 0}), 3);  // action 3 = right
+  ASSERT_EQ(f.mdp.action(3), Action::right);
+  EXPECT_FALSE(out.terminal);
+  EXPECT_EQ(out.next, f.sc.grid().index({1, 0}));
+  EXPECT_DOUBLE_EQ(out.value, -1.0 - 100.0);
+}
+
+TEST(StaticShield, LeavingTheFrameIsTerminalWithTheTrainedValue) {
+  Fixture f;
+  const Observation o = f.shield.observe(0, initial_state(f.sc), f.buf);
+  StaticShieldSettings s;
+  s.horizon = 1;
+  const StaticFrameProblem p(f.sc, 0, f.mdp, f.tr.q, f.mdp.start(), o, {}, s);
+  const Cell two = f.sc.grid().index({2, 0});
+  const auto out = p.step(two, 3);  // from [2,0] right to [3,0], outside R_1([1,0])
+  EXPECT_TRUE(out.terminal);
+  EXPECT_NEAR(out.value, -1.0 + 0.99 * f.tr.q.max(f.mdp.state(f.sc.grid().index({3, 0}), 0)), 1e-4);
+}
+
+}  // namespace
+}  // namespace pshield
+
+#include "pshield/runtime/baselines.hpp"
+
+namespace pshield {
+namespace {
+
+TEST(DynaQ, ReplansAroundTheWallWhereMisStaysStuck) {
+  const Scenario sc = parse_scenario(kDetour, "d.json", ".");
+  const Shield shield(sc);
+  const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::exact, {});
+  MisController mis(fleet);
+  EXPECT_FALSE(run_episode(shield, mis, {.seed = 1, .record_trace = false}).result.steps);
+  DynaQController dynaq(fleet, {});
+  const Episode ep = run_episode(shield, dynaq, {.seed = 1, .record_trace = false});
+  ASSERT_TRUE(ep.result.steps);
+  EXPECT_LE(*ep.result.steps, 14);  // the detour is 10 steps; sampled re-planning may wander a little
+  EXPECT_GT(dynaq.replans(), 0u);
+  EXPECT_EQ(ep.result.collisions, 0u);
+}
+
+}  // namespace
+}  // namespace pshield
