@@ -10,7 +10,15 @@ set(PSHIELD_TEST_MAP_PATH "${_default_map_path}" CACHE STRING "PSHIELD_MAP_PATH 
 
 configure_file(test_config.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/pshield_test_config.hpp @ONLY)
 
-add_executable(pshield_models_tests
+# pshield_test_binary(NAME LIBRARY SOURCES...): a GoogleTest + RapidCheck
+# binary of one folder's tests, linked against that folder's library.
+function(pshield_test_binary name library)
+  add_executable(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE ${library} rapidcheck_gtest rapidcheck GTest::gtest_main pshield_warnings)
+endfunction()
+
+pshield_test_binary(pshield_models_tests pshield::models
   models/grid_test.cpp
   models/motion_test.cpp
   models/movingai_test.cpp
@@ -18,44 +26,28 @@ add_executable(pshield_models_tests
   models/bad_input_test.cpp
   models/roundtrip_prop.cpp
   models/text_view_test.cpp)
-target_include_directories(pshield_models_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pshield_models_tests PRIVATE pshield::models rapidcheck_gtest rapidcheck GTest::gtest_main
-                                                   pshield_warnings)
-gtest_discover_tests(pshield_models_tests PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}"
-                     DISCOVERY_TIMEOUT 60)
-
-add_executable(pshield_synth_tests
+pshield_test_binary(pshield_synth_tests pshield::synth
   synth/reach_test.cpp)
-target_include_directories(pshield_synth_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pshield_synth_tests PRIVATE pshield::synth rapidcheck_gtest rapidcheck GTest::gtest_main
-                                                  pshield_warnings)
-gtest_discover_tests(pshield_synth_tests PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}"
-                     DISCOVERY_TIMEOUT 60)
-
-add_executable(pshield_runtime_tests
+pshield_test_binary(pshield_runtime_tests pshield::runtime
   runtime/pretrain_test.cpp
   runtime/simulator_test.cpp
   runtime/static_shield_test.cpp)
-target_include_directories(pshield_runtime_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pshield_runtime_tests PRIVATE pshield::runtime rapidcheck_gtest rapidcheck GTest::gtest_main
-                                                    pshield_warnings)
-# One CTest test for the whole binary: the coverage check reads what the
-# property before it counted.
-add_test(NAME runtime.simulator COMMAND pshield_runtime_tests)
-set_tests_properties(runtime.simulator PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}")
-
-add_executable(pshield_verify_tests
+pshield_test_binary(pshield_verify_tests pshield::verify
   verify/certificate_test.cpp
   verify/compositional_test.cpp
   verify/exhaustive_test.cpp
   verify/mutation_test.cpp
   verify/verify_prop.cpp
   verify/winning_graph_test.cpp)
-target_include_directories(pshield_verify_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pshield_verify_tests PRIVATE pshield::verify rapidcheck_gtest rapidcheck GTest::gtest_main
-                                                   pshield_warnings)
-gtest_discover_tests(pshield_verify_tests PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}"
-                     DISCOVERY_TIMEOUT 60)
+
+foreach(binary pshield_models_tests pshield_synth_tests pshield_verify_tests)
+  gtest_discover_tests(${binary} PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}"
+                       DISCOVERY_TIMEOUT 60)
+endforeach()
+# One CTest test for the whole runtime binary: its coverage check reads what
+# the property before it counted.
+add_test(NAME runtime.simulator COMMAND pshield_runtime_tests)
+set_tests_properties(runtime.simulator PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}")
 
 add_test(NAME cli.end_to_end
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})
