@@ -37,8 +37,9 @@ must_pass() {
   fi
 }
 
-# stub NAME SCRIPT: a fake z3 that ignores its arguments.
-stub() {
+# fake_z3 NAME SCRIPT: writes a program that pretends to be z3 (it ignores its
+# arguments and runs SCRIPT), to show the checker rejects each bad answer.
+fake_z3() {
   printf '#!/usr/bin/env bash\n%s\n' "$2" >"$tmp/$1"
   chmod +x "$tmp/$1"
   echo "$tmp/$1"
@@ -58,15 +59,15 @@ cp "$negative" "$tmp/renamed_lemma.smt2"
 must_fail "expected unsat, got 'sat'" "$z3" "$tmp/renamed_lemma.smt2"
 
 # Answers a real z3 can give that are not proofs.
-must_fail "answered unknown" "$(stub unknown 'echo unknown')" "$lemma"
-must_fail "timeout" "$(stub z3timeout 'echo timeout')" "$lemma"
-must_fail "timeout" --timeout 1 "$(stub sleeper 'exec sleep 30')" "$lemma"
-must_fail "reported an error" "$(stub error 'echo unsat; echo "(error \"line 9: oops\")"')" "$lemma"
+must_fail "answered unknown" "$(fake_z3 unknown 'echo unknown')" "$lemma"
+must_fail "timeout" "$(fake_z3 z3timeout 'echo timeout')" "$lemma"
+must_fail "timeout" --timeout 1 "$(fake_z3 sleeper 'exec sleep 30')" "$lemma"
+must_fail "reported an error" "$(fake_z3 error 'echo unsat; echo "(error \"line 9: oops\")"')" "$lemma"
 must_fail "reported an error" "$z3" "$dir/CMakeLists.txt"
-must_fail "exited with status 3" "$(stub crash 'echo unsat; exit 3')" "$lemma"
-must_fail "printed nothing" "$(stub silent 'exit 0')" "$lemma"
-must_fail "no model" "$(stub nomodel 'echo sat')" "$negative"
-must_fail "unexpected output after unsat" "$(stub chatty 'echo unsat; echo sat')" "$lemma"
+must_fail "exited with status 3" "$(fake_z3 crash 'echo unsat; exit 3')" "$lemma"
+must_fail "printed nothing" "$(fake_z3 silent 'exit 0')" "$lemma"
+must_fail "no model" "$(fake_z3 nomodel 'echo sat')" "$negative"
+must_fail "unexpected output after unsat" "$(fake_z3 chatty 'echo unsat; echo sat')" "$lemma"
 must_fail "cannot read" "$z3" "$tmp/missing.smt2"
 
 # A lemma whose premises are inconsistent is vacuous and must be rejected.
