@@ -6,6 +6,7 @@
 #include "progress.hpp"
 #include "pshield/models/scenario_io.hpp"
 #include "pshield/runtime/baselines.hpp"
+#include "pshield/runtime/ours.hpp"
 
 namespace pshield::cli {
 
@@ -19,16 +20,22 @@ void register_run(CLI::App& app, Common& common, Action& action) {
     std::uint64_t seed = 1;
     std::string trace;
     bool json = false;
+    bool exact = false;
+    bool no_protocol = false;
+    int k_stat = 0;
+    int k_dyna = -1;
+    int threads = 1;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand(
       "run", "Run shielded episodes in the simulator and report return, steps, success, collisions, T_pre and T_dep");
   sub->add_option("scenario", opts->scenario, "Scenario file (.json)")->required();
   sub->add_option("--method", opts->method,
-                  "mis (greedy on the pretrained Q-table, shield with stay), dynaq (Dyna-Q shield: re-plan on the "
-                  "local frame when the greedy rollout is unsafe), greedy (shortest path on the static map), random "
-                  "(uniform proposals)")
-      ->check(CLI::IsMember({"mis", "dynaq", "greedy", "random"}))
+                  "ours (predictive shield with MB-FH-IQL and the conflict protocol), mis (greedy on the pretrained "
+                  "Q-table, shield with stay), dynaq (Dyna-Q shield: re-plan on the local frame when the greedy "
+                  "rollout is unsafe), dmps (finite-horizon local planner), greedy (shortest path on the static map), "
+                  "random (uniform proposals)")
+      ->check(CLI::IsMember({"ours", "mis", "dynaq", "dmps", "greedy", "random"}))
       ->capture_default_str();
   sub->add_option("--pretrain", opts->pretrain, "How mis gets Q^tr: q-learning or exact (value iteration)")
       ->check(CLI::IsMember({"q-learning", "exact"}))
@@ -41,6 +48,16 @@ void register_run(CLI::App& app, Common& common, Action& action) {
       ->capture_default_str();
   sub->add_option("--trace", opts->trace, "Write the pshield-trace/1 of episode 0 to this file");
   sub->add_flag("--json", opts->json, "Print one JSON object instead of a table");
+  sub->add_flag("--exact", opts->exact,
+                "ours: solve the static and dynamic games by exact dynamic programming instead of sampled Q-learning");
+  sub->add_flag("--no-protocol", opts->no_protocol, "ours: the predictive shield without the conflict protocol");
+  sub->add_option("--k-stat", opts->k_stat, "Static horizon (default: the scenario's shield.k_stat)")
+      ->check(CLI::Range(1, Horizons::kMax));
+  sub->add_option("--k-dyna", opts->k_dyna, "Dynamic horizon (default: the scenario's shield.k_dyna)")
+      ->check(CLI::Range(0, Horizons::kMax));
+  sub->add_option("--threads", opts->threads, "Threads for the agents' decisions in a step (ours, dmps)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
@@ -49,7 +66,9 @@ void register_run(CLI::App& app, Common& common, Action& action) {
       std::optional<PretrainedFleet> fleet;
       std::unique_ptr<Controller> controller;
       double t_pre = 0;
-      if (opts->method == "mis" || opts->method == "dynaq") {
+      const int k_stat = opts->k_stat > 0 ? opts->k_stat : scenario.horizons().stat;
+      const int k_dyna = opts->k_dyna >= 0 ? opts->k_dyna : scenario.horizons().dyna;
+      if (opts->method == "mis" || opts->method == "dynaq" || opts->method == "ours" || opts->method == "dmps") {
         PretrainSettings settings;
         settings.with_obstacles = opts->with_obstacles;
         settings.seed = opts->seed;
@@ -58,9 +77,18 @@ void register_run(CLI::App& app, Common& common, Action& action) {
         t_pre = fleet->seconds;
         if (opts->method == "mis") {
           controller = std::make_unique<MisController>(*fleet);
+        } else if (opts->method == "ours") {
+          OursSettings os;
+          os.stat.horizon = k_stat;
+          os.dyna.horizon = k_dyna;
+          os.exact = opts->exact;
+          os.protocol = !opts->no_protocol;
+          controller = std::make_unique<OursController>(shield, *fleet, os);
+        } else if (opts->method == "dmps") {
+          controller = std::make_unique<DmpsController>(shield, *fleet, k_stat);
         } else {
           StaticShieldSettings st;
-          st.horizon = scenario.horizons().stat;
+          st.horizon = k_stat;
           controller = std::make_unique<DynaQController>(*fleet, st);
         }
       } else if (opts->method == "greedy") {
@@ -78,9 +106,10 @@ void register_run(CLI::App& app, Common& common, Action& action) {
       ProgressLine progress(common.quiet || opts->json);
       for (int e = 0; e < opts->episodes; ++e) {
         progress.update("run: episode " + std::to_string(e + 1) + " of " + std::to_string(opts->episodes));
-        const Episode ep = run_episode(
-            shield, *controller,
-            {.seed = opts->seed + static_cast<std::uint64_t>(e), .record_trace = e == 0 && !opts->trace.empty()});
+        const Episode ep = run_episode(shield, *controller,
+                                       {.seed = opts->seed + static_cast<std::uint64_t>(e),
+                                        .record_trace = e == 0 && !opts->trace.empty(),
+                                        .threads = opts->threads});
         if (e == 0 && !opts->trace.empty()) write_output(opts->trace, ep.trace.dump(1) + "\n");
         const EpisodeResult& r = ep.result;
         const double success = static_cast<double>(std::count(r.success.begin(), r.success.end(), true)) /

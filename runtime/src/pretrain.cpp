@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "pshield/models/error.hpp"
@@ -63,12 +64,38 @@ AgentMdp::Outcome AgentMdp::step(std::size_t s, std::size_t a) const noexcept {
   return {state(*t, coins), reward};
 }
 
+QTable::QTable(const AgentMdp& mdp, std::vector<float> values, double gamma)
+    : actions_(mdp.action_count()), mdp_(mdp), values_(std::move(values)), gamma_(gamma) {}
+
+float QTable::at(std::size_t s, std::size_t a) const noexcept {
+  if (!mdp_) return q_[s * actions_ + a];
+  const auto [next, reward] = mdp_->step(s, a);
+  return static_cast<float>(reward + (mdp_->terminal(next) ? 0.0 : gamma_ * values_[next]));
+}
+
 float QTable::max(std::size_t s) const noexcept {
+  if (mdp_) {
+    float best = at(s, 0);
+    for (std::size_t a = 1; a < actions_; ++a) best = std::max(best, at(s, a));
+    return best;
+  }
   return *std::max_element(q_.begin() + static_cast<std::ptrdiff_t>(s * actions_),
                            q_.begin() + static_cast<std::ptrdiff_t>((s + 1) * actions_));
 }
 
 std::size_t QTable::argmax(std::size_t s) const noexcept {
+  if (mdp_) {
+    std::size_t best = 0;
+    float v = at(s, 0);
+    for (std::size_t a = 1; a < actions_; ++a) {
+      const float w = at(s, a);
+      if (w > v) {
+        v = w;
+        best = a;
+      }
+    }
+    return best;
+  }
   const auto b = q_.begin() + static_cast<std::ptrdiff_t>(s * actions_);
   return static_cast<std::size_t>(std::max_element(b, b + static_cast<std::ptrdiff_t>(actions_)) - b);
 }
@@ -111,27 +138,83 @@ Pretrained pretrain_q_learning(const AgentMdp& mdp, const PretrainSettings& sett
   return out;
 }
 
-Pretrained pretrain_exact(const AgentMdp& mdp, const PretrainSettings& settings) {
-  Pretrained out{QTable(mdp.state_count(), mdp.action_count()), std::nullopt, 0, false};
-  // Value iteration on the deterministic model, to the tolerance.
+std::vector<float> exact_values_by_iteration(const AgentMdp& mdp, const PretrainSettings& settings, int* sweeps,
+                                             bool* converged) {
+  std::vector<float> v(mdp.state_count(), 0.0F);
+  if (converged) *converged = false;
   for (int sweep = 0; sweep < 100000; ++sweep) {
     double biggest = 0;
     for (std::size_t s = 0; s < mdp.state_count(); ++s) {
       if (mdp.terminal(s)) continue;
+      double best = -std::numeric_limits<double>::infinity();
       for (std::size_t a = 0; a < mdp.action_count(); ++a) {
         const auto [next, reward] = mdp.step(s, a);
-        const double v = reward + (mdp.terminal(next) ? 0.0 : settings.gamma * out.q.max(next));
-        biggest = std::max(biggest, std::abs(v - out.q.at(s, a)));
-        out.q.at(s, a) = static_cast<float>(v);
+        best = std::max(best, reward + (mdp.terminal(next) ? 0.0 : settings.gamma * v[next]));
       }
+      biggest = std::max(biggest, std::abs(best - v[s]));
+      v[s] = static_cast<float>(best);  // Gauss-Seidel: later states see it this sweep
     }
-    out.episodes = sweep + 1;
+    if (sweeps) *sweeps = sweep + 1;
     if (biggest < settings.tolerance) {
-      out.converged = true;
+      if (converged) *converged = true;
       break;
     }
   }
-  return out;
+  return v;
+}
+
+std::optional<std::vector<float>> exact_values_by_distance(const AgentMdp& mdp, const PretrainSettings& settings) {
+  const Rewards& r = mdp.scenario().rewards();
+  if (!mdp.goal() || r.step > 0 || r.goal < 0 || r.obstacle > 0 || settings.gamma >= 1.0 || settings.gamma <= 0.0) {
+    return std::nullopt;
+  }
+  // Every move is reversible (motion.hpp), so the distance to the goal is a
+  // breadth-first search from it over the training map's own moves.
+  const std::size_t n = mdp.cells();
+  const Cell goal = *mdp.goal();
+  std::vector<std::int32_t> dist(n, -1);
+  std::vector<Cell> queue{goal};
+  dist[goal] = 0;
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const Cell c = queue[head];
+    for (std::size_t a = 0; a < mdp.action_count(); ++a) {
+      const Cell t = mdp.cell_of(mdp.step(mdp.state(c, 0), a).next);
+      if (t != c && dist[t] < 0) {
+        dist[t] = dist[c] + 1;
+        queue.push_back(t);
+      }
+    }
+  }
+  const double g = settings.gamma;
+  // A path of d >= 1 moves to the goal: r.step (1 - g^d) / (1 - g) + g^(d-1)
+  // r.goal, decreasing in d under the rewards' signs, and never below staying
+  // away forever (r.step / (1 - g), or with r.obstacle added where every
+  // move bumps).
+  std::vector<float> v(n, 0.0F);
+  for (Cell c = 0; c < n; ++c) {
+    if (dist[c] == 0) continue;
+    if (dist[c] > 0) {
+      const double gd = std::pow(g, dist[c]);
+      v[c] = static_cast<float>(r.step * (1 - gd) / (1 - g) + gd / g * r.goal);
+      continue;
+    }
+    bool can_move = false;
+    for (std::size_t a = 0; a < mdp.action_count() && !can_move; ++a) {
+      can_move = mdp.cell_of(mdp.step(mdp.state(c, 0), a).next) != c;
+    }
+    v[c] = static_cast<float>((r.step + (can_move ? 0.0 : r.obstacle)) / (1 - g));
+  }
+  return v;
+}
+
+Pretrained pretrain_exact(const AgentMdp& mdp, const PretrainSettings& settings) {
+  if (auto v = exact_values_by_distance(mdp, settings)) {
+    return Pretrained{QTable(mdp, std::move(*v), settings.gamma), std::nullopt, 1, true};
+  }
+  int sweeps = 0;
+  bool converged = false;
+  std::vector<float> v = exact_values_by_iteration(mdp, settings, &sweeps, &converged);
+  return Pretrained{QTable(mdp, std::move(v), settings.gamma), std::nullopt, sweeps, converged};
 }
 
 }  // namespace pshield

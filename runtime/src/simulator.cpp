@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <thread>
 
 namespace pshield {
 
@@ -91,18 +92,57 @@ Episode run_episode(const Shield& shield, Controller& controller, const EpisodeO
     }
     return true;
   };
+  const bool shielded = controller.shielded();
+  res.shielded = shielded;
+  const int threads = controller.concurrent() ? std::clamp(options.threads, 1, 256) : 1;
+  std::vector<std::uint8_t> activated(n, 0);
+  // The decisions of agents [lo, hi): each one's observation, proposal and
+  // shielded action, with per-range counters summed afterwards.
+  struct Counts {
+    std::uint64_t agent_steps = 0, interventions = 0, activations = 0;
+  };
+  auto decide = [&](std::size_t lo, std::size_t hi, ObservationBuffer& b) {
+    Counts k;
+    for (std::size_t i = lo; i < hi; ++i) {
+      proposals[i] = actions[i] = Action::stay;
+      activated[i] = 0;
+      if (s.on_grid[i] == 0 || agent_done(sc, s, i)) continue;
+      ++k.agent_steps;
+      const Observation o = shield.observe(i, s, b);
+      proposals[i] = controller.propose(i, o);
+      actions[i] = shielded && sc.agents()[i].shielded ? shield.filter(o, proposals[i]) : proposals[i];
+      if (actions[i] != proposals[i]) ++k.interventions;
+      if (controller.protocol_activated(i)) {
+        activated[i] = 1;
+        ++k.activations;
+      }
+    }
+    return k;
+  };
+  std::vector<ObservationBuffer> buffers(static_cast<std::size_t>(threads));
   for (; t < sc.episode().max_steps && !all_done(); ++t) {
     const auto t0 = std::chrono::steady_clock::now();
-    for (std::size_t i = 0; i < n; ++i) {
-      proposals[i] = actions[i] = Action::stay;
-      if (s.on_grid[i] == 0 || agent_done(sc, s, i)) continue;
-      ++res.agent_steps;
-      const Observation o = shield.observe(i, s, buf);
-      proposals[i] = controller.propose(i, o);
-      actions[i] = sc.agents()[i].shielded ? shield.filter(o, proposals[i]) : proposals[i];
-      if (actions[i] != proposals[i]) ++res.interventions;
+    std::vector<Counts> counts(static_cast<std::size_t>(threads));
+    if (threads == 1) {
+      counts[0] = decide(0, n, buf);
+    } else {
+      std::vector<std::thread> pool;
+      const std::size_t chunk = (n + static_cast<std::size_t>(threads) - 1) / static_cast<std::size_t>(threads);
+      for (std::size_t w = 1; w < static_cast<std::size_t>(threads); ++w) {
+        pool.emplace_back(
+            [&, w] { counts[w] = decide(std::min(n, w * chunk), std::min(n, (w + 1) * chunk), buffers[w]); });
+      }
+      counts[0] = decide(0, std::min(n, chunk), buffers[0]);
+      for (auto& th : pool) th.join();
     }
-    res.decision_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    for (const Counts& k : counts) {
+      res.agent_steps += k.agent_steps;
+      res.interventions += k.interventions;
+      res.protocol_activations += k.activations;
+    }
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    res.decision_seconds += dt;
+    res.max_step_seconds = std::max(res.max_step_seconds, dt);
     const StepResult r = step(sc, s, actions);
     res.collisions += r.conflicts.size();
     for (const auto& e : r.events) {
@@ -133,6 +173,10 @@ Episode run_episode(const Shield& shield, Controller& controller, const EpisodeO
           events.push_back(
               {{"kind", "shield_intervention"}, {"agent", sc.agents()[i].name}, {"cell", xy(g, s.positions[i])}});
         }
+        if (activated[i] != 0) {
+          events.push_back(
+              {{"kind", "protocol_activation"}, {"agent", sc.agents()[i].name}, {"cell", xy(g, s.positions[i])}});
+        }
       }
       step["events"] = events;
       steps.push_back(step);
@@ -150,6 +194,7 @@ Episode run_episode(const Shield& shield, Controller& controller, const EpisodeO
     ep.trace = {{"format", "pshield-trace/1"},
                 {"scenario", sc.name()},
                 {"controller", controller.name()},
+                {"shielded", shielded},
                 {"seed", options.seed},
                 {"agents", names},
                 {"steps", steps},

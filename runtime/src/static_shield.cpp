@@ -7,6 +7,36 @@
 
 namespace pshield {
 
+LocalReach local_reach(const Grid& g, MotionModel m, Cell start, int depth) {
+  std::vector<std::pair<Cell, std::uint8_t>> seen{{start, 0}};
+  std::vector<Cell> sorted{start};
+  std::vector<Cell> frontier{start};
+  std::vector<Cell> next;
+  for (int d = 1; d <= depth && !frontier.empty(); ++d) {
+    next.clear();
+    for (Cell c : frontier) {
+      for (Action a : m.moves()) {
+        if (const auto t = m.step(g, c, a); t && !std::binary_search(sorted.begin(), sorted.end(), *t)) {
+          next.push_back(*t);
+        }
+      }
+    }
+    std::sort(next.begin(), next.end());
+    next.erase(std::unique(next.begin(), next.end()), next.end());
+    for (Cell c : next) seen.emplace_back(c, static_cast<std::uint8_t>(d));
+    sorted.insert(sorted.end(), next.begin(), next.end());
+    std::inplace_merge(sorted.begin(), sorted.end() - static_cast<std::ptrdiff_t>(next.size()), sorted.end());
+    frontier.swap(next);
+  }
+  std::sort(seen.begin(), seen.end());
+  LocalReach out;
+  for (const auto& [c, d] : seen) {
+    out.cells.push_back(c);
+    out.depth.push_back(d);
+  }
+  return out;
+}
+
 std::size_t FrameQ::index(Cell c) const {
   return static_cast<std::size_t>(std::lower_bound(cells_.begin(), cells_.end(), c) - cells_.begin());
 }
@@ -34,12 +64,7 @@ StaticFrameProblem::StaticFrameProblem(const Scenario& scenario, std::size_t age
       settings_(settings) {
   std::sort(blocked_.begin(), blocked_.end());
   // R_{i,k}(p) on the real map, by breadth-first search to depth k.
-  const Grid& g = scenario.grid();
-  const MotionModel m = scenario.agents()[agent].motion;
-  const auto dist = bfs_distances(g, m, start_);
-  for (Cell c = 0; c < g.cell_count(); ++c) {
-    if (dist[c] >= 0 && dist[c] <= settings.horizon) frame_.push_back(c);
-  }
+  frame_ = local_reach(scenario.grid(), scenario.agents()[agent].motion, start_, settings.horizon).cells;
 }
 
 StaticFrameProblem::Outcome StaticFrameProblem::step(Cell c, std::size_t a) const {

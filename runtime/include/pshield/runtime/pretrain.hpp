@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "pshield/models/scenario.hpp"
@@ -52,6 +53,13 @@ class AgentMdp {
   };
   [[nodiscard]] Outcome step(std::size_t s, std::size_t a) const noexcept;
 
+  [[nodiscard]] const Scenario& scenario() const noexcept { return *scenario_; }
+  [[nodiscard]] std::size_t agent() const noexcept { return agent_; }
+  [[nodiscard]] bool with_obstacles() const noexcept { return with_obstacles_; }
+  [[nodiscard]] std::size_t cells() const noexcept { return cells_; }
+  [[nodiscard]] const std::optional<Cell>& goal() const noexcept { return goal_; }
+  [[nodiscard]] std::uint32_t coins_of(std::size_t s) const noexcept { return static_cast<std::uint32_t>(s / cells_); }
+
  private:
   const Scenario* scenario_;
   std::size_t agent_;
@@ -62,19 +70,37 @@ class AgentMdp {
   std::optional<Cell> goal_;
 };
 
+// Q_i(s, a). Two representations with one interface:
+//   - dense: a float per state and action (what Q-learning learns);
+//   - value-backed: a float V(s) per state, with Q(s, a) = r(s, a) +
+//     gamma V(s') computed from the agent's own deterministic model. Exact
+//     dynamic programming produces this form; it is 1/|A| of the memory
+//     (a 256 x 256 map: 256 KiB per agent instead of 1 MiB), which is what
+//     keeps a fleet of hundreds of agents practical.
 class QTable {
  public:
   QTable(std::size_t states, std::size_t actions) : actions_(actions), q_(states * actions, 0.0F) {}
+  QTable(const AgentMdp& mdp, std::vector<float> values, double gamma);
+
+  // \pre dense().
   [[nodiscard]] float& at(std::size_t s, std::size_t a) noexcept { return q_[s * actions_ + a]; }
-  [[nodiscard]] float at(std::size_t s, std::size_t a) const noexcept { return q_[s * actions_ + a]; }
+  [[nodiscard]] float at(std::size_t s, std::size_t a) const noexcept;
   [[nodiscard]] float max(std::size_t s) const noexcept;
   [[nodiscard]] std::size_t argmax(std::size_t s) const noexcept;  // the first best action
-  [[nodiscard]] std::size_t states() const noexcept { return q_.size() / actions_; }
+  [[nodiscard]] std::size_t states() const noexcept { return mdp_ ? values_.size() : q_.size() / actions_; }
   [[nodiscard]] std::size_t actions() const noexcept { return actions_; }
+  [[nodiscard]] bool dense() const noexcept { return !mdp_; }
+  // V(s) of a value-backed table. \pre !dense().
+  [[nodiscard]] std::span<const float> values() const noexcept { return values_; }
+  [[nodiscard]] std::span<const float> dense_entries() const noexcept { return q_; }
+  [[nodiscard]] std::size_t bytes() const noexcept { return (q_.size() + values_.size()) * sizeof(float); }
 
  private:
   std::size_t actions_;
   std::vector<float> q_;
+  std::optional<AgentMdp> mdp_;  // value-backed only
+  std::vector<float> values_;
+  double gamma_ = 0;
 };
 
 // M_i: the transitions seen in training, queried as M(s, a).
@@ -112,6 +138,17 @@ struct Pretrained {
 };
 
 [[nodiscard]] Pretrained pretrain_q_learning(const AgentMdp& mdp, const PretrainSettings& settings);
+// Exact dynamic programming on the known deterministic model; the table is
+// value-backed. For a goal task whose rewards make the shortest path optimal
+// (step <= 0, goal >= 0, obstacle <= 0) it is one breadth-first search from
+// the goal with V in closed form (exact_values_by_distance); otherwise value
+// iteration to the tolerance (exact_values_by_iteration).
 [[nodiscard]] Pretrained pretrain_exact(const AgentMdp& mdp, const PretrainSettings& settings);
+// V(s) by value iteration, and the number of sweeps.
+[[nodiscard]] std::vector<float> exact_values_by_iteration(const AgentMdp& mdp, const PretrainSettings& settings,
+                                                           int* sweeps = nullptr, bool* converged = nullptr);
+// V(s) from the BFS distance to the goal, when it applies (nullopt otherwise).
+[[nodiscard]] std::optional<std::vector<float>> exact_values_by_distance(const AgentMdp& mdp,
+                                                                         const PretrainSettings& settings);
 
 }  // namespace pshield

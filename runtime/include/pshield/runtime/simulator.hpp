@@ -27,6 +27,16 @@ class Controller {
   [[nodiscard]] virtual std::string_view name() const = 0;
   virtual void reset(const Scenario& scenario, std::uint64_t seed) = 0;
   [[nodiscard]] virtual Action propose(std::size_t agent, const Observation& observation) = 0;
+
+  // Whether propose() may run for different agents at once (it then keeps
+  // all state per agent); run_episode uses threads only then.
+  [[nodiscard]] virtual bool concurrent() const { return false; }
+  // False for a method that runs without the shield (IQL): its proposals are
+  // executed as they are, and the episode is marked unshielded.
+  [[nodiscard]] virtual bool shielded() const { return true; }
+  // Whether the last propose() for this agent activated the conflict
+  // resolution protocol (Algorithm 2).
+  [[nodiscard]] virtual bool protocol_activated(std::size_t /*agent*/) const { return false; }
 };
 
 // Proposes a uniformly random move of the agent's motion model (or stay):
@@ -67,12 +77,18 @@ struct EpisodeResult {
   std::uint64_t unsafe_moves = 0;   // attempted moves into walls or hazards
   std::uint64_t interventions = 0;  // proposals the shield replaced by stay
   std::uint64_t agent_steps = 0;    // active agent-steps
-  double decision_seconds = 0;      // time spent proposing and filtering (T_dep)
+  std::uint64_t protocol_activations = 0;
+  bool shielded = true;         // false: the controller ran without the shield (IQL)
+  double decision_seconds = 0;  // time spent proposing and filtering (T_dep)
+  double max_step_seconds = 0;  // the slowest joint step's decisions
 };
 
 struct EpisodeOptions {
   std::uint64_t seed = 1;
   bool record_trace = false;
+  // Threads for the agents' decisions within a step (a concurrent()
+  // controller only); the result does not depend on it.
+  int threads = 1;
 };
 
 struct Episode {

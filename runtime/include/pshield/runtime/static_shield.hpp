@@ -33,6 +33,15 @@ struct StaticShieldSettings {
   int patience = 20;
 };
 
+// The cells within `depth` moves of `start` on the real map, sorted, and the
+// fewest moves to each: R_i(depth | start) by a search bounded to it, so its
+// cost does not grow with the map.
+struct LocalReach {
+  std::vector<Cell> cells;
+  std::vector<std::uint8_t> depth;  // aligned with cells
+};
+[[nodiscard]] LocalReach local_reach(const Grid& grid, MotionModel motion, Cell start, int depth);
+
 // Q^st over the frame's cells (the task state is the agent's current one).
 class FrameQ {
  public:
@@ -68,6 +77,8 @@ class StaticFrameProblem {
     double value;   // reward, plus the discounted terminal value when terminal
   };
   [[nodiscard]] Outcome step(Cell c, std::size_t a) const;
+  [[nodiscard]] Action action(std::size_t a) const { return mdp_.action(a); }
+  [[nodiscard]] std::span<const Cell> frame() const noexcept { return frame_; }
 
  private:
   [[nodiscard]] FrameQ empty_table(bool from_q_tr) const;

@@ -1,0 +1,127 @@
+#pragma once
+// The paper's method ("Ours", sections 4 to 6 and the flowchart), one agent
+// at a time and with nothing shared between agents but the map:
+//   1. trigger checks: does the greedy policy of Q^tr meet a static
+//      constraint within k_stat moves, or (of Q^st) a worst-case shield
+//      intervention within k_dyna + 1 moves?
+//   2. on a static trigger, the static predictive shield: Q^st on the local
+//      frame R_{i,k_stat} (static_shield.hpp), else Q^st = Q^tr;
+//   3. on a dynamic trigger, MB-FH-IQL (Algorithm 1, predictive.hpp): Q^0;
+//   4. the conflict resolution protocol (Algorithm 2) when argmax Q^st is
+//      verified unsafe by the shield now: with probability epsilon(c_i) two
+//      nominal steps, otherwise two conservative steps chosen by a_bs with
+//      the exclusion sets (the nominal action, then the moves back).
+// Every proposal is then filtered by the deployed shield in run_episode.
+// `exact` solves steps 2 and 3 by exact dynamic programming on the
+// deterministic model instead of sampled Q-learning.
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <random>
+#include <span>
+#include <tuple>
+#include <vector>
+
+#include "pshield/runtime/baselines.hpp"
+#include "pshield/runtime/predictive.hpp"
+
+namespace pshield {
+
+// epsilon(c) = max(floor, initial / (1 + rate ln(1 + c))): the probability of
+// the nominal branch after c coordination situations, decaying
+// logarithmically (Algorithm 2).
+struct SwitchSchedule {
+  double initial = 0.5;
+  double rate = 1.0;
+  double floor = 0.05;
+  [[nodiscard]] double operator()(std::uint64_t c) const;
+};
+
+// a_bs(o, Q, A^ex) (eq. best_safe_action): the move of highest value among
+// those the shield allows and that are not excluded; stay when none is.
+// `values` holds Q(s, a) for the agent's moves, in `moves` order.
+[[nodiscard]] Action best_safe_action(const Shield& shield, const Observation& o, std::span<const Action> moves,
+                                      std::span<const float> values, std::span<const Action> excluded);
+
+struct OursSettings {
+  StaticShieldSettings stat;  // horizon = k_stat
+  DynamicGameSettings dyna;   // horizon = k_dyna
+  SwitchSchedule schedule;
+  bool exact = false;    // exact dynamic programming for Q^st and Q^0
+  bool protocol = true;  // Algorithm 2 (off: the predictive shield alone)
+};
+
+// Counters over an episode, summed over agents.
+struct OursStats {
+  std::uint64_t decisions = 0;
+  std::uint64_t static_triggers = 0;  // Q^st computed (not from the cache)
+  std::uint64_t static_cache_hits = 0;
+  std::uint64_t dynamic_triggers = 0;  // MB-FH-IQL run
+  std::uint64_t game_iterations = 0;   // Algorithm 1's iterations, summed
+  std::uint64_t protocol_activations = 0;
+  std::uint64_t nominal_branches = 0;
+};
+
+class OursController final : public Controller {
+ public:
+  OursController(const Shield& shield, const PretrainedFleet& fleet, OursSettings settings);
+  [[nodiscard]] std::string_view name() const override { return settings_.exact ? "ours-exact" : "ours"; }
+  void reset(const Scenario& scenario, std::uint64_t seed) override;
+  [[nodiscard]] Action propose(std::size_t agent, const Observation& observation) override;
+  [[nodiscard]] bool concurrent() const override { return true; }
+  [[nodiscard]] bool protocol_activated(std::size_t agent) const override { return agents_[agent].activated; }
+
+  [[nodiscard]] OursStats stats() const;
+  [[nodiscard]] const OursSettings& settings() const noexcept { return settings_; }
+
+ private:
+  enum class Pending : std::uint8_t { none, nominal, conservative };
+  using CacheKey = std::tuple<Cell, std::uint32_t, std::vector<std::uint8_t>>;
+  struct AgentState {
+    std::mt19937_64 rng;
+    std::uint64_t coordination = 0;  // c_i
+    Pending pending = Pending::none;
+    Cell previous = 0;  // s_{i,t} of a conservative first step
+    bool activated = false;
+    std::map<CacheKey, std::unique_ptr<FrameQ>> static_cache;
+    OursStats stats;
+  };
+  // Q^st for the agent's frame (null: Q^tr serves, no static trigger).
+  const FrameQ* static_table(std::size_t agent, std::size_t state, const Observation& o,
+                             const StaticFrameProblem& frame);
+  [[nodiscard]] bool static_trigger(std::size_t agent, std::size_t state, const Observation& o) const;
+
+  const Shield& shield_;
+  const PretrainedFleet& fleet_;
+  OursSettings settings_;
+  std::vector<std::unique_ptr<ReachAtlas>> atlas_storage_;
+  std::vector<const ReachAtlas*> atlases_;  // by MotionModel::Kind
+  MisController known_{fleet_};
+  std::vector<AgentState> agents_;
+};
+
+// The local planner of DMPS (Banerjee et al. 2024): when the greedy rollout
+// of Q^tr meets a static or a worst-case dynamic constraint within k moves,
+// solve the finite-horizon game over k moves in which both are paid alike
+// (obstacle reward), with max Q^tr as terminal value, exactly, and act on it.
+class DmpsController final : public Controller {
+ public:
+  DmpsController(const Shield& shield, const PretrainedFleet& fleet, int horizon = 7);
+  [[nodiscard]] std::string_view name() const override { return "dmps"; }
+  void reset(const Scenario& scenario, std::uint64_t seed) override;
+  [[nodiscard]] Action propose(std::size_t agent, const Observation& observation) override;
+  [[nodiscard]] bool concurrent() const override { return true; }
+  [[nodiscard]] std::uint64_t replans() const;
+
+ private:
+  const Shield& shield_;
+  const PretrainedFleet& fleet_;
+  int horizon_;
+  std::vector<std::unique_ptr<ReachAtlas>> atlas_storage_;
+  std::vector<const ReachAtlas*> atlases_;
+  MisController known_{fleet_};
+  std::vector<std::uint64_t> replans_;
+};
+
+}  // namespace pshield

@@ -1,0 +1,220 @@
+#include "pshield/runtime/ours.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+namespace pshield {
+
+double SwitchSchedule::operator()(std::uint64_t c) const {
+  return std::max(floor, initial / (1.0 + rate * std::log1p(static_cast<double>(c))));
+}
+
+Action best_safe_action(const Shield& shield, const Observation& o, std::span<const Action> moves,
+                        std::span<const float> values, std::span<const Action> excluded) {
+  std::optional<std::size_t> best;
+  for (std::size_t a = 0; a < moves.size(); ++a) {
+    if (std::find(excluded.begin(), excluded.end(), moves[a]) != excluded.end()) continue;
+    if (!shield.is_safe(o, moves[a])) continue;
+    if (!best || values[a] > values[*best]) best = a;
+  }
+  return best ? moves[*best] : Action::stay;  // pi_backup
+}
+
+namespace {
+
+// One atlas per motion kind the fleet uses, to `horizon` moves.
+void build_atlases(const Scenario& sc, int horizon, std::vector<std::unique_ptr<ReachAtlas>>& storage,
+                   std::vector<const ReachAtlas*>& by_kind) {
+  by_kind.assign(2, nullptr);
+  for (const AgentSpec& a : sc.agents()) {
+    const auto kind = static_cast<std::size_t>(a.motion.kind());
+    if (kind >= by_kind.size()) by_kind.resize(kind + 1, nullptr);
+    if (by_kind[kind] != nullptr) continue;
+    storage.push_back(std::make_unique<ReachAtlas>(sc.grid(), a.motion, horizon));
+    by_kind[kind] = storage.back().get();
+  }
+}
+
+std::uint64_t agent_seed(std::uint64_t seed, std::size_t agent) {
+  // splitmix64 of (seed, agent): one independent stream per agent.
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (static_cast<std::uint64_t>(agent) + 1);
+  z = (z ^ (z >> 30U)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27U)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31U);
+}
+
+}  // namespace
+
+OursController::OursController(const Shield& shield, const PretrainedFleet& fleet, OursSettings settings)
+    : shield_(shield), fleet_(fleet), settings_(settings) {
+  build_atlases(shield.scenario(), std::max(settings.dyna.horizon, 1), atlas_storage_, atlases_);
+}
+
+void OursController::reset(const Scenario& scenario, std::uint64_t seed) {
+  known_.reset(scenario, seed);
+  agents_.clear();
+  agents_.resize(scenario.agents().size());
+  for (std::size_t i = 0; i < agents_.size(); ++i) agents_[i].rng.seed(agent_seed(seed, i));
+}
+
+OursStats OursController::stats() const {
+  OursStats s;
+  for (const AgentState& a : agents_) {
+    s.decisions += a.stats.decisions;
+    s.static_triggers += a.stats.static_triggers;
+    s.static_cache_hits += a.stats.static_cache_hits;
+    s.dynamic_triggers += a.stats.dynamic_triggers;
+    s.game_iterations += a.stats.game_iterations;
+    s.protocol_activations += a.stats.protocol_activations;
+    s.nominal_branches += a.stats.nominal_branches;
+  }
+  return s;
+}
+
+bool OursController::static_trigger(std::size_t agent, std::size_t state, const Observation& o) const {
+  const Scenario& sc = shield_.scenario();
+  const AgentMdp& mdp = fleet_.mdps[agent];
+  const QTable& q = fleet_.tables[agent].q;
+  const MotionModel m = sc.agents()[agent].motion;
+  Cell c = o.self;
+  std::size_t s = state;
+  for (int t = 0; t < settings_.stat.horizon; ++t) {
+    const std::size_t a = q.argmax(s);
+    const auto target = m.step(sc.grid(), c, mdp.action(a));
+    if (!target) return true;  // a wall the table never saw
+    if (const auto coin = sc.coin_at(*target);
+        coin && o.coin_believed[*coin] != 0 && coin_is_hazard_for(sc, agent, *coin)) {
+      return true;
+    }
+    const std::size_t next = mdp.step(s, a).next;
+    if (mdp.terminal(next)) return false;
+    s = next;
+    c = *target;
+  }
+  return false;
+}
+
+const FrameQ* OursController::static_table(std::size_t agent, std::size_t state, const Observation& o,
+                                           const StaticFrameProblem& frame) {
+  AgentState& st = agents_[agent];
+  // The static game is stationary: its solution depends on the cell, the
+  // task state and the coin beliefs only, so it is solved once per key.
+  CacheKey key{o.self, fleet_.mdps[agent].coins_of(state), {o.coin_believed.begin(), o.coin_believed.end()}};
+  if (auto it = st.static_cache.find(key); it != st.static_cache.end()) {
+    ++st.stats.static_cache_hits;
+    return it->second.get();
+  }
+  ++st.stats.static_triggers;
+  auto q = std::make_unique<FrameQ>(settings_.exact ? frame.solve_exact() : frame.solve_sampled(st.rng));
+  if (st.static_cache.size() >= 4096) st.static_cache.clear();
+  return st.static_cache.emplace(std::move(key), std::move(q)).first->second.get();
+}
+
+Action OursController::propose(std::size_t agent, const Observation& o) {
+  AgentState& st = agents_[agent];
+  st.activated = false;
+  ++st.stats.decisions;
+  const Scenario& sc = shield_.scenario();
+  const AgentMdp& mdp = fleet_.mdps[agent];
+  const QTable& q_tr = fleet_.tables[agent].q;
+  const std::size_t state = known_.known_state(agent, o);
+  const std::uint32_t coins = mdp.coins_of(state);
+  const auto moves = sc.agents()[agent].motion.moves();
+
+  // Steps 1 and 2: Q^st.
+  const bool needs_static = static_trigger(agent, state, o);
+  const bool second_conservative = st.pending == Pending::conservative;
+  const bool needs_game = !o.neighbours.empty();
+  std::optional<StaticFrameProblem> frame;
+  if (needs_static || needs_game) {
+    frame.emplace(sc, agent, mdp, q_tr, state, o, std::span<const Cell>{}, settings_.stat);
+  }
+  const FrameQ* frame_q = needs_static ? static_table(agent, state, o, *frame) : nullptr;
+  const StaticValues q_st(mdp, q_tr, coins, frame_q);
+  const std::size_t a_nom = q_st.argmax(o.self);
+
+  // Step 3: MB-FH-IQL when the greedy rollout of Q^st meets the worst case
+  // within k_dyna + 1 moves (always in the protocol's conservative steps,
+  // which act on Q^0).
+  std::optional<TimedQTables> q0;
+  if (needs_game) {
+    const DynamicGame game(shield_, *frame, q_st, o, atlases_, settings_.dyna);
+    if (second_conservative || !shield_.is_safe(o, moves[a_nom]) || game.greedy_rollout_violates()) {
+      ++st.stats.dynamic_triggers;
+      q0.emplace(settings_.exact ? game.solve_exact() : game.solve_sampled(st.rng));
+      st.stats.game_iterations += static_cast<std::uint64_t>(q0->iterations);
+    }
+  }
+  std::vector<float> values(moves.size());
+  for (std::size_t a = 0; a < moves.size(); ++a) values[a] = q0 ? q0->at(0, o.self, a) : q_st.at(o.self, a);
+
+  // Step 4: Algorithm 2, the second of its two steps.
+  if (st.pending == Pending::nominal) {
+    st.pending = Pending::none;
+    return moves[a_nom];  // a_{i,stat,2}; the shield makes it phi_i(o, .)
+  }
+  if (st.pending == Pending::conservative) {
+    st.pending = Pending::none;
+    // A^ex(s_{t+1}, s_t): the moves that return to the previous cell.
+    std::vector<Action> back;
+    for (Action a : moves) {
+      if (sc.agents()[agent].motion.step(sc.grid(), o.self, a) == st.previous) back.push_back(a);
+    }
+    return best_safe_action(shield_, o, moves, values, back);
+  }
+  const std::size_t a_safe = q0 ? q0->argmax(0, o.self) : a_nom;
+  // Its first step, when argmax Q^st is verified unsafe now.
+  if (settings_.protocol && !shield_.is_safe(o, moves[a_nom])) {
+    st.activated = true;
+    ++st.stats.protocol_activations;
+    ++st.coordination;
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    if (unit(st.rng) < settings_.schedule(st.coordination)) {
+      ++st.stats.nominal_branches;
+      st.pending = Pending::nominal;
+      return moves[a_nom];  // a_{i,stat,1} = phi_i(o, argmax Q^st): the shield holds it
+    }
+    st.pending = Pending::conservative;
+    st.previous = o.self;
+    const Action excluded[] = {moves[a_nom]};
+    return best_safe_action(shield_, o, moves, values, excluded);
+  }
+  return moves[a_safe];
+}
+
+DmpsController::DmpsController(const Shield& shield, const PretrainedFleet& fleet, int horizon)
+    : shield_(shield), fleet_(fleet), horizon_(horizon) {
+  build_atlases(shield.scenario(), std::max(horizon, 1), atlas_storage_, atlases_);
+}
+
+void DmpsController::reset(const Scenario& scenario, std::uint64_t seed) {
+  known_.reset(scenario, seed);
+  replans_.assign(scenario.agents().size(), 0);
+}
+
+std::uint64_t DmpsController::replans() const {
+  std::uint64_t n = 0;
+  for (auto r : replans_) n += r;
+  return n;
+}
+
+Action DmpsController::propose(std::size_t agent, const Observation& o) {
+  const Scenario& sc = shield_.scenario();
+  const AgentMdp& mdp = fleet_.mdps[agent];
+  const QTable& q_tr = fleet_.tables[agent].q;
+  const std::size_t state = known_.known_state(agent, o);
+  StaticShieldSettings frame_settings;
+  frame_settings.horizon = horizon_ + 1;  // the game's moves never leave the frame early
+  const StaticFrameProblem frame(sc, agent, mdp, q_tr, state, o, {}, frame_settings);
+  const StaticValues terminal(mdp, q_tr, mdp.coins_of(state), nullptr);
+  DynamicGameSettings game_settings;
+  game_settings.horizon = horizon_;
+  game_settings.penalty = DynamicGameSettings::Penalty::obstacle;
+  const DynamicGame game(shield_, frame, terminal, o, atlases_, game_settings);
+  if (!game.greedy_rollout_violates(true)) return mdp.action(q_tr.argmax(state));
+  ++replans_[agent];
+  return mdp.action(game.solve_exact().argmax(0, o.self));
+}
+
+}  // namespace pshield
