@@ -29,6 +29,7 @@ pshield_test_binary(pshield_models_tests pshield::models
 pshield_test_binary(pshield_synth_tests pshield::synth
   synth/reach_test.cpp)
 pshield_test_binary(pshield_runtime_tests pshield::runtime
+  runtime/ours_test.cpp
   runtime/pretrain_test.cpp
   runtime/simulator_test.cpp
   runtime/static_shield_test.cpp)

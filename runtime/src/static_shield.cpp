@@ -107,22 +107,33 @@ FrameQ StaticFrameProblem::empty_table(bool from_q_tr) const {
 FrameQ StaticFrameProblem::solve_exact() const {
   FrameQ q = empty_table(true);
   const std::size_t A = q.actions_;
-  auto vmax = [&](Cell c) {
-    const std::size_t k = q.index(c);
+  auto vmax = [&](std::size_t k) {
     return *std::max_element(q.q_.begin() + static_cast<std::ptrdiff_t>(k * A),
                              q.q_.begin() + static_cast<std::ptrdiff_t>((k + 1) * A));
   };
-  for (int sweep = 0; sweep < 100000; ++sweep) {
+  // Each (cell, action) has one deterministic outcome: compute them once.
+  std::vector<Outcome> outcome(frame_.size() * A);
+  std::vector<std::size_t> next(frame_.size() * A);
+  for (std::size_t k = 0; k < frame_.size(); ++k) {
+    for (std::size_t a = 0; a < A; ++a) {
+      outcome[k * A + a] = step(frame_[k], a);
+      if (!outcome[k * A + a].terminal) next[k * A + a] = q.index(outcome[k * A + a].next);
+    }
+  }
+  // Gauss-Seidel value iteration until no entry moves by more than float
+  // resolution allows (values of order 100 have an ulp near 1e-5).
+  const int max_sweeps = 100 + 20 * static_cast<int>(frame_.size());
+  for (int sweep = 0; sweep < max_sweeps; ++sweep) {
     double biggest = 0;
     for (std::size_t k = 0; k < frame_.size(); ++k) {
       for (std::size_t a = 0; a < A; ++a) {
-        const Outcome o = step(frame_[k], a);
-        const double v = o.terminal ? o.value : o.value + settings_.gamma * vmax(o.next);
+        const Outcome& o = outcome[k * A + a];
+        const double v = o.terminal ? o.value : o.value + settings_.gamma * vmax(next[k * A + a]);
         biggest = std::max(biggest, std::abs(v - q.q_[k * A + a]));
         q.q_[k * A + a] = static_cast<float>(v);
       }
     }
-    if (biggest < 1e-6) break;
+    if (biggest < 1e-4) break;
   }
   return q;
 }

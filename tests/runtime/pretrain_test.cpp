@@ -101,3 +101,59 @@ TEST(Pretrain, CollectingAgentsLearnToTakeEveryCoin) {
 
 }  // namespace
 }  // namespace pshield
+
+namespace pshield {
+namespace {
+
+// The closed form on the BFS distance equals value iteration, with and
+// without walls, for both motion models (the fleet-scale exact path).
+TEST(Pretrain, DistanceValuesEqualValueIteration) {
+  for (const char* motion : {"4-connected", "8-connected"}) {
+    for (bool walls : {false, true}) {
+      const Scenario sc = parse_scenario(std::string(R"({"format": "pshield-scenario/1", "name": "w",
+          "map": {"rows": ["......", ".##.#.", "...#..", "#.....", "..#.#."]},
+          "agents": [{"name": "a", "start": [0, 0], "goal": [5, 4], "motion": ")") +
+                                             motion + R"("}]})",
+                                         "w.json", ".");
+      const AgentMdp mdp(sc, 0, walls);
+      PretrainSettings settings;
+      settings.tolerance = 1e-7;
+      const auto by_distance = exact_values_by_distance(mdp, settings);
+      ASSERT_TRUE(by_distance);
+      const auto by_iteration = exact_values_by_iteration(mdp, settings);
+      for (Cell c = 0; c < sc.grid().cell_count(); ++c) {
+        if (walls && !sc.grid().is_free(c)) continue;
+        EXPECT_NEAR((*by_distance)[c], by_iteration[c], 1e-3) << motion << " walls " << walls << " cell " << c;
+      }
+      // And the table derived from them picks the same moves.
+      const QTable a(mdp, *by_distance, settings.gamma);
+      const QTable b(mdp, by_iteration, settings.gamma);
+      for (Cell c = 0; c < sc.grid().cell_count(); ++c) {
+        if (!walls || sc.grid().is_free(c)) {
+          EXPECT_NEAR(a.max(c), b.max(c), 1e-3);
+        }
+      }
+      // One float per state: 1/|A| of a dense table.
+      EXPECT_EQ(a.bytes(), mdp.state_count() * sizeof(float));
+      EXPECT_EQ(QTable(mdp.state_count(), mdp.action_count()).bytes(), a.bytes() * mdp.action_count());
+    }
+  }
+}
+
+TEST(Pretrain, DistanceFormDoesNotApplyToCoinsOrRewardingSteps) {
+  const Scenario coins = parse_scenario(R"({"format": "pshield-scenario/1", "name": "c", "map": {"rows": ["...."]},
+      "agents": [{"name": "a", "start": [0, 0], "coins": "red"}], "coins": [{"at": [3, 0], "color": "red"}]})",
+                                        "c.json", ".");
+  EXPECT_FALSE(exact_values_by_distance(AgentMdp(coins, 0, false), {}));
+  const Scenario paid = parse_scenario(R"({"format": "pshield-scenario/1", "name": "p", "map": {"rows": ["...."]},
+      "agents": [{"name": "a", "start": [0, 0], "goal": [3, 0]}], "rewards": {"step": 1}})",
+                                       "p.json", ".");
+  EXPECT_FALSE(exact_values_by_distance(AgentMdp(paid, 0, false), {}));
+  // Value iteration still solves them: walking right is best for the coin.
+  const Pretrained p = pretrain_exact(AgentMdp(coins, 0, false), {});
+  EXPECT_TRUE(p.converged);
+  EXPECT_FALSE(p.q.dense());
+}
+
+}  // namespace
+}  // namespace pshield

@@ -1,0 +1,326 @@
+// The paper's method and its parts: the worst-case game of MB-FH-IQL
+// (exact and sampled), the conflict protocol, the Ours and DMPS controllers.
+#include "pshield/runtime/ours.hpp"
+
+#include <gtest/gtest.h>
+#include <rapidcheck/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "pshield/models/scenario_io.hpp"
+#include "random_scenario.hpp"
+#include "test_support.hpp"
+
+namespace pshield {
+namespace {
+
+Scenario parse(const std::string& text) {
+  return parse_scenario(text, "t.json", ".");
+}
+
+// A one-cell corridor with a passing bay two cells deep under its middle.
+// The shield forbids entering any cell a neighbour can reach in one step, so
+// a bay one cell deep lets nobody pass: the yielding agent must get two
+// cells out of the corridor, which is what the protocol's two conservative
+// steps (the second never moving back) do.
+const char* kHeadOn = R"({"format": "pshield-scenario/1", "name": "head-on",
+    "map": {"rows": ["#######", "#.....#", "###.###", "###.###", "#######"]},
+    "agents": [{"name": "a", "start": [1, 1], "goal": [5, 1]}, {"name": "b", "start": [5, 1], "goal": [1, 1]}],
+    "episode": {"max_steps": 100}, "shield": {"k_stat": 7, "k_dyna": 2}})";
+
+TEST(Protocol, ResolvesTheHeadOnCorridorMeetingWhereMisStaysStuck) {
+  const Scenario sc = parse(kHeadOn);
+  const Shield shield(sc);
+  int ours_reached = 0;
+  int mis_reached = 0;
+  std::uint64_t activations = 0;
+  for (std::uint64_t seed = 1; seed <= 100; ++seed) {
+    PretrainSettings pre;
+    pre.seed = seed;
+    const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::q_learning, pre);
+    OursSettings os;
+    os.stat.horizon = sc.horizons().stat;
+    os.dyna.horizon = sc.horizons().dyna;
+    OursController ours(shield, fleet, os);
+    const Episode e = run_episode(shield, ours, {.seed = seed, .record_trace = false});
+    EXPECT_EQ(e.result.collisions, 0u);
+    if (e.result.steps) ++ours_reached;
+    activations += e.result.protocol_activations;
+    MisController mis(fleet);
+    const Episode m = run_episode(shield, mis, {.seed = seed, .record_trace = false});
+    if (m.result.steps) ++mis_reached;
+  }
+  EXPECT_GE(ours_reached, 95);
+  EXPECT_EQ(mis_reached, 0);
+  EXPECT_GT(activations, 100u);  // the protocol did the work
+}
+
+TEST(Protocol, WithoutItThePredictiveShieldAloneDeadlocksThere) {
+  const Scenario sc = parse(kHeadOn);
+  const Shield shield(sc);
+  const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::exact, {});
+  OursSettings os;
+  os.protocol = false;
+  os.exact = true;
+  OursController ours(shield, fleet, os);
+  const Episode e = run_episode(shield, ours, {.seed = 1, .record_trace = false});
+  EXPECT_FALSE(e.result.steps);
+  EXPECT_EQ(e.result.protocol_activations, 0u);
+}
+
+TEST(Protocol, SwitchingProbabilityDecaysLogarithmically) {
+  const SwitchSchedule eps;
+  EXPECT_DOUBLE_EQ(eps(0), 0.5);
+  EXPECT_NEAR(eps(1), 0.5 / (1 + std::log(2.0)), 1e-12);
+  for (std::uint64_t c = 1; c < 1000; ++c) EXPECT_LE(eps(c), eps(c - 1));
+  EXPECT_DOUBLE_EQ(eps(std::uint64_t{1} << 40), 0.05);  // the floor
+}
+
+TEST(Protocol, BestSafeActionHonoursExclusionsAndFallsBackToStay) {
+  // a at [1, 1] in a 3 x 3 room, b at [2, 0]: b may reach [1, 0] and [2, 1].
+  const Scenario sc = parse(R"({"format": "pshield-scenario/1", "name": "bs", "map": {"rows": ["...", "...", "..."]},
+      "agents": [{"name": "a", "start": [1, 1], "goal": [0, 0]}, {"name": "b", "start": [2, 0], "goal": [2, 2]}]})");
+  const Shield shield(sc);
+  ObservationBuffer buf;
+  const Observation o = shield.observe(0, initial_state(sc), buf);
+  const auto moves = sc.agents()[0].motion.moves();
+  std::vector<float> q(moves.size());
+  for (std::size_t a = 0; a < moves.size(); ++a) q[a] = moves[a] == Action::up ? 10.0F : static_cast<float>(a);
+  // up is best but unsafe ([1, 0] is in b's reach): the best safe move wins.
+  const Action best = best_safe_action(shield, o, moves, q, {});
+  EXPECT_TRUE(shield.is_safe(o, best));
+  EXPECT_NE(best, Action::up);
+  const Action excluded[] = {best};
+  const Action second = best_safe_action(shield, o, moves, q, excluded);
+  EXPECT_NE(second, best);
+  EXPECT_TRUE(shield.is_safe(o, second));
+  const std::vector<Action> all(moves.begin(), moves.end());
+  EXPECT_EQ(best_safe_action(shield, o, moves, q, all), Action::stay);
+}
+
+// The game of one agent with one neighbour; kd = the dynamic horizon.
+struct Game {
+  Scenario sc;
+  Shield shield{sc};
+  PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::exact, {});
+  ObservationBuffer buf;
+  Observation o;
+  StaticShieldSettings st;
+  std::optional<StaticFrameProblem> frame;
+  std::optional<StaticValues> values;
+  std::vector<std::unique_ptr<ReachAtlas>> atlas;
+  std::vector<const ReachAtlas*> atlases;
+  std::optional<DynamicGame> game;
+
+  Game(const std::string& text, int kd) : sc(parse(text)) {
+    const JointState s = initial_state(sc);
+    o = shield.observe(0, s, buf);
+    frame.emplace(sc, 0, fleet.mdps[0], fleet.tables[0].q, fleet.mdps[0].start(), o, std::span<const Cell>{}, st);
+    values.emplace(fleet.mdps[0], fleet.tables[0].q, 0, nullptr);
+    atlas.push_back(std::make_unique<ReachAtlas>(sc.grid(), MotionModel{}, std::max(kd, 1)));
+    atlases = {atlas[0].get(), nullptr};
+    DynamicGameSettings ds;
+    ds.horizon = kd;
+    game.emplace(shield, *frame, *values, o, atlases, ds);
+  }
+  [[nodiscard]] std::size_t act(Action a) const {
+    const auto m = sc.agents()[0].motion.moves();
+    return static_cast<std::size_t>(std::find(m.begin(), m.end(), a) - m.begin());
+  }
+};
+
+// a on [1, 1] of an open 5 x 3 room heading right to [4, 1]; b on [3, 1]
+// heading left. With k_d = 0 the game is one move against b's current reach.
+const char* kFacing = R"({"format": "pshield-scenario/1", "name": "facing",
+    "map": {"rows": [".....", ".....", "....."]},
+    "agents": [{"name": "a", "start": [1, 1], "goal": [4, 1]}, {"name": "b", "start": [3, 1], "goal": [0, 1]}]})";
+
+TEST(MbFhIql, ExactOneStepGameByHand) {
+  Game g(kFacing, 0);
+  const TimedQTables q = g.game->solve_exact();
+  const Cell p = g.sc.grid().index({1, 1});
+  const double gamma = 0.99;
+  auto v = [&](int x, int y) { return g.values->max(g.sc.grid().index({x, y})); };
+  // right: [2, 1] is in b's one-step reach, the shield holds a: r_shield
+  // = step + collision = -11, and a is still on [1, 1] afterwards.
+  EXPECT_NEAR(q.at(0, p, g.act(Action::right)), -11 + gamma * v(1, 1), 1e-4);
+  EXPECT_DOUBLE_EQ(g.game->shield_penalty(), -11);
+  // up and down are free moves: -1 and the value of Q^tr there.
+  EXPECT_NEAR(q.at(0, p, g.act(Action::up)), -1 + gamma * v(1, 0), 1e-4);
+  EXPECT_NEAR(q.at(0, p, g.act(Action::down)), -1 + gamma * v(1, 2), 1e-4);
+  EXPECT_NEAR(q.at(0, p, g.act(Action::left)), -1 + gamma * v(0, 1), 1e-4);
+  EXPECT_NE(g.sc.agents()[0].motion.moves()[q.argmax(0, p)], Action::right);
+  EXPECT_TRUE(g.game->greedy_rollout_violates());
+}
+
+TEST(MbFhIql, ExactBackwardInductionSatisfiesTheBellmanEquationOfTheGame) {
+  Game g(kFacing, 3);
+  const TimedQTables q = g.game->solve_exact();
+  for (int k = 0; k <= 3; ++k) {
+    for (Cell c : q.cells()) {
+      for (std::size_t a = 0; a < q.actions(); ++a) {
+        const auto out = g.game->step(k, c, a);
+        const double next = out.terminal ? 0.0 : (k == 3 ? g.values->max(out.next) : q.max(k + 1, out.next));
+        // Only cells within k moves of the start are solved at step k.
+        if (g.sc.agents()[0].motion.distance(g.sc.grid().coord(c), {1, 1}) > k) continue;
+        EXPECT_NEAR(q.at(k, c, a), out.reward + 0.99 * next, 1e-3) << "k " << k << " cell " << c << " a " << a;
+      }
+    }
+  }
+}
+
+TEST(MbFhIql, SampledAlgorithmOneAgreesWithTheExactGame) {
+  for (int kd : {0, 1, 2, 4}) {
+    Game g(kFacing, kd);
+    const TimedQTables exact = g.game->solve_exact();
+    const Cell p = g.sc.grid().index({1, 1});
+    int optimal = 0;
+    for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+      std::mt19937_64 rng(seed);
+      const TimedQTables sampled = g.game->solve_sampled(rng);
+      EXPECT_GE(sampled.iterations, 30);
+      // The move the sampled tables choose is optimal in the exact game
+      // (up and down tie there, so the argmax itself may differ).
+      if (exact.at(0, p, sampled.argmax(0, p)) >= exact.max(0, p) - 1e-3) ++optimal;
+      // The greedy value at the start converges to the exact one.
+      EXPECT_NEAR(sampled.max(0, p), exact.max(0, p), 0.5) << "kd " << kd << " seed " << seed;
+    }
+    EXPECT_GE(optimal, 18) << "kd " << kd;
+  }
+}
+
+TEST(MbFhIql, IndexedWorstCaseCheckEqualsTheReferenceLoopOverTildeR) {
+  const auto path = std::filesystem::path(PSHIELD_EXAMPLES_DIR) / "exp2-symmetric.json";
+  const Scenario base = load_scenario(path, {});
+  const Shield shield(base);
+  std::mt19937_64 rng(7);
+  const PretrainedFleet fleet = pretrain_fleet(base, PretrainMethod::exact, {});
+  std::vector<std::unique_ptr<ReachAtlas>> atlas;
+  atlas.push_back(std::make_unique<ReachAtlas>(base.grid(), MotionModel{}, 4));
+  const std::vector<const ReachAtlas*> atlases = {atlas[0].get(), nullptr};
+  std::vector<Cell> free;
+  for (Cell c = 0; c < base.grid().cell_count(); ++c) {
+    if (base.grid().is_free(c)) free.push_back(c);
+  }
+  std::uint64_t checked = 0;
+  std::uint64_t shielded = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    JointState s = initial_state(base);
+    std::shuffle(free.begin(), free.end(), rng);
+    for (std::size_t i = 0; i < s.positions.size(); ++i) s.positions[i] = free[i];
+    ObservationBuffer buf;
+    const Observation o = shield.observe(0, s, buf);
+    const std::size_t state = fleet.mdps[0].state(o.self, 0);
+    const StaticFrameProblem frame(base, 0, fleet.mdps[0], fleet.tables[0].q, state, o, {}, {});
+    const StaticValues values(fleet.mdps[0], fleet.tables[0].q, 0, nullptr);
+    DynamicGameSettings ds;
+    ds.horizon = 4;
+    const DynamicGame game(shield, frame, values, o, atlases, ds);
+    const LocalReach reach = local_reach(base.grid(), MotionModel{}, o.self, 4);
+    for (std::size_t n = 0; n < reach.cells.size(); ++n) {
+      for (int k = reach.depth[n]; k <= 4; ++k) {
+        for (std::size_t a = 0; a < 4; ++a) {
+          const bool ref = game.shielded_reference(k, reach.cells[n], a);
+          ASSERT_EQ(game.step(k, reach.cells[n], a).shielded, ref);
+          ++checked;
+          shielded += ref ? 1 : 0;
+        }
+      }
+    }
+  }
+  EXPECT_GT(checked, 10000u);
+  EXPECT_GT(shielded, 500u);  // the comparison saw both answers often
+}
+
+TEST(Ours, SameSeedSameTraceForAnyThreadCount) {
+  const Scenario sc = load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / "exp2-symmetric.json", {});
+  const Shield shield(sc);
+  const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::q_learning, {});
+  OursSettings os;
+  OursController a(shield, fleet, os);
+  OursController b(shield, fleet, os);
+  const Episode one = run_episode(shield, a, {.seed = 5, .record_trace = true, .threads = 1});
+  const Episode two = run_episode(shield, b, {.seed = 5, .record_trace = true, .threads = 2});
+  EXPECT_EQ(one.trace.dump(), two.trace.dump());
+  const Episode again = run_episode(shield, a, {.seed = 5, .record_trace = true, .threads = 1});
+  EXPECT_EQ(one.trace.dump(), again.trace.dump());
+  const Episode other = run_episode(shield, a, {.seed = 6, .record_trace = true, .threads = 1});
+  EXPECT_NE(one.trace.dump(), other.trace.dump());
+}
+
+TEST(Ours, SolvesThePaperExperimentsOneAndTwo) {
+  for (const char* name : {"exp1-narrow-corridor.json", "exp2-symmetric.json"}) {
+    const Scenario sc = load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / name, {});
+    const Shield shield(sc);
+    const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::q_learning, {});
+    for (bool exact : {false, true}) {
+      OursSettings os;
+      os.stat.horizon = sc.horizons().stat;
+      os.dyna.horizon = sc.horizons().dyna;
+      os.exact = exact;
+      OursController ours(shield, fleet, os);
+      int reached = 0;
+      for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+        const Episode e = run_episode(shield, ours, {.seed = seed, .record_trace = false});
+        EXPECT_EQ(e.result.collisions, 0u);
+        if (e.result.steps) ++reached;
+      }
+      // Measured: 10 of 10 for both variants on exp1 and for the sampled one
+      // on exp2; the exact variant, deterministic but for the protocol,
+      // livelocks in some exp2 episodes (7 of 10 finish within 200 steps).
+      const bool livelocks_sometimes = exact && std::string_view(name) == "exp2-symmetric.json";
+      EXPECT_GE(reached, livelocks_sometimes ? 5 : 9) << name << (exact ? " exact" : " sampled");
+      // And MIS does not (the paper's table: -inf for MIS on both).
+      MisController mis(fleet);
+      EXPECT_FALSE(run_episode(shield, mis, {.seed = 1, .record_trace = false}).result.steps) << name;
+    }
+  }
+}
+
+// Every shielded learned method, over random scenarios that meet the sensing
+// condition: no collision, no unsafe move.
+std::uint64_t g_method_steps = 0;
+
+RC_GTEST_PROP(MethodsProp, ShieldedMethodsNeverCollide, ()) {
+  test::RandomLimits l;
+  l.max_side = 7;
+  l.max_agents = 4;
+  l.max_coins = 2;
+  l.all_shielded = true;
+  const Scenario base = test::random_scenario(l);
+  std::vector<AgentSpec> agents(base.agents().begin(), base.agents().end());
+  for (auto& a : agents) a.sensing_range = *rc::gen::inRange(2, 5);
+  EpisodeSettings ep = base.episode();
+  ep.max_steps = 60;
+  const Scenario sc(base.name(), base.grid(), agents, {base.coins().begin(), base.coins().end()}, base.rewards(), ep,
+                    Horizons{*rc::gen::inRange(1, 8), 1});
+  const Shield shield(sc);
+  const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::exact, {});
+  OursSettings os;
+  os.stat.horizon = sc.horizons().stat;
+  os.dyna.horizon = *rc::gen::inRange(0, std::min(sc.horizons().stat, 3) + 1);
+  os.exact = *rc::gen::arbitrary<bool>();
+  OursController ours(shield, fleet, os);
+  DmpsController dmps(shield, fleet, 3);
+  const auto seed = *rc::gen::arbitrary<std::uint64_t>();
+  for (Controller* c : std::initializer_list<Controller*>{&ours, &dmps}) {
+    // Episodes until this scenario has seen 1200 agent-steps of the method.
+    std::uint64_t steps = 0;
+    for (std::uint64_t k = 0; k < 200 && steps < 1200; ++k) {
+      const Episode e = run_episode(shield, *c, {.seed = seed + k, .record_trace = false});
+      RC_ASSERT(e.result.collisions == 0u);
+      RC_ASSERT(e.result.unsafe_moves == 0u);
+      steps += e.result.agent_steps;
+    }
+    g_method_steps += steps;
+  }
+}
+
+TEST(MethodsProp, CoveredManyAgentSteps) {
+  if (g_method_steps == 0) GTEST_SKIP() << "run together with MethodsProp.ShieldedMethodsNeverCollide";
+  EXPECT_GE(g_method_steps, 100'000u);  // Ours and DMPS together
+}
+
+}  // namespace
+}  // namespace pshield
