@@ -3,7 +3,9 @@
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
+#include "policy.hpp"
 #include "progress.hpp"
+#include "pshield/models/error.hpp"
 #include "pshield/models/scenario_io.hpp"
 #include "pshield/runtime/baselines.hpp"
 #include "pshield/runtime/ours.hpp"
@@ -19,6 +21,7 @@ void register_run(CLI::App& app, Common& common, Action& action) {
     int episodes = 10;
     std::uint64_t seed = 1;
     std::string trace;
+    std::string policy;
     bool json = false;
     bool exact = false;
     bool no_protocol = false;
@@ -34,10 +37,12 @@ void register_run(CLI::App& app, Common& common, Action& action) {
                   "ours (predictive shield with MB-FH-IQL and the conflict protocol), mis (greedy on the pretrained "
                   "Q-table, shield with stay), dynaq (Dyna-Q shield: re-plan on the local frame when the greedy "
                   "rollout is unsafe), dmps (finite-horizon local planner), greedy (shortest path on the static map), "
-                  "random (uniform proposals)")
-      ->check(CLI::IsMember({"ours", "mis", "dynaq", "dmps", "greedy", "random"}))
+                  "iql (joint independent Q-learning, unshielded), random (uniform proposals)")
+      ->check(CLI::IsMember({"ours", "mis", "dynaq", "dmps", "iql", "greedy", "random"}))
       ->capture_default_str();
-  sub->add_option("--pretrain", opts->pretrain, "How mis gets Q^tr: q-learning or exact (value iteration)")
+  sub->add_option("--policy", opts->policy, "A pshield-policy/1 from pshield train (default: train first)");
+  sub->add_option("--pretrain", opts->pretrain,
+                  "Without --policy, how Q^tr is learned: q-learning or exact (dynamic programming)")
       ->check(CLI::IsMember({"q-learning", "exact"}))
       ->capture_default_str();
   sub->add_flag("--with-obstacles", opts->with_obstacles, "Pretrain on the real map instead of an empty one");
@@ -63,34 +68,48 @@ void register_run(CLI::App& app, Common& common, Action& action) {
     action = [opts, &common]() -> int {
       const Scenario scenario = load_scenario(opts->scenario, common.search_path());
       const Shield shield(scenario);
-      std::optional<PretrainedFleet> fleet;
+      std::optional<TrainedPolicy> policy;
       std::unique_ptr<Controller> controller;
-      double t_pre = 0;
       const int k_stat = opts->k_stat > 0 ? opts->k_stat : scenario.horizons().stat;
       const int k_dyna = opts->k_dyna >= 0 ? opts->k_dyna : scenario.horizons().dyna;
-      if (opts->method == "mis" || opts->method == "dynaq" || opts->method == "ours" || opts->method == "dmps") {
-        PretrainSettings settings;
-        settings.with_obstacles = opts->with_obstacles;
-        settings.seed = opts->seed;
-        fleet = pretrain_fleet(scenario, opts->pretrain == "exact" ? PretrainMethod::exact : PretrainMethod::q_learning,
-                               settings);
-        t_pre = fleet->seconds;
-        if (opts->method == "mis") {
-          controller = std::make_unique<MisController>(*fleet);
-        } else if (opts->method == "ours") {
-          OursSettings os;
-          os.stat.horizon = k_stat;
-          os.dyna.horizon = k_dyna;
-          os.exact = opts->exact;
-          os.protocol = !opts->no_protocol;
-          controller = std::make_unique<OursController>(shield, *fleet, os);
-        } else if (opts->method == "dmps") {
-          controller = std::make_unique<DmpsController>(shield, *fleet, k_stat);
+      const bool learned = opts->method != "greedy" && opts->method != "random";
+      if (learned) {
+        if (!opts->policy.empty()) {
+          policy = load_policy(opts->policy, scenario);
+          if ((policy->request.method == "iql") != (opts->method == "iql")) {
+            throw Error(errc::policy_mismatch, {opts->policy, "/method", 0, 0},
+                        "a policy trained with --method " + policy->request.method + " cannot run --method " +
+                            opts->method + " (iql runs iql tables; the others run the single-agent tables)");
+          }
         } else {
-          StaticShieldSettings st;
-          st.horizon = k_stat;
-          controller = std::make_unique<DynaQController>(*fleet, st);
+          PolicyRequest request;
+          request.method = opts->method == "iql" ? "iql" : "ours";
+          request.pretrain = opts->pretrain;
+          request.with_obstacles = opts->with_obstacles;
+          request.seed = opts->seed;
+          ProgressLine training(common.quiet || opts->json);
+          training.update("run: training " + request.method + " on " + scenario.name());
+          policy = train_policy(scenario, request);
         }
+      }
+      const double t_pre = policy ? policy->seconds() : 0.0;
+      if (opts->method == "iql") {
+        controller = std::make_unique<IqlController>(shield, *policy->iql);
+      } else if (opts->method == "mis") {
+        controller = std::make_unique<MisController>(*policy->fleet);
+      } else if (opts->method == "ours") {
+        OursSettings os;
+        os.stat.horizon = k_stat;
+        os.dyna.horizon = k_dyna;
+        os.exact = opts->exact;
+        os.protocol = !opts->no_protocol;
+        controller = std::make_unique<OursController>(shield, *policy->fleet, os);
+      } else if (opts->method == "dmps") {
+        controller = std::make_unique<DmpsController>(shield, *policy->fleet, k_stat);
+      } else if (opts->method == "dynaq") {
+        StaticShieldSettings st;
+        st.horizon = k_stat;
+        controller = std::make_unique<DynaQController>(*policy->fleet, st);
       } else if (opts->method == "greedy") {
         controller = std::make_unique<GreedyController>();
       } else {
@@ -120,6 +139,7 @@ void register_run(CLI::App& app, Common& common, Action& action) {
                             {"success", success},
                             {"collisions", r.collisions},
                             {"interventions", r.interventions},
+                            {"protocol_activations", r.protocol_activations},
                             {"t_pre_s", t_pre},
                             {"t_dep_s", r.decision_seconds}});
         sum_return += r.total_return;
@@ -143,6 +163,7 @@ void register_run(CLI::App& app, Common& common, Action& action) {
       if (opts->json) {
         std::cout << nlohmann::ordered_json{{"scenario", scenario.name()},
                                             {"method", opts->method},
+                                            {"shielded", controller->shielded()},
                                             {"episodes", episodes},
                                             {"mean", mean}}
                          .dump(2)

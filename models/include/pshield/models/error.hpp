@@ -82,6 +82,9 @@ inline constexpr std::string_view scen_blocked = "pshield.scen.E003";
 // verification
 inline constexpr std::string_view verify_budget = "pshield.verify.E001";
 inline constexpr std::string_view cert_malformed = "pshield.cert.E001";
+// runtime
+inline constexpr std::string_view policy_malformed = "pshield.policy.E001";
+inline constexpr std::string_view policy_mismatch = "pshield.policy.E002";
 }  // namespace errc
 
 struct ErrorInfo {

@@ -1,0 +1,42 @@
+#pragma once
+// Policies on disk, pshield-policy/1 (docs/formats/policy.md): what
+// `pshield train` writes and `pshield run --policy` reads.
+//   - method "ours": the single-agent tables Q_i^tr that Ours, MIS, the
+//     Dyna-Q shield and DMPS deploy. A Q-learning table is stored densely
+//     (float32, little-endian, base64); an exact one is not stored at all but
+//     recomputed on load by the same deterministic dynamic programming, which
+//     is what keeps a fleet's file small.
+//   - method "iql": each agent's table over observation keys.
+// A policy names the SHA-256 of its scenario's canonical text; loading it for
+// another scenario is an error (pshield.policy.E002).
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "pshield/runtime/baselines.hpp"
+#include "pshield/runtime/iql.hpp"
+
+namespace pshield::cli {
+
+struct PolicyRequest {
+  std::string method = "ours";          // ours | iql
+  std::string pretrain = "q-learning";  // ours: q-learning | exact
+  bool with_obstacles = false;
+  int episodes = 0;  // 0: the method's default
+  std::uint64_t seed = 1;
+};
+
+struct TrainedPolicy {
+  PolicyRequest request;
+  std::optional<PretrainedFleet> fleet;  // ours
+  std::optional<IqlPolicy> iql;          // iql
+  [[nodiscard]] double seconds() const { return fleet ? fleet->seconds : iql->seconds; }
+};
+
+[[nodiscard]] TrainedPolicy train_policy(const Scenario& scenario, const PolicyRequest& request);
+[[nodiscard]] nlohmann::ordered_json policy_to_json(const Scenario& scenario, const TrainedPolicy& policy);
+// \throws Error (pshield.policy.E001 / E002, json errors) naming the file.
+[[nodiscard]] TrainedPolicy load_policy(const std::string& file, const Scenario& scenario);
+
+}  // namespace pshield::cli
