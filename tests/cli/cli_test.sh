@@ -29,7 +29,7 @@ run() {
 # --version and --help everywhere
 run 0 --version && grep -q '^pshield [0-9]\+\.[0-9]\+\.[0-9]\+$' "$tmp/out" || fail "--version output: $(cat "$tmp/out")"
 run 0 --help && grep -q 'validate' "$tmp/out" || fail "--help lists no subcommands"
-for sub in validate show scen-gen certify check-cert export run; do
+for sub in validate show scen-gen certify check-cert export run train; do
   run 0 "$sub" --help && grep -qi 'usage' "$tmp/out" || fail "$sub --help prints no usage"
 done
 run 2 no-such-command
@@ -130,7 +130,58 @@ run 0 run "$src"/examples/exp2-symmetric.json --method random --seed 4 --episode
 run 0 run "$src"/examples/exp2-symmetric.json --method random --seed 4 --episodes 1 --trace "$tmp/t2.json" --quiet
 cmp -s "$tmp/t1.json" "$tmp/t2.json" || fail "run: same seed, different traces"
 grep -q '"format": "pshield-trace/1"' "$tmp/t1.json" || fail "run: trace format"
-run 2 run "$src"/examples/exp1-narrow-corridor.json --method ours
+# train and run every method; Ours reaches both goals of exp1, MIS none;
+# IQL is reported unshielded
+run 0 train "$src"/examples/exp1-narrow-corridor.json -o "$tmp/p.json" --seed 3 --quiet
+run 0 train "$src"/examples/exp1-narrow-corridor.json -o "$tmp/p2.json" --seed 3 --quiet
+"$py" -c 'import json,sys; a,b=(json.load(open(f)) for f in sys.argv[1:]); assert a["agents"]==b["agents"]' "$tmp/p.json" "$tmp/p2.json" ||
+  fail "train: same seed, different policy tables"
+run 0 train "$src"/examples/exp1-narrow-corridor.json -o "$tmp/px.json" --pretrain exact --json
+grep -q '"t_pre_s"' "$tmp/out" || fail "train --json"
+run 0 train "$src"/examples/exp1-narrow-corridor.json -o "$tmp/iql.json" --method iql --episodes 500 --quiet
+for m in ours mis dynaq dmps; do
+  run 0 run "$src"/examples/exp1-narrow-corridor.json --method $m --policy "$tmp/p.json" --episodes 3 --json
+  "$py" - "$tmp/out" $m <<'PY' || fail "run --method $m"
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["method"] == sys.argv[2] and r["shielded"] is True
+assert all(e["collisions"] == 0 for e in r["episodes"])
+if sys.argv[2] == "ours":
+    assert all(e["success"] == 1.0 for e in r["episodes"]), r
+if sys.argv[2] == "mis":
+    assert all(e["steps"] is None for e in r["episodes"]), r
+PY
+done
+run 0 run "$src"/examples/exp1-narrow-corridor.json --method ours --exact --policy "$tmp/px.json" --json
+run 0 run "$src"/examples/exp1-narrow-corridor.json --method iql --policy "$tmp/iql.json" --episodes 2 --json
+"$py" -c 'import json,sys; r=json.load(open(sys.argv[1])); assert r["shielded"] is False' "$tmp/out" || fail "iql not marked unshielded"
+run 0 run "$src"/examples/exp2-symmetric.json --method ours --seed 9 --trace "$tmp/o1.json" --quiet
+run 0 run "$src"/examples/exp2-symmetric.json --method ours --seed 9 --threads 2 --trace "$tmp/o2.json" --quiet
+cmp -s "$tmp/o1.json" "$tmp/o2.json" || fail "run ours: threads or reruns change the trace"
+grep -q '"protocol_activation"' "$tmp/o1.json" || fail "run ours: no protocol activation traced on exp2"
+# bad policies: another scenario, another method, a broken or edited file
+run 2 run "$src"/examples/exp2-symmetric.json --method ours --policy "$tmp/p.json" && grep -q 'pshield.policy.E002' "$tmp/err" ||
+  fail "policy for another scenario: $(cat "$tmp/err")"
+run 2 run "$src"/examples/exp1-narrow-corridor.json --method mis --policy "$tmp/iql.json" && grep -q 'pshield.policy.E002' "$tmp/err" ||
+  fail "iql policy run as mis"
+echo '{"format": "pshield-policy/1"' >"$tmp/broken.json"
+run 2 run "$src"/examples/exp1-narrow-corridor.json --method ours --policy "$tmp/broken.json" && grep -q 'pshield.json.E001' "$tmp/err" ||
+  fail "truncated policy: $(cat "$tmp/err")"
+"$py" - "$tmp/p.json" "$tmp/edited.json" <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1]))
+p["agents"][0]["table"]["q_f32_base64"] = p["agents"][0]["table"]["q_f32_base64"][:-8]
+json.dump(p, open(sys.argv[2], "w"))
+PY
+run 2 run "$src"/examples/exp1-narrow-corridor.json --method ours --policy "$tmp/edited.json" &&
+  grep -q 'pshield.policy.E001' "$tmp/err" && grep -q '/agents/0/table/q_f32_base64' "$tmp/err" || fail "edited policy: $(cat "$tmp/err")"
+"$py" - "$tmp/p.json" "$tmp/extra.json" <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1])); p["tables"] = 1
+json.dump(p, open(sys.argv[2], "w"))
+PY
+run 2 run "$src"/examples/exp1-narrow-corridor.json --method ours --policy "$tmp/extra.json" && grep -q '/tables' "$tmp/err" ||
+  fail "unknown policy field"
 
 # every certificate written above matches the certificate schema
 "$py" "$src/tests/schema/check_certificates.py" "$src" "$tmp/exp1.cert" "$tmp/bad.cert" "$tmp/exp3.cert" ||
