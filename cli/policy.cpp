@@ -108,8 +108,8 @@ TrainedPolicy train_policy(const Scenario& scenario, const PolicyRequest& reques
   s.seed = request.seed;
   s.with_obstacles = request.with_obstacles;
   if (request.episodes > 0) s.episodes = request.episodes;
-  out.fleet =
-      pretrain_fleet(scenario, request.pretrain == "exact" ? PretrainMethod::exact : PretrainMethod::q_learning, s);
+  out.fleet = pretrain_fleet(scenario, request.pretrain == "exact" ? PretrainMethod::exact : PretrainMethod::q_learning,
+                             s, request.threads);
   return out;
 }
 
@@ -153,7 +153,7 @@ nlohmann::ordered_json policy_to_json(const Scenario& scenario, const TrainedPol
           {"agents", agents}};
 }
 
-TrainedPolicy load_policy(const std::string& file, const Scenario& scenario) {
+TrainedPolicy load_policy(const std::string& file, const Scenario& scenario, int threads) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw Error(errc::io_read, {file, {}, 0, 0}, "cannot read the file");
   std::stringstream text;
@@ -190,8 +190,10 @@ TrainedPolicy load_policy(const std::string& file, const Scenario& scenario) {
     if (out.request.pretrain != "q-learning" && out.request.pretrain != "exact") {
       malformed(file, "/training/pretrain", "is neither \"q-learning\" nor \"exact\"");
     }
-    PretrainedFleet fleet;
-    fleet.seconds = seconds;
+    struct {
+      std::vector<AgentMdp> mdps;
+      std::vector<std::optional<Pretrained>> tables;
+    } fleet;
     PretrainSettings settings;
     settings.with_obstacles = out.request.with_obstacles;
     for (std::size_t i = 0; i < agents.size(); ++i) {
@@ -205,7 +207,7 @@ TrainedPolicy load_policy(const std::string& file, const Scenario& scenario) {
         malformed(file, ptr + "/table", "its size does not match the agent's states and moves");
       }
       if (kind == "exact") {
-        fleet.tables.push_back(pretrain_exact(mdp, settings));  // deterministic: the same table
+        fleet.tables.emplace_back(std::nullopt);
       } else if (kind == "dense") {
         const std::vector<float> q = floats(t, "q_f32_base64", file, ptr + "/table");
         if (q.size() != mdp.state_count() * mdp.action_count()) {
@@ -216,12 +218,25 @@ TrainedPolicy load_policy(const std::string& file, const Scenario& scenario) {
         for (std::size_t s = 0; s < mdp.state_count(); ++s) {
           for (std::size_t a = 0; a < mdp.action_count(); ++a) p.q.at(s, a) = q[s * mdp.action_count() + a];
         }
-        fleet.tables.push_back(std::move(p));
+        fleet.tables.emplace_back(std::move(p));
       } else {
         malformed(file, ptr + "/table/kind", "is neither \"dense\" nor \"exact\"");
       }
     }
-    out.fleet = std::move(fleet);
+    // The exact tables are recomputed (deterministic: the same tables), in one go.
+    bool any_exact = false;
+    for (const auto& t : fleet.tables) any_exact = any_exact || !t;
+    if (any_exact) {
+      PretrainedFleet exact = pretrain_fleet(scenario, PretrainMethod::exact, settings, threads);
+      for (std::size_t i = 0; i < fleet.tables.size(); ++i) {
+        if (!fleet.tables[i]) fleet.tables[i] = std::move(exact.tables[i]);
+      }
+    }
+    PretrainedFleet done;
+    done.mdps = std::move(fleet.mdps);
+    done.seconds = seconds;
+    for (auto& t : fleet.tables) done.tables.push_back(std::move(*t));
+    out.fleet = std::move(done);
     return out;
   }
   IqlPolicy iql;

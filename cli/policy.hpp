@@ -25,6 +25,7 @@ struct PolicyRequest {
   bool with_obstacles = false;
   int episodes = 0;  // 0: the method's default
   std::uint64_t seed = 1;
+  int threads = 1;  // ours: agents train independently, on this many threads
 };
 
 struct TrainedPolicy {
@@ -37,6 +38,6 @@ struct TrainedPolicy {
 [[nodiscard]] TrainedPolicy train_policy(const Scenario& scenario, const PolicyRequest& request);
 [[nodiscard]] nlohmann::ordered_json policy_to_json(const Scenario& scenario, const TrainedPolicy& policy);
 // \throws Error (pshield.policy.E001 / E002, json errors) naming the file.
-[[nodiscard]] TrainedPolicy load_policy(const std::string& file, const Scenario& scenario);
+[[nodiscard]] TrainedPolicy load_policy(const std::string& file, const Scenario& scenario, int threads = 1);
 
 }  // namespace pshield::cli

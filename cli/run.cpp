@@ -60,7 +60,8 @@ void register_run(CLI::App& app, Common& common, Action& action) {
       ->check(CLI::Range(1, Horizons::kMax));
   sub->add_option("--k-dyna", opts->k_dyna, "Dynamic horizon (default: the scenario's shield.k_dyna)")
       ->check(CLI::Range(0, Horizons::kMax));
-  sub->add_option("--threads", opts->threads, "Threads for the agents' decisions in a step (ours, dmps)")
+  sub->add_option("--threads", opts->threads,
+                  "Threads for pretraining and for the agents' decisions in a step (the results do not depend on it)")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
   add_common_options(*sub, common);
@@ -75,7 +76,7 @@ void register_run(CLI::App& app, Common& common, Action& action) {
       const bool learned = opts->method != "greedy" && opts->method != "random";
       if (learned) {
         if (!opts->policy.empty()) {
-          policy = load_policy(opts->policy, scenario);
+          policy = load_policy(opts->policy, scenario, opts->threads);
           if ((policy->request.method == "iql") != (opts->method == "iql")) {
             throw Error(errc::policy_mismatch, {opts->policy, "/method", 0, 0},
                         "a policy trained with --method " + policy->request.method + " cannot run --method " +
@@ -87,6 +88,7 @@ void register_run(CLI::App& app, Common& common, Action& action) {
           request.pretrain = opts->pretrain;
           request.with_obstacles = opts->with_obstacles;
           request.seed = opts->seed;
+          request.threads = opts->threads;
           ProgressLine training(common.quiet || opts->json);
           training.update("run: training " + request.method + " on " + scenario.name());
           policy = train_policy(scenario, request);

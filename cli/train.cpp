@@ -35,6 +35,9 @@ void register_train(CLI::App& app, Common& common, Action& action) {
   sub->add_option("--episodes", opts->request.episodes, "Training episodes (default: 3000 for ours, 2000 for iql)")
       ->check(CLI::Range(1, 100000000));
   sub->add_option("--seed", opts->request.seed, "Seed of every random draw of the training")->capture_default_str();
+  sub->add_option("--threads", opts->request.threads, "ours: agents train independently, on this many threads")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
   sub->add_flag("--json", opts->json, "Print one JSON summary on stdout");
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {

@@ -1,17 +1,34 @@
 #include "pshield/runtime/baselines.hpp"
 
+#include <algorithm>
+#include <atomic>
+#include <thread>
+
 namespace pshield {
 
-PretrainedFleet pretrain_fleet(const Scenario& scenario, PretrainMethod method, const PretrainSettings& settings) {
+PretrainedFleet pretrain_fleet(const Scenario& scenario, PretrainMethod method, const PretrainSettings& settings,
+                               int threads) {
   PretrainedFleet fleet;
   const auto t0 = std::chrono::steady_clock::now();
-  for (std::size_t i = 0; i < scenario.agents().size(); ++i) {
-    fleet.mdps.emplace_back(scenario, i, settings.with_obstacles);
-    PretrainSettings s = settings;
-    s.seed = settings.seed + i;  // one stream per agent, all from the user's seed
-    fleet.tables.push_back(method == PretrainMethod::exact ? pretrain_exact(fleet.mdps.back(), s)
-                                                           : pretrain_q_learning(fleet.mdps.back(), s));
-  }
+  const std::size_t n = scenario.agents().size();
+  for (std::size_t i = 0; i < n; ++i) fleet.mdps.emplace_back(scenario, i, settings.with_obstacles);
+  // Agents learn alone, so they train independently: any number of threads
+  // gives the same tables (each agent's stream comes from the user's seed).
+  std::vector<std::optional<Pretrained>> tables(n);
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t i = next++; i < n; i = next++) {
+      PretrainSettings s = settings;
+      s.seed = settings.seed + i;
+      tables[i] =
+          method == PretrainMethod::exact ? pretrain_exact(fleet.mdps[i], s) : pretrain_q_learning(fleet.mdps[i], s);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 1; w < std::clamp(threads, 1, 256); ++w) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  for (auto& t : tables) fleet.tables.push_back(std::move(*t));
   fleet.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return fleet;
 }

@@ -169,8 +169,7 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     st.activated = true;
     ++st.stats.protocol_activations;
     ++st.coordination;
-    std::uniform_real_distribution<double> unit(0.0, 1.0);
-    if (unit(st.rng) < settings_.schedule(st.coordination)) {
+    if (st.rng.unit() < settings_.schedule(st.coordination)) {
       ++st.stats.nominal_branches;
       st.pending = Pending::nominal;
       return moves[a_nom];  // a_{i,stat,1} = phi_i(o, argmax Q^st): the shield holds it

@@ -174,19 +174,17 @@ TimedQTables DynamicGame::solve_exact() const {
   return t;
 }
 
-TimedQTables DynamicGame::solve_sampled(std::mt19937_64& rng) const {
+TimedQTables DynamicGame::solve_sampled(Rng& rng) const {
   TimedQTables t = empty_tables();
   const int h = settings_.horizon;
   const std::size_t A = t.actions_;
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::uniform_int_distribution<std::size_t> any(0, A - 1);
   int calm = 0;
   int it = 0;
   for (; it < settings_.max_iterations && (it < settings_.min_iterations || calm < settings_.patience); ++it) {
     double change = 0;  // ||Q^0 - Q^0_prev||^2: only entries of layer 0 move in it
     Cell c = start_;
     for (int k = 0; k <= h; ++k) {
-      const std::size_t a = unit(rng) < settings_.epsilon ? any(rng) : t.argmax(k, c);
+      const std::size_t a = rng.unit() < settings_.epsilon ? rng.below(A) : t.argmax(k, c);
       const Outcome o = step(k, c, a);
       const double next = o.terminal ? 0.0 : (k == h ? terminal_.max(o.next) : t.max(k + 1, o.next));
       float& q = t.q_[t.slot(k, c) + a];

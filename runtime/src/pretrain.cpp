@@ -35,23 +35,23 @@ bool AgentMdp::terminal(std::size_t s) const noexcept {
   return s / cells_ == 0;
 }
 
-AgentMdp::Outcome AgentMdp::step(std::size_t s, std::size_t a) const noexcept {
+std::optional<Cell> AgentMdp::move(Cell p, std::size_t a) const noexcept {
   const Grid& g = scenario_->grid();
+  if (with_obstacles_) return scenario_->agents()[agent_].motion.step(g, p, moves_[a]);
+  const Delta d = delta(moves_[a]);
+  const Coord c = g.coord(p);
+  const Coord n{c.x + d.dx, c.y + d.dy};
+  if (!g.on_map(n)) return std::nullopt;
+  return g.index(n);
+}
+
+AgentMdp::Outcome AgentMdp::step(std::size_t s, std::size_t a) const noexcept {
   const Rewards& r = scenario_->rewards();
-  const MotionModel m = scenario_->agents()[agent_].motion;
   const Cell p = cell_of(s);
   auto coins = static_cast<std::uint32_t>(s / cells_);
   // On the empty training map only the border stops a move; with obstacles
   // the motion model's own rule applies.
-  std::optional<Cell> t;
-  if (with_obstacles_) {
-    t = m.step(g, p, moves_[a]);
-  } else {
-    const Delta d = delta(moves_[a]);
-    const Coord c = g.coord(p);
-    const Coord n{c.x + d.dx, c.y + d.dy};
-    if (g.on_map(n)) t = g.index(n);
-  }
+  const std::optional<Cell> t = move(p, a);
   double reward = r.step;
   if (!t) return {s, reward + r.obstacle};
   if (goal_ && *t == *goal_) reward += r.goal;
@@ -67,10 +67,20 @@ AgentMdp::Outcome AgentMdp::step(std::size_t s, std::size_t a) const noexcept {
 QTable::QTable(const AgentMdp& mdp, std::vector<float> values, double gamma)
     : actions_(mdp.action_count()), mdp_(mdp), values_(std::move(values)), gamma_(gamma) {}
 
+QTable::QTable(const AgentMdp& mdp, Cell goal, std::vector<float> by_distance, double gamma)
+    : actions_(mdp.action_count()), mdp_(mdp), goal_(goal), by_distance_(std::move(by_distance)), gamma_(gamma) {}
+
+float QTable::value(std::size_t s) const noexcept {
+  if (!goal_) return values_[s];
+  const Grid& g = mdp_->scenario().grid();
+  const MotionModel m = mdp_->scenario().agents()[mdp_->agent()].motion;
+  return by_distance_[static_cast<std::size_t>(m.distance(g.coord(mdp_->cell_of(s)), g.coord(*goal_)))];
+}
+
 float QTable::at(std::size_t s, std::size_t a) const noexcept {
   if (!mdp_) return q_[s * actions_ + a];
   const auto [next, reward] = mdp_->step(s, a);
-  return static_cast<float>(reward + (mdp_->terminal(next) ? 0.0 : gamma_ * values_[next]));
+  return static_cast<float>(reward + (mdp_->terminal(next) ? 0.0 : gamma_ * value(next)));
 }
 
 float QTable::max(std::size_t s) const noexcept {
@@ -175,13 +185,14 @@ std::optional<std::vector<float>> exact_values_by_distance(const AgentMdp& mdp, 
   std::vector<std::int32_t> dist(n, -1);
   std::vector<Cell> queue{goal};
   dist[goal] = 0;
+  std::int32_t farthest = 0;
   for (std::size_t head = 0; head < queue.size(); ++head) {
     const Cell c = queue[head];
     for (std::size_t a = 0; a < mdp.action_count(); ++a) {
-      const Cell t = mdp.cell_of(mdp.step(mdp.state(c, 0), a).next);
-      if (t != c && dist[t] < 0) {
-        dist[t] = dist[c] + 1;
-        queue.push_back(t);
+      if (const auto t = mdp.move(c, a); t && dist[*t] < 0) {
+        dist[*t] = dist[c] + 1;
+        farthest = dist[*t];
+        queue.push_back(*t);
       }
     }
   }
@@ -190,24 +201,41 @@ std::optional<std::vector<float>> exact_values_by_distance(const AgentMdp& mdp, 
   // r.goal, decreasing in d under the rewards' signs, and never below staying
   // away forever (r.step / (1 - g), or with r.obstacle added where every
   // move bumps).
+  std::vector<float> by_distance(static_cast<std::size_t>(farthest) + 1, 0.0F);
+  double gd = 1;  // g^d
+  for (std::int32_t d = 1; d <= farthest; ++d) {
+    gd *= g;
+    by_distance[static_cast<std::size_t>(d)] = static_cast<float>(r.step * (1 - gd) / (1 - g) + gd / g * r.goal);
+  }
   std::vector<float> v(n, 0.0F);
   for (Cell c = 0; c < n; ++c) {
-    if (dist[c] == 0) continue;
-    if (dist[c] > 0) {
-      const double gd = std::pow(g, dist[c]);
-      v[c] = static_cast<float>(r.step * (1 - gd) / (1 - g) + gd / g * r.goal);
+    if (dist[c] >= 0) {
+      v[c] = by_distance[static_cast<std::size_t>(dist[c])];
       continue;
     }
     bool can_move = false;
-    for (std::size_t a = 0; a < mdp.action_count() && !can_move; ++a) {
-      can_move = mdp.cell_of(mdp.step(mdp.state(c, 0), a).next) != c;
-    }
+    for (std::size_t a = 0; a < mdp.action_count() && !can_move; ++a) can_move = mdp.move(c, a).has_value();
     v[c] = static_cast<float>((r.step + (can_move ? 0.0 : r.obstacle)) / (1 - g));
   }
   return v;
 }
 
 Pretrained pretrain_exact(const AgentMdp& mdp, const PretrainSettings& settings) {
+  const Rewards& r = mdp.scenario().rewards();
+  if (mdp.goal() && !mdp.with_obstacles() && r.step <= 0 && r.goal >= 0 && r.obstacle <= 0 && settings.gamma < 1.0 &&
+      settings.gamma > 0.0) {
+    // The empty map: the BFS distance is the step metric's distance (no
+    // walls, so no corner to cut), and V a function of it.
+    const Grid& g = mdp.scenario().grid();
+    const auto far = static_cast<std::size_t>(g.width() + g.height());
+    std::vector<float> by_distance(far + 1, 0.0F);
+    double gd = 1;
+    for (std::size_t d = 1; d <= far; ++d) {
+      gd *= settings.gamma;
+      by_distance[d] = static_cast<float>(r.step * (1 - gd) / (1 - settings.gamma) + gd / settings.gamma * r.goal);
+    }
+    return Pretrained{QTable(mdp, *mdp.goal(), std::move(by_distance), settings.gamma), std::nullopt, 1, true};
+  }
   if (auto v = exact_values_by_distance(mdp, settings)) {
     return Pretrained{QTable(mdp, std::move(*v), settings.gamma), std::nullopt, 1, true};
   }

@@ -138,27 +138,40 @@ FrameQ StaticFrameProblem::solve_exact() const {
   return q;
 }
 
-FrameQ StaticFrameProblem::solve_sampled(std::mt19937_64& rng) const {
+FrameQ StaticFrameProblem::solve_sampled(Rng& rng) const {
   FrameQ q = empty_table(true);
   const std::size_t A = q.actions_;
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::uniform_int_distribution<std::size_t> any(0, A - 1);
   const int max_len = 4 * settings_.horizon + 4;
+  // The model is deterministic: each (cell, action) outcome is computed on
+  // its first sample and looked up afterwards (the sampled transitions of
+  // M_i, without paying for the step function again).
+  std::vector<Outcome> outcome(frame_.size() * A);
+  std::vector<std::size_t> next(frame_.size() * A, SIZE_MAX);
+  std::vector<std::uint8_t> known(frame_.size() * A, 0);
+  auto row_max = [&](std::size_t k) {
+    const auto b = q.q_.begin() + static_cast<std::ptrdiff_t>(k * A);
+    return static_cast<std::size_t>(std::max_element(b, b + static_cast<std::ptrdiff_t>(A)) - b);
+  };
+  const std::size_t start = q.index(start_);
   int calm = 0;
   for (int e = 0; e < settings_.max_episodes && calm < settings_.patience; ++e) {
-    Cell c = start_;
+    std::size_t k = start;
     double biggest = 0;
     for (int t = 0; t < max_len; ++t) {
-      const std::size_t k = q.index(c);
-      const std::size_t a = unit(rng) < settings_.epsilon ? any(rng) : q.argmax(c);
-      const Outcome o = step(c, a);
-      const double target =
-          o.terminal ? o.value : o.value + settings_.gamma * q.q_[q.index(o.next) * A + q.argmax(o.next)];
-      const double dq = settings_.alpha * (target - q.q_[k * A + a]);
-      q.q_[k * A + a] += static_cast<float>(dq);
+      const std::size_t a = rng.unit() < settings_.epsilon ? rng.below(A) : row_max(k);
+      const std::size_t ka = k * A + a;
+      if (known[ka] == 0) {
+        outcome[ka] = step(frame_[k], a);
+        if (!outcome[ka].terminal) next[ka] = q.index(outcome[ka].next);
+        known[ka] = 1;
+      }
+      const Outcome& o = outcome[ka];
+      const double target = o.terminal ? o.value : o.value + settings_.gamma * q.q_[next[ka] * A + row_max(next[ka])];
+      const double dq = settings_.alpha * (target - q.q_[ka]);
+      q.q_[ka] += static_cast<float>(dq);
       biggest = std::max(biggest, std::abs(dq));
       if (o.terminal) break;
-      c = o.next;
+      k = next[ka];
     }
     calm = biggest < settings_.tolerance ? calm + 1 : 0;
   }

@@ -177,7 +177,7 @@ TEST(MbFhIql, SampledAlgorithmOneAgreesWithTheExactGame) {
     const Cell p = g.sc.grid().index({1, 1});
     int optimal = 0;
     for (std::uint64_t seed = 1; seed <= 20; ++seed) {
-      std::mt19937_64 rng(seed);
+      Rng rng(seed);
       const TimedQTables sampled = g.game->solve_sampled(rng);
       EXPECT_GE(sampled.iterations, 30);
       // The move the sampled tables choose is optimal in the exact game

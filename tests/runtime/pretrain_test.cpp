@@ -133,6 +133,19 @@ TEST(Pretrain, DistanceValuesEqualValueIteration) {
           EXPECT_NEAR(a.max(c), b.max(c), 1e-3);
         }
       }
+      // pretrain_exact: metric-backed on the empty map, distance-backed with
+      // walls; the same values either way.
+      const Pretrained p = pretrain_exact(mdp, settings);
+      for (Cell c = 0; c < sc.grid().cell_count(); ++c) {
+        if (!walls || sc.grid().is_free(c)) {
+          EXPECT_NEAR(p.q.max(c), b.max(c), 1e-3) << motion << " walls " << walls << " cell " << c;
+        }
+      }
+      if (walls) {
+        EXPECT_EQ(p.q.bytes(), a.bytes());
+      } else {
+        EXPECT_LE(p.q.bytes(), (6 + 5 + 1) * sizeof(float));  // V per distance, nothing per cell
+      }
       // One float per state: 1/|A| of a dense table.
       EXPECT_EQ(a.bytes(), mdp.state_count() * sizeof(float));
       EXPECT_EQ(QTable(mdp.state_count(), mdp.action_count()).bytes(), a.bytes() * mdp.action_count());

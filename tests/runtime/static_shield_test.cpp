@@ -62,7 +62,7 @@ TEST(StaticShield, SampledAgreesWithExactOnTheFirstMove) {
   const Cell start = f.sc.grid().index({1, 0});
   int agree = 0;
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
-    std::mt19937_64 rng(seed);
+    Rng rng(seed);
     const FrameQ sampled = p.solve_sampled(rng);
     if (sampled.argmax(start) == exact.argmax(start)) ++agree;
   }

@@ -23,8 +23,9 @@ struct PretrainedFleet {
 
 enum class PretrainMethod : std::uint8_t { q_learning, exact };
 
+// Q^tr for every agent, on `threads` threads (the tables do not depend on it).
 [[nodiscard]] PretrainedFleet pretrain_fleet(const Scenario& scenario, PretrainMethod method,
-                                             const PretrainSettings& settings);
+                                             const PretrainSettings& settings, int threads = 1);
 
 class MisController final : public Controller {
  public:
@@ -62,7 +63,7 @@ class DynaQController final : public Controller {
   StaticShieldSettings settings_;
   MisController mis_{fleet_};
   const Scenario* scenario_ = nullptr;
-  std::mt19937_64 rng_;
+  Rng rng_;
   std::uint64_t replans_ = 0;
 };
 

@@ -79,7 +79,7 @@ class OursController final : public Controller {
   enum class Pending : std::uint8_t { none, nominal, conservative };
   using CacheKey = std::tuple<Cell, std::uint32_t, std::vector<std::uint8_t>>;
   struct AgentState {
-    std::mt19937_64 rng;
+    Rng rng;
     std::uint64_t coordination = 0;  // c_i
     Pending pending = Pending::none;
     Cell previous = 0;  // s_{i,t} of a conservative first step

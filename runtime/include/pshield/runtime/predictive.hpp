@@ -123,7 +123,7 @@ class DynamicGame {
   [[nodiscard]] bool greedy_rollout_violates(bool static_too = false) const;
 
   [[nodiscard]] TimedQTables solve_exact() const;
-  [[nodiscard]] TimedQTables solve_sampled(std::mt19937_64& rng) const;
+  [[nodiscard]] TimedQTables solve_sampled(Rng& rng) const;
 
  private:
   [[nodiscard]] TimedQTables empty_tables() const;

@@ -52,6 +52,9 @@ class AgentMdp {
     double reward;
   };
   [[nodiscard]] Outcome step(std::size_t s, std::size_t a) const noexcept;
+  // Where move a takes the agent from cell p on the training map (the empty
+  // map stops only at the border); nullopt when it bumps.
+  [[nodiscard]] std::optional<Cell> move(Cell p, std::size_t a) const noexcept;
 
   [[nodiscard]] const Scenario& scenario() const noexcept { return *scenario_; }
   [[nodiscard]] std::size_t agent() const noexcept { return agent_; }
@@ -76,30 +79,39 @@ class AgentMdp {
 //     gamma V(s') computed from the agent's own deterministic model. Exact
 //     dynamic programming produces this form; it is 1/|A| of the memory
 //     (a 256 x 256 map: 256 KiB per agent instead of 1 MiB), which is what
-//     keeps a fleet of hundreds of agents practical.
+//     keeps a fleet of hundreds of agents practical;
+//   - metric-backed: for a goal agent trained on the empty map V depends on
+//     the step metric's distance to the goal alone, so the table keeps V per
+//     distance (a few hundred floats on a 256 x 256 map) and no per-cell data.
 class QTable {
  public:
   QTable(std::size_t states, std::size_t actions) : actions_(actions), q_(states * actions, 0.0F) {}
   QTable(const AgentMdp& mdp, std::vector<float> values, double gamma);
+  QTable(const AgentMdp& mdp, Cell goal, std::vector<float> by_distance, double gamma);
 
   // \pre dense().
   [[nodiscard]] float& at(std::size_t s, std::size_t a) noexcept { return q_[s * actions_ + a]; }
   [[nodiscard]] float at(std::size_t s, std::size_t a) const noexcept;
   [[nodiscard]] float max(std::size_t s) const noexcept;
   [[nodiscard]] std::size_t argmax(std::size_t s) const noexcept;  // the first best action
-  [[nodiscard]] std::size_t states() const noexcept { return mdp_ ? values_.size() : q_.size() / actions_; }
+  [[nodiscard]] std::size_t states() const noexcept { return mdp_ ? mdp_->state_count() : q_.size() / actions_; }
   [[nodiscard]] std::size_t actions() const noexcept { return actions_; }
   [[nodiscard]] bool dense() const noexcept { return !mdp_; }
   // V(s) of a value-backed table. \pre !dense().
   [[nodiscard]] std::span<const float> values() const noexcept { return values_; }
   [[nodiscard]] std::span<const float> dense_entries() const noexcept { return q_; }
-  [[nodiscard]] std::size_t bytes() const noexcept { return (q_.size() + values_.size()) * sizeof(float); }
+  [[nodiscard]] std::size_t bytes() const noexcept {
+    return (q_.size() + values_.size() + by_distance_.size()) * sizeof(float);
+  }
 
  private:
   std::size_t actions_;
   std::vector<float> q_;
   std::optional<AgentMdp> mdp_;  // value-backed only
+  [[nodiscard]] float value(std::size_t s) const noexcept;
   std::vector<float> values_;
+  std::optional<Cell> goal_;        // metric-backed only
+  std::vector<float> by_distance_;  // metric-backed only
   double gamma_ = 0;
 };
 

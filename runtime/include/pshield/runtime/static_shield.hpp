@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "pshield/runtime/pretrain.hpp"
+#include "pshield/runtime/rng.hpp"
 #include "pshield/synth/shield.hpp"
 
 namespace pshield {
@@ -69,7 +70,7 @@ class StaticFrameProblem {
                      const StaticShieldSettings& settings);
 
   [[nodiscard]] FrameQ solve_exact() const;
-  [[nodiscard]] FrameQ solve_sampled(std::mt19937_64& rng) const;
+  [[nodiscard]] FrameQ solve_sampled(Rng& rng) const;
 
   struct Outcome {
     bool terminal;  // left the frame, changed task state, or reached the goal
