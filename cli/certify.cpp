@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
+#include "performance.hpp"
 #include "progress.hpp"
 #include "pshield/models/error.hpp"
 #include "pshield/models/movingai.hpp"
@@ -20,6 +21,8 @@ void register_certify(CLI::App& app, Common& common, Action& action) {
     std::string initial = "given";
     std::uint64_t max_states = std::uint64_t{1} << 32;
     unsigned threads = 1;
+    int performance_episodes = 3;
+    std::uint64_t performance_seed = 1;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand("certify",
@@ -38,6 +41,12 @@ void register_certify(CLI::App& app, Common& common, Action& action) {
       ->capture_default_str();
   sub->add_option("--threads", opts->threads, "Threads of the exhaustive check")
       ->check(CLI::Range(1U, 256U))
+      ->capture_default_str();
+  sub->add_option("--performance-episodes", opts->performance_episodes,
+                  "Seeded episodes of Ours (exact pretraining) added as performance evidence; 0 adds none")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
+  sub->add_option("--performance-seed", opts->performance_seed, "Seed of the first evidence episode")
       ->capture_default_str();
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
@@ -58,7 +67,14 @@ void register_certify(CLI::App& app, Common& common, Action& action) {
       };
       const CertifyRun run = certify(shield, options);
       progress.finish();
-      const std::string text = make_certificate(shield, options, run).dump(2) + "\n";
+      nlohmann::ordered_json cert = make_certificate(shield, options, run);
+      if (opts->performance_episodes > 0) {
+        progress.update("certify: " + std::to_string(opts->performance_episodes) + " evidence episodes of Ours");
+        cert["performance"] =
+            performance_evidence(shield, {.episodes = opts->performance_episodes, .seed = opts->performance_seed});
+        progress.finish();
+      }
+      const std::string text = cert.dump(2) + "\n";
       write_output(opts->out, text);
       if (!common.quiet) {
         std::cerr << scenario.name() << ": " << to_string(run.verdict) << " (" << to_string(run.method);
@@ -100,7 +116,15 @@ void register_check_cert(CLI::App& app, Common& common, Action& action) {
     action = [opts, &common]() -> int {
       const Scenario scenario = load_scenario(opts->scenario, common.search_path());
       const nlohmann::json cert = parse_json_text(read_text_file(opts->cert), opts->cert);
-      const CertificateCheck check = check_certificate(cert, scenario, opts->cert);
+      CertificateCheck check = check_certificate(cert, scenario, opts->cert);
+      if (cert.is_object() && cert.contains("performance")) {
+        // The evidence episodes, re-run with the certificate's settings on
+        // the shield it names (the same semantics options).
+        for (auto& p : check_performance(Shield(scenario), cert["performance"], opts->cert)) {
+          check.problems.push_back(std::move(p));
+          check.ok = false;
+        }
+      }
       for (const auto& p : check.problems) std::cerr << opts->cert << ": " << p << '\n';
       if (check.ok && !common.quiet)
         std::cout << "ok " << opts->cert << ": the certificate holds for " << opts->scenario << '\n';

@@ -83,6 +83,17 @@ assert c["format"] == "pshield-certificate/1" and c["verdict"] == "certified", c
 assert len(c["scenario"]["sha256"]) == 64 and c["semantics"]["id"] == "pshield/1"
 PY
 run 0 check-cert "$tmp/exp1.cert" "$src"/examples/exp1-narrow-corridor.json
+# the performance evidence: Ours reaches both goals; an edited figure is caught
+"$py" - "$tmp/exp1.cert" "$tmp/perf-edited.cert" <<'PY' || fail "certify: no performance evidence"
+import json, sys
+c = json.load(open(sys.argv[1]))
+p = c["performance"]
+assert p["method"] == "ours" and len(p["episodes"]) == 3 and p["collisions"] == 0 and p["mean_success"] == 1.0, p
+p["episodes"][1]["steps"] += 1
+json.dump(c, open(sys.argv[2], "w"))
+PY
+run 1 check-cert "$tmp/perf-edited.cert" "$src"/examples/exp1-narrow-corridor.json && grep -q 'performance evidence' "$tmp/err" ||
+  fail "check-cert accepted edited performance evidence: $(cat "$tmp/err")"
 bad="$src/tests/data/good/blind_agents_two_apart_collide.json"
 run 1 certify "$bad" -o "$tmp/bad.cert" --quiet
 "$py" - "$tmp/bad.cert" <<'PY' || fail "certify: counterexample content"
@@ -203,7 +214,7 @@ if [ -n "${PSHIELD_MAP_PATH:-}" ] && [ -f "${PSHIELD_MAP_PATH%%:*}/Berlin_1_256.
   cmp -s "$tmp/a.scen" "$tmp/b.scen" || fail "scen-gen is not deterministic in its seed"
   [ "$(grep -vc '^version' "$tmp/a.scen")" -eq 50 ] || fail "scen-gen wrote the wrong number of agents"
   run 0 validate "$tmp/a.scen"
-  run 0 certify "$src"/examples/movingai/berlin-200.json --quiet -o "$tmp/berlin.cert"
+  run 0 certify "$src"/examples/movingai/berlin-200.json --quiet --performance-episodes 0 -o "$tmp/berlin.cert"
   grep -q '"verdict": "certified"' "$tmp/berlin.cert" || fail "berlin-200 not certified"
 else
   echo "SKIP: MovingAI maps not on PSHIELD_MAP_PATH; the movingai examples and scen-gen were not run"

@@ -294,6 +294,7 @@ CertificateCheck check_certificate(const json& cert, const Scenario& sc, const s
     json given = cert;
     for (json* c : {&expected, &given}) {
       c->erase("tool");
+      c->erase("performance");  // runtime evidence, re-run by the CLI's check-cert
       if (c->contains("stats") && (*c)["stats"].is_object()) {
         for (const char* k : {"seconds", "peak_memory_bytes", "enumerated_successors", "max_states", "threads"}) {
           (*c)["stats"].erase(k);
