@@ -1,6 +1,6 @@
 // Pretraining one agent alone on a 10 x 10 map (issue 4 target: < 10 ms; the
 // paper reports 5.5 s): tabular Q-learning with the default settings, and
-// exact value iteration.
+// the exact forms (docs/algorithms.md).
 
 #include <benchmark/benchmark.h>
 
@@ -35,6 +35,22 @@ void BM_PretrainExact10x10(benchmark::State& state) {
   const pshield::AgentMdp mdp(sc, 0, false);
   for (auto _ : state) benchmark::DoNotOptimize(pshield::pretrain_exact(mdp, {}).q.max(mdp.start()));
 }
-BENCHMARK(BM_PretrainExact10x10)->Unit(benchmark::kMillisecond)->Repetitions(10)->ReportAggregatesOnly(true);
+BENCHMARK(BM_PretrainExact10x10)->Unit(benchmark::kMicrosecond)->Repetitions(10)->ReportAggregatesOnly(true);
+
+// The same values by the two other exact forms: BFS distance on the map (the
+// form used with --with-obstacles) and plain value iteration.
+void BM_PretrainExactByDistance10x10(benchmark::State& state) {
+  const pshield::Scenario sc = open10();
+  const pshield::AgentMdp mdp(sc, 0, true);
+  for (auto _ : state) benchmark::DoNotOptimize(pshield::exact_values_by_distance(mdp, {})->front());
+}
+BENCHMARK(BM_PretrainExactByDistance10x10)->Unit(benchmark::kMicrosecond)->Repetitions(10)->ReportAggregatesOnly(true);
+
+void BM_PretrainExactByIteration10x10(benchmark::State& state) {
+  const pshield::Scenario sc = open10();
+  const pshield::AgentMdp mdp(sc, 0, false);
+  for (auto _ : state) benchmark::DoNotOptimize(pshield::exact_values_by_iteration(mdp, {}).front());
+}
+BENCHMARK(BM_PretrainExactByIteration10x10)->Unit(benchmark::kMicrosecond)->Repetitions(10)->ReportAggregatesOnly(true);
 
 }  // namespace

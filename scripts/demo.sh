@@ -17,4 +17,5 @@ build/cli/pshield show "$scenario"
 cert=${CERT:-build/$(basename "$scenario" .json).cert.json}
 build/cli/pshield certify "$scenario" -o "$cert"
 build/cli/pshield check-cert "$cert" "$scenario"
+build/cli/pshield run "$scenario" --method ours --episodes 5 --seed 1
 echo "certificate: $cert"
