@@ -135,15 +135,19 @@ void register_run(CLI::App& app, Common& common, Action& action) {
         const EpisodeResult& r = ep.result;
         const double success = static_cast<double>(std::count(r.success.begin(), r.success.end(), true)) /
                                static_cast<double>(r.success.size());
-        episodes.push_back({{"seed", opts->seed + static_cast<std::uint64_t>(e)},
-                            {"return", r.total_return},
-                            {"steps", r.steps ? nlohmann::ordered_json(*r.steps) : nlohmann::ordered_json(nullptr)},
-                            {"success", success},
-                            {"collisions", r.collisions},
-                            {"interventions", r.interventions},
-                            {"protocol_activations", r.protocol_activations},
-                            {"t_pre_s", t_pre},
-                            {"t_dep_s", r.decision_seconds}});
+        episodes.push_back(
+            {{"seed", opts->seed + static_cast<std::uint64_t>(e)},
+             {"return", r.total_return},
+             {"steps", r.steps ? nlohmann::ordered_json(*r.steps) : nlohmann::ordered_json(nullptr)},
+             {"success", success},
+             {"collisions", r.collisions},
+             {"interventions", r.interventions},
+             {"protocol_activations", r.protocol_activations},
+             {"t_pre_s", t_pre},
+             {"t_dep_s", r.decision_seconds},
+             {"t_step_mean_s",
+              r.decision_seconds / static_cast<double>(std::max(1, r.steps.value_or(scenario.episode().max_steps)))},
+             {"t_step_max_s", r.max_step_seconds}});
         sum_return += r.total_return;
         sum_success += success;
         sum_dep += r.decision_seconds;

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 
 #include "pshield/models/scenario_io.hpp"
 #include "random_scenario.hpp"
@@ -279,8 +280,8 @@ TEST(Ours, SolvesThePaperExperimentsOneAndTwo) {
 }
 
 // Every shielded learned method, over random scenarios that meet the sensing
-// condition: no collision, no unsafe move.
-std::uint64_t g_method_steps = 0;
+// condition: no collision, no unsafe move; at least 10^5 agent-steps each.
+std::map<std::string, std::uint64_t> g_method_steps;
 
 RC_GTEST_PROP(MethodsProp, ShieldedMethodsNeverCollide, ()) {
   test::RandomLimits l;
@@ -303,23 +304,27 @@ RC_GTEST_PROP(MethodsProp, ShieldedMethodsNeverCollide, ()) {
   os.exact = *rc::gen::arbitrary<bool>();
   OursController ours(shield, fleet, os);
   DmpsController dmps(shield, fleet, 3);
+  MisController mis(fleet);
+  StaticShieldSettings st;
+  st.horizon = sc.horizons().stat;
+  DynaQController dynaq(fleet, st);
   const auto seed = *rc::gen::arbitrary<std::uint64_t>();
-  for (Controller* c : std::initializer_list<Controller*>{&ours, &dmps}) {
-    // Episodes until this scenario has seen 1200 agent-steps of the method.
+  for (Controller* c : std::initializer_list<Controller*>{&ours, &dmps, &mis, &dynaq}) {
+    // Episodes until this scenario has seen 2000 agent-steps of the method.
     std::uint64_t steps = 0;
-    for (std::uint64_t k = 0; k < 200 && steps < 1200; ++k) {
+    for (std::uint64_t k = 0; k < 2000 && steps < 2000; ++k) {
       const Episode e = run_episode(shield, *c, {.seed = seed + k, .record_trace = false});
       RC_ASSERT(e.result.collisions == 0u);
       RC_ASSERT(e.result.unsafe_moves == 0u);
       steps += e.result.agent_steps;
     }
-    g_method_steps += steps;
+    g_method_steps[std::string(c->name() == "ours-exact" ? "ours" : c->name())] += steps;
   }
 }
 
-TEST(MethodsProp, CoveredManyAgentSteps) {
-  if (g_method_steps == 0) GTEST_SKIP() << "run together with MethodsProp.ShieldedMethodsNeverCollide";
-  EXPECT_GE(g_method_steps, 100'000u);  // Ours and DMPS together
+TEST(MethodsProp, CoveredOneHundredThousandAgentStepsPerMethod) {
+  if (g_method_steps.empty()) GTEST_SKIP() << "run together with MethodsProp.ShieldedMethodsNeverCollide";
+  for (const char* m : {"ours", "dmps", "mis", "dynaq"}) EXPECT_GE(g_method_steps[m], 100'000u) << m;
 }
 
 }  // namespace
