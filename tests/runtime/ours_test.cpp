@@ -329,3 +329,25 @@ TEST(MethodsProp, CoveredOneHundredThousandAgentStepsPerMethod) {
 
 }  // namespace
 }  // namespace pshield
+
+namespace pshield {
+namespace {
+
+TEST(Pretrain, ThreadsGiveTheSameTables) {
+  const Scenario sc = load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / "exp3-crowded-passage.json", {});
+  for (PretrainMethod m : {PretrainMethod::q_learning, PretrainMethod::exact}) {
+    const PretrainedFleet one = pretrain_fleet(sc, m, {}, 1);
+    const PretrainedFleet two = pretrain_fleet(sc, m, {}, 2);
+    ASSERT_EQ(one.tables.size(), two.tables.size());
+    for (std::size_t i = 0; i < one.tables.size(); ++i) {
+      const QTable& a = one.tables[i].q;
+      const QTable& b = two.tables[i].q;
+      for (std::size_t s = 0; s < a.states(); ++s) {
+        for (std::size_t k = 0; k < a.actions(); ++k) ASSERT_EQ(a.at(s, k), b.at(s, k)) << i << " " << s;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace pshield
