@@ -20,6 +20,7 @@ add_subdirectory(models)
 add_subdirectory(synth)
 add_subdirectory(runtime)
 add_subdirectory(verify)
+add_subdirectory(render)
 add_subdirectory(cli)
 
 if(PSHIELD_BUILD_TESTS)

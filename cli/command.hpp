@@ -40,6 +40,7 @@ void register_certify(CLI::App& app, Common& common, Action& action);
 void register_check_cert(CLI::App& app, Common& common, Action& action);
 void register_export(CLI::App& app, Common& common, Action& action);
 void register_run(CLI::App& app, Common& common, Action& action);
+void register_render(CLI::App& app, Common& common, Action& action);
 
 // True when stdout is a terminal that takes ANSI colour (and NO_COLOR is unset).
 [[nodiscard]] bool stdout_wants_colour();

@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   register_check_cert(app, common, action);
   register_export(app, common, action);
   register_run(app, common, action);
+  register_render(app, common, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs, with apt-get, whatever pshield needs that this Debian 12 machine
 # lacks. Idempotent: packages already present are not touched, and when
-# nothing is missing it does not call apt-get at all.
+# nothing is missing it does not call apt-get at all. librsvg2-dev and
+# libcairo2-dev rasterise `pshield render -o x.png`; chromium only runs the
+# replay page's browser test (render.replay_chromium skips without it).
 set -euo pipefail
 
 packages=(
@@ -15,6 +17,8 @@ packages=(
   libssl-dev
   python3 python3-jsonschema
   z3 libz3-dev spin
+  librsvg2-dev libcairo2-dev
+  chromium
 )
 
 missing=()

@@ -39,8 +39,10 @@ pshield_test_binary(pshield_verify_tests pshield::verify
   verify/mutation_test.cpp
   verify/verify_prop.cpp
   verify/winning_graph_test.cpp)
+pshield_test_binary(pshield_render_tests pshield::render
+  render/render_test.cpp)
 
-foreach(binary pshield_models_tests pshield_synth_tests pshield_verify_tests)
+foreach(binary pshield_models_tests pshield_synth_tests pshield_verify_tests pshield_render_tests)
   gtest_discover_tests(${binary} PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}"
                        DISCOVERY_TIMEOUT 60)
 endforeach()
@@ -58,3 +60,17 @@ add_test(NAME spin.crosscheck
 
 add_test(NAME schema.scenario_examples
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/schema/check_schema.py ${PROJECT_SOURCE_DIR})
+
+# pshield render end to end: the SVG parses as XML and agrees with the trace,
+# bad input exits 2; and the replay page in headless Chromium (skipped,
+# saying so, when chromium is not installed). Text in a PNG goes through
+# fontconfig, which never frees its caches: LeakSanitizer is told so.
+set(_render_env "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}"
+                "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/render/lsan.supp")
+add_test(NAME render.cli
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/render/render_cli_test.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})
+set_tests_properties(render.cli PROPERTIES ENVIRONMENT "${_render_env}")
+add_test(NAME render.replay_chromium
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/render/replay_test.py $<TARGET_FILE:pshield>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/render-replay.png)
+set_tests_properties(render.replay_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 ENVIRONMENT "${_render_env}")

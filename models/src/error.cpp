@@ -33,7 +33,7 @@ Error Error::relocated(SourceLocation where) const {
 }
 
 std::span<const ErrorInfo> error_catalogue() {
-  static constexpr std::array<ErrorInfo, 38> kCatalogue{{
+  static constexpr std::array<ErrorInfo, 41> kCatalogue{{
       {errc::io_read, "a file cannot be opened or read"},
       {errc::json_syntax, "the file is not well-formed JSON"},
       {errc::json_duplicate_key, "a JSON object names the same key twice"},
@@ -72,6 +72,9 @@ std::span<const ErrorInfo> error_catalogue() {
       {errc::scen_blocked, "a .scen start or goal on a blocked cell"},
       {errc::verify_budget, "the joint state space exceeds the state budget or the memory"},
       {errc::cert_malformed, "a certificate that is not a well-formed pshield-certificate/1"},
+      {errc::trace_malformed, "a trace that is not a well-formed pshield-trace/1 of the scenario"},
+      {errc::render_output, "a picture that render cannot make as asked"},
+      {errc::render_png, "a PNG that librsvg or cairo cannot make"},
   }};
   return kCatalogue;
 }

@@ -29,7 +29,7 @@ run() {
 # --version and --help everywhere
 run 0 --version && grep -q '^pshield [0-9]\+\.[0-9]\+\.[0-9]\+$' "$tmp/out" || fail "--version output: $(cat "$tmp/out")"
 run 0 --help && grep -q 'validate' "$tmp/out" || fail "--help lists no subcommands"
-for sub in validate show scen-gen certify check-cert export run; do
+for sub in validate show scen-gen certify check-cert export run render; do
   run 0 "$sub" --help && grep -qi 'usage' "$tmp/out" || fail "$sub --help prints no usage"
 done
 run 2 no-such-command

@@ -82,6 +82,10 @@ inline constexpr std::string_view scen_blocked = "pshield.scen.E003";
 // verification
 inline constexpr std::string_view verify_budget = "pshield.verify.E001";
 inline constexpr std::string_view cert_malformed = "pshield.cert.E001";
+// traces and pictures
+inline constexpr std::string_view trace_malformed = "pshield.trace.E001";
+inline constexpr std::string_view render_output = "pshield.render.E001";
+inline constexpr std::string_view render_png = "pshield.render.E002";
 }  // namespace errc
 
 struct ErrorInfo {

@@ -1,0 +1,98 @@
+#include <chrono>
+#include <cstdio>
+
+#include "command.hpp"
+#include "pshield/models/error.hpp"
+#include "pshield/models/scenario_io.hpp"
+#include "pshield/render/render.hpp"
+
+namespace pshield::cli {
+
+void register_render(CLI::App& app, Common& common, Action& action) {
+  struct Options {
+    std::string scenario;
+    std::string trace;
+    std::string cert;
+    std::string heatmap = "none";
+    std::string out;
+    int cell_px = 0;
+    std::size_t max_states = 20000;
+  };
+  auto opts = std::make_shared<Options>();
+  auto* sub = app.add_subcommand(
+      "render",
+      "Draw a scenario, optionally with an episode trace, a certificate's counterexample and a heatmap, as SVG, PNG "
+      "or a self-contained HTML replay page (the format follows the extension of -o)");
+  sub->add_option("scenario", opts->scenario, "Scenario file (.json)")->required();
+  sub->add_option("--trace", opts->trace, "A pshield-trace/1 of the scenario (pshield run --trace): paths, replay");
+  sub->add_option("--cert", opts->cert,
+                  "A pshield-certificate/1 of the scenario (pshield certify): a violated one's counterexample is "
+                  "drawn step by step");
+  sub->add_option("--heatmap", opts->heatmap,
+                  "visits (per cell, how often an agent stood there in the trace) or winning (per cell, the joint "
+                  "states of the winning-region graph with an agent there; small instances)")
+      ->check(CLI::IsMember({"none", "visits", "winning"}))
+      ->capture_default_str();
+  sub->add_option("--cell-px", opts->cell_px, "Pixels per cell (default: about 800 px on the longer side)")
+      ->check(CLI::Range(1, 1024));
+  sub->add_option("--max-states", opts->max_states, "State budget of --heatmap winning")->capture_default_str();
+  sub->add_option("-o,--output", opts->out, "Output file: .svg, .png or .html")->required();
+  add_common_options(*sub, common);
+  sub->callback([opts, &common, &action] {
+    action = [opts, &common]() -> int {
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto format = render::output_format_for(opts->out);
+      if (!format) {
+        const std::string ext = std::filesystem::path(opts->out).extension().string();
+        throw Error(errc::render_output, {opts->out, {}, 0, 0},
+                    (ext.empty() ? std::string("the output has no extension") : "unknown extension \"" + ext + "\"") +
+                        ": name it .svg, .png or .html");
+      }
+      const render::Heatmap heatmap = opts->heatmap == "visits"    ? render::Heatmap::visits
+                                      : opts->heatmap == "winning" ? render::Heatmap::winning
+                                                                   : render::Heatmap::none;
+      if (heatmap == render::Heatmap::visits && opts->trace.empty()) {
+        throw Error(errc::render_output, {opts->out, {}, 0, 0}, "--heatmap visits counts a trace: give --trace");
+      }
+      const Scenario scenario = load_scenario(opts->scenario, common.search_path());
+      std::optional<render::Trace> trace;
+      if (!opts->trace.empty()) trace = render::load_trace(opts->trace, scenario);
+      std::optional<render::CertificateView> cert;
+      if (!opts->cert.empty()) cert = render::load_certificate(opts->cert, scenario);
+      render::CellCounts counts;
+      if (heatmap == render::Heatmap::visits) counts = render::visit_counts(scenario.grid(), *trace);
+      if (heatmap == render::Heatmap::winning) counts = render::winning_counts(scenario, opts->max_states);
+
+      render::RenderInput in;
+      in.scenario = &scenario;
+      in.trace = trace ? &*trace : nullptr;
+      in.certificate = cert ? &*cert : nullptr;
+      in.heatmap = heatmap;
+      in.counts = heatmap == render::Heatmap::none ? nullptr : &counts;
+      render::SvgOptions svg;
+      svg.cell_px = opts->cell_px;
+      std::string bytes;
+      switch (*format) {
+        case render::OutputFormat::svg:
+          bytes = render::render_svg(in, svg);
+          break;
+        case render::OutputFormat::png:
+          bytes = render::render_png(in, svg);
+          break;
+        case render::OutputFormat::html:
+          bytes = render::render_html(in, svg);
+          break;
+      }
+      write_output(opts->out, bytes);
+      if (!common.quiet) {
+        const render::PixelSize size = render::pixel_size(scenario.grid(), svg);
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::printf("wrote %s: %lldx%lld px, %zu bytes, %.2f s\n", opts->out.c_str(),
+                    static_cast<long long>(size.width), static_cast<long long>(size.height), bytes.size(), seconds);
+      }
+      return kExitOk;
+    };
+  });
+}
+
+}  // namespace pshield::cli
