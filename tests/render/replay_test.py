@@ -141,19 +141,19 @@ def run(pshield, src, screenshot, browser, tmp):
             raise SystemExit(f"FAIL: pshield {' '.join(args)} exited {r.returncode}: {r.stderr}")
 
     trace_file = os.path.join(tmp, "t.json")
-    sh("run", exp1, "--method", "greedy", "--episodes", "1", "--seed", "1", "--trace", trace_file)
+    sh("run", exp1, "--method", "ours", "--episodes", "1", "--seed", "1", "--trace", trace_file)
     trace = json.load(open(trace_file))
     steps = trace["steps"]
-    # A step where the shield intervenes and somebody moves next: the broken
-    # page (one frame late) then differs in a position.
+    # A step where the shield intervenes, the conflict protocol is active and
+    # somebody moves next: the broken page (one frame late) then differs in a
+    # position.
     moves = [t for t in range(len(steps) - 1) if steps[t]["positions"] != steps[t + 1]["positions"]]
-    with_shield = [t for t in moves if any(e["kind"] == "shield_intervention" for e in steps[t]["events"])]
-    t = (with_shield or moves)[0]
-    # A protocol activation (what the runtime's conflict protocol will log),
-    # added by hand: the page must highlight it like the shield's.
-    steps[t]["events"].append({"kind": "protocol_activation", "agent": trace["agents"][1],
-                               "cell": steps[t]["positions"][1]})
-    json.dump(trace, open(trace_file, "w"))
+    kinds_at = lambda t: {e["kind"] for e in steps[t]["events"]}  # noqa: E731
+    both = [t for t in moves if {"shield_intervention", "protocol_activation"} <= kinds_at(t)]
+    if not both:
+        raise SystemExit("FAIL: the Ours trace of exp1 (seed 1) has no step with a shield intervention and a "
+                         "protocol activation")
+    t = both[0]
     page = os.path.join(tmp, "page.html")
     sh("render", exp1, "--trace", trace_file, "-o", page)
 
@@ -192,8 +192,8 @@ def run(pshield, src, screenshot, browser, tmp):
         cex_job = pool.submit(chromium, 2, "--dump-dom", url(cex_page, "source=counterexample&t=1"))
         good, bad, cex_run = good_job.result(), broken_job.result(), cex_job.result()
 
-    highlights = {"intervened": {trace["agents"].index(e["agent"]) for e in steps[t]["events"]
-                                 if e["kind"] == "shield_intervention"}, "protocol": {1}}
+    highlights = {kind: {trace["agents"].index(e["agent"]) for e in steps[t]["events"] if e["kind"] == event}
+                  for kind, event in (("intervened", "shield_intervention"), ("protocol", "protocol_activation"))}
     frame = steps[t]
     got, dom = problems_at(good.stdout, frame, t, trace["agents"], highlights)
     for p in got:
