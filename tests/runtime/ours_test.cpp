@@ -310,15 +310,18 @@ RC_GTEST_PROP(MethodsProp, ShieldedMethodsNeverCollide, ()) {
   DynaQController dynaq(fleet, st);
   const auto seed = *rc::gen::arbitrary<std::uint64_t>();
   for (Controller* c : std::initializer_list<Controller*>{&ours, &dmps, &mis, &dynaq}) {
-    // Episodes until this scenario has seen 2000 agent-steps of the method.
+    const std::string name(c->name() == "ours-exact" ? "ours" : c->name());
+    // Episodes until this scenario has seen 2000 agent-steps of the method
+    // (200 once the method has 1.5 x 10^5 in all: more cases, same budget).
+    const std::uint64_t target = g_method_steps[name] < 150'000 ? 2000 : 200;
     std::uint64_t steps = 0;
-    for (std::uint64_t k = 0; k < 2000 && steps < 2000; ++k) {
+    for (std::uint64_t k = 0; k < 2000 && steps < target; ++k) {
       const Episode e = run_episode(shield, *c, {.seed = seed + k, .record_trace = false});
       RC_ASSERT(e.result.collisions == 0u);
       RC_ASSERT(e.result.unsafe_moves == 0u);
       steps += e.result.agent_steps;
     }
-    g_method_steps[std::string(c->name() == "ours-exact" ? "ours" : c->name())] += steps;
+    g_method_steps[name] += steps;
   }
 }
 
