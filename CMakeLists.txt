@@ -21,6 +21,7 @@ add_subdirectory(synth)
 add_subdirectory(runtime)
 add_subdirectory(verify)
 add_subdirectory(render)
+add_subdirectory(floorplan)
 add_subdirectory(cli)
 
 if(PSHIELD_BUILD_TESTS)

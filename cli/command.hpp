@@ -41,6 +41,7 @@ void register_check_cert(CLI::App& app, Common& common, Action& action);
 void register_export(CLI::App& app, Common& common, Action& action);
 void register_run(CLI::App& app, Common& common, Action& action);
 void register_train(CLI::App& app, Common& common, Action& action);
+void register_rasterize(CLI::App& app, Common& common, Action& action);
 void register_render(CLI::App& app, Common& common, Action& action);
 
 // True when stdout is a terminal that takes ANSI colour (and NO_COLOR is unset).

@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "command.hpp"
+#include "pshield/floorplan/floorplan.hpp"
 #include "pshield/models/error.hpp"
 #include "pshield_version.hpp"
 
@@ -37,6 +38,7 @@ int main(int argc, char** argv) {
   CLI::App app{"pshield: certified decentralized shields for multi-agent grid worlds"};
   app.set_version_flag("--version", std::string("pshield ") + PSHIELD_VERSION);
   app.require_subcommand(1);
+  pshield::enable_floorplan_maps();  // scenarios may name a floor plan as their map
   Common common;
   Action action;
   register_validate(app, common, action);
@@ -47,6 +49,7 @@ int main(int argc, char** argv) {
   register_export(app, common, action);
   register_run(app, common, action);
   register_train(app, common, action);
+  register_rasterize(app, common, action);
   register_render(app, common, action);
   try {
     app.parse(argc, argv);

@@ -33,6 +33,8 @@ pshield_test_binary(pshield_runtime_tests pshield::runtime
   runtime/pretrain_test.cpp
   runtime/simulator_test.cpp
   runtime/static_shield_test.cpp)
+pshield_test_binary(pshield_floorplan_tests pshield::floorplan
+  floorplan/floorplan_test.cpp)
 pshield_test_binary(pshield_verify_tests pshield::verify
   verify/certificate_test.cpp
   verify/compositional_test.cpp
@@ -43,7 +45,7 @@ pshield_test_binary(pshield_verify_tests pshield::verify
 pshield_test_binary(pshield_render_tests pshield::render
   render/render_test.cpp)
 
-foreach(binary pshield_models_tests pshield_synth_tests pshield_verify_tests pshield_render_tests)
+foreach(binary pshield_models_tests pshield_synth_tests pshield_verify_tests pshield_render_tests pshield_floorplan_tests)
   gtest_discover_tests(${binary} PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}"
                        DISCOVERY_TIMEOUT 60)
 endforeach()

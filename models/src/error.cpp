@@ -33,7 +33,7 @@ Error Error::relocated(SourceLocation where) const {
 }
 
 std::span<const ErrorInfo> error_catalogue() {
-  static constexpr std::array<ErrorInfo, 43> kCatalogue{{
+  static constexpr std::array<ErrorInfo, 45> kCatalogue{{
       {errc::io_read, "a file cannot be opened or read"},
       {errc::json_syntax, "the file is not well-formed JSON"},
       {errc::json_duplicate_key, "a JSON object names the same key twice"},
@@ -74,6 +74,8 @@ std::span<const ErrorInfo> error_catalogue() {
       {errc::cert_malformed, "a certificate that is not a well-formed pshield-certificate/1"},
       {errc::policy_malformed, "a policy file that is not a well-formed pshield-policy/1"},
       {errc::policy_mismatch, "a policy trained for another scenario or method"},
+      {errc::floorplan_malformed, "a floor plan that is not a well-formed pshield-floorplan/1"},
+      {errc::floorplan_geometry, "a floor plan whose geometry cannot be rasterised"},
       {errc::trace_malformed, "a trace that is not a well-formed pshield-trace/1 of the scenario"},
       {errc::render_output, "a picture that render cannot make as asked"},
       {errc::render_png, "a PNG that librsvg or cairo cannot make"},

@@ -177,14 +177,28 @@ struct ParsedMap {
   MapSource source;
 };
 
+FloorplanLoader& floorplan_loader() {
+  static FloorplanLoader loader;
+  return loader;
+}
+
 ParsedMap parse_map(const Reader& r, const json& j, const std::filesystem::path& base_dir,
                     const MapSearchPath& search) {
   const std::string ptr = "/map";
-  r.expect_object(j, ptr, {"rows", "file"});
+  r.expect_object(j, ptr, {"rows", "file", "floorplan"});
   const json* rows = Reader::optional(j, "rows");
   const json* file = Reader::optional(j, "file");
-  if ((rows == nullptr) == (file == nullptr)) {
-    r.fail(errc::map_source, ptr, "the map needs exactly one of \"rows\" (inline) or \"file\" (a MovingAI .map)");
+  const json* plan = Reader::optional(j, "floorplan");
+  if ((rows != nullptr) + (file != nullptr) + (plan != nullptr) != 1) {
+    r.fail(errc::map_source, ptr,
+           "the map needs exactly one of \"rows\" (inline), \"file\" (a MovingAI .map) or \"floorplan\" (a "
+           "pshield-floorplan/1)");
+  }
+  if (plan != nullptr) {
+    const std::string name = r.string(*plan, "/map/floorplan");
+    const auto path = search.resolve(name, base_dir, r.file(), "/map/floorplan");
+    if (!floorplan_loader()) r.fail(errc::map_source, "/map/floorplan", "this program cannot read floor plans");
+    return {floorplan_loader()(path), MapSource{name, true}};
   }
   if (file != nullptr) {
     const std::string name = r.string(*file, "/map/file");
@@ -451,7 +465,7 @@ nlohmann::ordered_json scenario_to_json(const Scenario& s, MapStyle style) {
   out["format"] = kScenarioFormat;
   out["name"] = s.name();
   if (style == MapStyle::as_loaded && !s.map_source().file.empty()) {
-    out["map"] = {{"file", s.map_source().file}};
+    out["map"] = {{s.map_source().floorplan ? "floorplan" : "file", s.map_source().file}};
   } else {
     out["map"] = {{"rows", g.to_rows()}};
   }
@@ -490,6 +504,10 @@ std::string canonical_scenario_text(const Scenario& scenario) {
   // nlohmann::json (not ordered_json) keeps object keys sorted.
   const json sorted = json::parse(scenario_to_json(scenario, MapStyle::inline_rows).dump());
   return sorted.dump();
+}
+
+void set_floorplan_loader(FloorplanLoader loader) {
+  floorplan_loader() = std::move(loader);
 }
 
 }  // namespace pshield

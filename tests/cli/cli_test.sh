@@ -29,7 +29,7 @@ run() {
 # --version and --help everywhere
 run 0 --version && grep -q '^pshield [0-9]\+\.[0-9]\+\.[0-9]\+$' "$tmp/out" || fail "--version output: $(cat "$tmp/out")"
 run 0 --help && grep -q 'validate' "$tmp/out" || fail "--help lists no subcommands"
-for sub in validate show scen-gen certify check-cert export run train render; do
+for sub in validate show scen-gen certify check-cert export run train render rasterize; do
   run 0 "$sub" --help && grep -qi 'usage' "$tmp/out" || fail "$sub --help prints no usage"
 done
 run 2 no-such-command
@@ -194,8 +194,22 @@ PY
 run 2 run "$src"/examples/exp1-narrow-corridor.json --method ours --policy "$tmp/extra.json" && grep -q '/tables' "$tmp/err" ||
   fail "unknown policy field"
 
+# floor plans: rasterise the warehouse, load it as a scenario's map, certify it; bad plans exit 2
+run 0 rasterize "$src"/examples/floorplans/warehouse.json -o "$tmp/w.map" --json
+"$py" -c 'import json,sys; r=json.load(open(sys.argv[1])); assert (r["width"], r["height"], r["free"]) == (28, 18, 294), r' "$tmp/out" ||
+  fail "rasterize summary: $(cat "$tmp/out")"
+run 0 validate "$tmp/w.map"
+run 0 validate "$src"/examples/warehouse.json
+run 0 certify "$src"/examples/warehouse.json --quiet --performance-episodes 1 -o "$tmp/w.cert"
+echo '{"format": "pshield-floorplan/1", "cell_size": 1, "robot_radius": 0.2, "boundary": [[0, 0], [4, 4], [4, 0], [0, 4]]}' >"$tmp/bow.json"
+run 2 rasterize "$tmp/bow.json" -o "$tmp/bow.map" && grep -q 'pshield.floorplan.E002' "$tmp/err" && grep -q '/boundary' "$tmp/err" ||
+  fail "self-crossing floor plan: $(cat "$tmp/err")"
+echo '{"format": "pshield-floorplan/1", "cell_size": 1, "robot_radius": 0.2, "boundary": [[0, 0], [4, 0], [4, 4]], "doors": []}' >"$tmp/door.json"
+run 2 rasterize "$tmp/door.json" && grep -q 'pshield.floorplan.E001' "$tmp/err" || fail "unknown floor plan field"
+run 2 rasterize "$tmp/none.json" && grep -q 'pshield.io.E001' "$tmp/err" || fail "missing floor plan"
+
 # every certificate written above matches the certificate schema
-"$py" "$src/tests/schema/check_certificates.py" "$src" "$tmp/exp1.cert" "$tmp/bad.cert" "$tmp/exp3.cert" ||
+"$py" "$src/tests/schema/check_certificates.py" "$src" "$tmp/exp1.cert" "$tmp/bad.cert" "$tmp/exp3.cert" "$tmp/w.cert" ||
   fail "certificates do not match docs/formats/certificate.schema.json"
 # threads give the same figures
 run 0 certify "$src"/examples/exp1-narrow-corridor.json --method exhaustive --initial all --threads 2 -o "$tmp/t2.cert" --quiet

@@ -32,7 +32,9 @@ def main() -> int:
     jsonschema.Draft202012Validator.check_schema(schema)
     validator = jsonschema.Draft202012Validator(schema)
     failures = []
-    good = sorted((root / "examples").rglob("*.json")) + sorted((root / "tests/data/good").rglob("*.json"))
+    # Every scenario the project ships (floor plans are another format).
+    good = sorted(p for p in (root / "examples").rglob("*.json") if "floorplans" not in p.parts)
+    good += sorted((root / "tests/data/good").rglob("*.json"))
     for path in good:
         errors = list(validator.iter_errors(json.loads(path.read_text())))
         if errors:

@@ -85,6 +85,9 @@ inline constexpr std::string_view cert_malformed = "pshield.cert.E001";
 // runtime
 inline constexpr std::string_view policy_malformed = "pshield.policy.E001";
 inline constexpr std::string_view policy_mismatch = "pshield.policy.E002";
+// floor plans
+inline constexpr std::string_view floorplan_malformed = "pshield.floorplan.E001";
+inline constexpr std::string_view floorplan_geometry = "pshield.floorplan.E002";
 // traces and pictures
 inline constexpr std::string_view trace_malformed = "pshield.trace.E001";
 inline constexpr std::string_view render_output = "pshield.render.E001";

@@ -85,7 +85,8 @@ struct Horizons {
 // Where the map came from, kept so that saving a scenario can refer to the
 // same file instead of inlining it. Not part of a scenario's identity.
 struct MapSource {
-  std::string file;  // empty: the map was given inline as rows
+  std::string file;        // empty: the map was given inline as rows
+  bool floorplan = false;  // file is a pshield-floorplan/1, rasterised on load
 };
 
 // Maps a JSON pointer into the scenario to where the value really came from

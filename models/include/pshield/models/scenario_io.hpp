@@ -4,6 +4,7 @@
 // the canonical text that certificates hash.
 
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <string_view>
@@ -37,6 +38,12 @@ enum class MapStyle {
 
 // Pretty-printed JSON text with a final newline.
 [[nodiscard]] std::string save_scenario_text(const Scenario& scenario, MapStyle style = MapStyle::as_loaded);
+
+// Floor plans (`"map": {"floorplan": "plan.json"}`) are rasterised by the
+// floorplan library, which registers itself here; without it such a map is
+// an error (pshield.scenario.E020). The loader gets the resolved path.
+using FloorplanLoader = std::function<Grid(const std::filesystem::path&)>;
+void set_floorplan_loader(FloorplanLoader loader);
 
 // The canonical form: inline rows, every field explicit, keys sorted, no
 // whitespace. Equal scenarios have equal canonical texts.
