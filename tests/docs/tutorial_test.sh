@@ -1,0 +1,43 @@
+#!/bin/bash
+# Runs every ```sh block of docs/tutorial.md, in order, as written, from a
+# scratch copy of the repository's layout, with the built pshield first on
+# PATH. Skips (exit 77) when the MovingAI maps are not on PSHIELD_MAP_PATH.
+set -euo pipefail
+pshield=$1
+src=$2
+if [ -z "${PSHIELD_MAP_PATH:-}" ] || [ ! -f "${PSHIELD_MAP_PATH%%:*}/room-32-32-4.map" ]; then
+  echo "SKIP: room-32-32-4.map not on PSHIELD_MAP_PATH; the tutorial needs the MovingAI maps"
+  exit 77
+fi
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+mkdir -p "$work/repo/build/cli"
+ln -s "$pshield" "$work/repo/build/cli/pshield"
+ln -s "$src/examples" "$work/repo/examples"
+ln -s "$src/tests" "$work/repo/tests"
+script="$work/tutorial.sh"
+{
+  echo 'set -euo pipefail'
+  awk '/^```sh$/{on=1; next} /^```$/{on=0; next} on' "$src/docs/tutorial.md"
+} >"$script"
+[ "$(grep -c . "$script")" -gt 20 ] || { echo "FAIL: found no commands in docs/tutorial.md"; exit 1; }
+cd "$work/repo"
+if ! bash "$script" >"$work/out" 2>&1; then
+  echo "FAIL: a tutorial command failed:"
+  tail -20 "$work/out"
+  exit 1
+fi
+t="$work/repo/tutorial"
+for f in room-6.cert room-6.policy.json room-6.trace.json room-6.html room-6.png room-6-vanish.png blind.cert \
+  blind.html warehouse.map warehouse.cert warehouse.svg; do
+  [ -s "$t/$f" ] || { echo "FAIL: the tutorial did not write $f"; exit 1; }
+done
+grep -q '"verdict": "certified"' "$t/room-6.cert" || { echo "FAIL: room-6 is not certified"; exit 1; }
+grep -q '"verdict": "violated"' "$t/blind.cert" || { echo "FAIL: the blind pair is not violated"; exit 1; }
+# What the text claims: with vanish every agent arrives in every episode.
+python3 - "$t/room-6-vanish.run.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert all(e["success"] == 1.0 for e in r["episodes"]), [e["success"] for e in r["episodes"]]
+PY
+echo "tutorial: every command ran"
