@@ -22,6 +22,7 @@ void register_certify(CLI::App& app, Common& common, Action& action) {
     std::uint64_t max_states = std::uint64_t{1} << 32;
     unsigned threads = 1;
     int performance_episodes = 3;
+    bool json = false;
     std::uint64_t performance_seed = 1;
   };
   auto opts = std::make_shared<Options>();
@@ -30,7 +31,9 @@ void register_certify(CLI::App& app, Common& common, Action& action) {
                                  "counterexample; write a pshield-certificate/1 (exit 0 certified, 1 violated, 2 bad "
                                  "input, a limit hit, or inconclusive)");
   sub->add_option("scenario", opts->scenario, "Scenario file (.json)")->required();
-  sub->add_option("-o,--output", opts->out, "Certificate file (default: stdout)");
+  auto* out = sub->add_option("-o,--output", opts->out, "Certificate file (default: stdout)");
+  sub->add_flag("--json", opts->json, "Print one JSON summary on stdout (needs -o; the certificate goes to the file)")
+      ->needs(out);
   sub->add_option("--method", opts->method, "auto, exhaustive or compositional")
       ->check(CLI::IsMember({"auto", "exhaustive", "compositional"}))
       ->capture_default_str();
@@ -60,10 +63,10 @@ void register_certify(CLI::App& app, Common& common, Action& action) {
       options.exhaustive.initial = opts->initial == "all" ? Initial::all : Initial::given;
       options.exhaustive.max_states = opts->max_states;
       options.exhaustive.threads = opts->threads;
-      ProgressLine progress(common.quiet);
+      ProgressLine progress(common.quiet || opts->json);
       options.exhaustive.progress = [&progress](const Progress& p) {
-        progress.update("certify: level " + std::to_string(p.level) + ", " + std::to_string(p.states) +
-                        " states, frontier " + std::to_string(p.frontier));
+        progress.update("certify: level " + std::to_string(p.level) + ", frontier " + std::to_string(p.frontier) + ",",
+                        p.states, 0, "states");
       };
       const CertifyRun run = certify(shield, options);
       progress.finish();
@@ -76,7 +79,23 @@ void register_certify(CLI::App& app, Common& common, Action& action) {
       }
       const std::string text = cert.dump(2) + "\n";
       write_output(opts->out, text);
-      if (!common.quiet) {
+      if (opts->json) {
+        nlohmann::ordered_json summary{{"scenario", scenario.name()},
+                                       {"verdict", to_string(run.verdict)},
+                                       {"method", to_string(run.method)},
+                                       {"certificate", opts->out},
+                                       {"seconds", run.seconds}};
+        if (run.exhaustive) {
+          summary["states"] = run.exhaustive->states;
+          summary["transitions"] = run.exhaustive->transitions;
+        }
+        if (cert.contains("performance")) {
+          summary["performance"] = {{"mean_return", cert["performance"]["mean_return"]},
+                                    {"mean_success", cert["performance"]["mean_success"]},
+                                    {"collisions", cert["performance"]["collisions"]}};
+        }
+        std::cout << summary.dump(2) << '\n';
+      } else if (!common.quiet) {
         std::cerr << scenario.name() << ": " << to_string(run.verdict) << " (" << to_string(run.method);
         if (run.exhaustive) {
           std::cerr << ", " << run.exhaustive->states << " states, " << run.exhaustive->transitions << " transitions";
@@ -104,6 +123,7 @@ void register_check_cert(CLI::App& app, Common& common, Action& action) {
   struct Options {
     std::string cert;
     std::string scenario;
+    bool json = false;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand("check-cert",
@@ -111,6 +131,7 @@ void register_check_cert(CLI::App& app, Common& common, Action& action) {
                                  "counterexample replayed (exit 0 right, 1 wrong, 2 bad input)");
   sub->add_option("certificate", opts->cert, "Certificate file")->required();
   sub->add_option("scenario", opts->scenario, "Scenario file (.json)")->required();
+  sub->add_flag("--json", opts->json, "Print one JSON object: ok and the problems found");
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
@@ -126,7 +147,14 @@ void register_check_cert(CLI::App& app, Common& common, Action& action) {
         }
       }
       for (const auto& p : check.problems) std::cerr << opts->cert << ": " << p << '\n';
-      if (check.ok && !common.quiet)
+      if (opts->json) {
+        std::cout << nlohmann::ordered_json{{"certificate", opts->cert},
+                                            {"scenario", opts->scenario},
+                                            {"ok", check.ok},
+                                            {"problems", check.problems}}
+                         .dump(2)
+                  << '\n';
+      } else if (check.ok && !common.quiet)
         std::cout << "ok " << opts->cert << ": the certificate holds for " << opts->scenario << '\n';
       return check.ok ? kExitOk : kExitViolated;
     };

@@ -1,5 +1,6 @@
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "command.hpp"
 #include "pshield/models/error.hpp"
@@ -11,6 +12,7 @@ namespace pshield::cli {
 
 void register_export(CLI::App& app, Common& common, Action& action) {
   struct Options {
+    bool json = false;
     std::string scenario;
     std::string format;
     std::string out;
@@ -29,7 +31,8 @@ void register_export(CLI::App& app, Common& common, Action& action) {
       ->check(CLI::IsMember({"promela", "graphml", "dot"}));
   sub->add_option("--max-states", opts->max_states, "Largest joint graph to export (graphml, dot)")
       ->capture_default_str();
-  sub->add_option("-o,--output", opts->out, "Output file (default: stdout)");
+  auto* out = sub->add_option("-o,--output", opts->out, "Output file (default: stdout)");
+  sub->add_flag("--json", opts->json, "Print one JSON summary on stdout (needs -o)")->needs(out);
   sub->add_option("--initial", opts->initial, "W_0: the given start (given) or every safe joint state (all)")
       ->check(CLI::IsMember({"given", "all"}))
       ->capture_default_str();
@@ -47,7 +50,15 @@ void register_export(CLI::App& app, Common& common, Action& action) {
         text = opts->format == "dot" ? joint_graph_dot(scenario, graph) : joint_graph_graphml(scenario, graph);
       }
       write_output(opts->out, text);
-      if (!common.quiet && !opts->out.empty()) {
+      if (opts->json) {
+        std::cout << nlohmann::ordered_json{{"scenario", scenario.name()},
+                                            {"format", opts->format},
+                                            {"initial", opts->initial},
+                                            {"output", opts->out},
+                                            {"bytes", text.size()}}
+                         .dump(2)
+                  << '\n';
+      } else if (!common.quiet && !opts->out.empty()) {
         std::cerr << scenario.name() << ": wrote " << opts->format << " (initial " << opts->initial << ") to "
                   << opts->out << '\n';
       }

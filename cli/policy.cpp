@@ -95,13 +95,15 @@ std::vector<float> floats(const nlohmann::json& j, const char* key, const std::s
 
 }  // namespace
 
-TrainedPolicy train_policy(const Scenario& scenario, const PolicyRequest& request) {
+TrainedPolicy train_policy(const Scenario& scenario, const PolicyRequest& request, const TrainProgress& progress) {
   TrainedPolicy out{request, std::nullopt, std::nullopt};
   if (request.method == "iql") {
     IqlSettings s;
     s.seed = request.seed;
     if (request.episodes > 0) s.episodes = request.episodes;
-    out.iql = train_iql(Shield(scenario), s);
+    out.iql = train_iql(Shield(scenario), s, [&](std::size_t d, std::size_t n) {
+      if (progress) progress(d, n, "episodes");
+    });
     return out;
   }
   PretrainSettings s;

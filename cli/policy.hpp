@@ -10,6 +10,7 @@
 // A policy names the SHA-256 of its scenario's canonical text; loading it for
 // another scenario is an error (pshield.policy.E002).
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -35,7 +36,10 @@ struct TrainedPolicy {
   [[nodiscard]] double seconds() const { return fleet ? fleet->seconds : iql->seconds; }
 };
 
-[[nodiscard]] TrainedPolicy train_policy(const Scenario& scenario, const PolicyRequest& request);
+// `progress`: (units done, units, unit name), for a progress bar.
+using TrainProgress = std::function<void(std::size_t, std::size_t, const char*)>;
+[[nodiscard]] TrainedPolicy train_policy(const Scenario& scenario, const PolicyRequest& request,
+                                         const TrainProgress& progress = {});
 [[nodiscard]] nlohmann::ordered_json policy_to_json(const Scenario& scenario, const TrainedPolicy& policy);
 // \throws Error (pshield.policy.E001 / E002, json errors) naming the file.
 [[nodiscard]] TrainedPolicy load_policy(const std::string& file, const Scenario& scenario, int threads = 1);

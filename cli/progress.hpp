@@ -1,10 +1,14 @@
 #pragma once
 // A one-line progress display on stderr: shown only on a terminal and not
-// with --quiet; rewritten in place at most ten times a second.
+// with --quiet or --json; rewritten in place at most ten times a second.
+// With a known total it draws a bar with the count, the rate and the time
+// left; without one, the count and the rate.
 
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdint>
+#include <cstdio>
 #include <iostream>
 #include <string>
 
@@ -17,14 +21,38 @@ class ProgressLine {
   ProgressLine& operator=(const ProgressLine&) = delete;
   ~ProgressLine() { finish(); }
 
+  [[nodiscard]] bool enabled() const noexcept { return enabled_; }
+
+  // Free text, with the time elapsed.
   void update(const std::string& text) {
-    if (!enabled_) return;
-    const auto now = std::chrono::steady_clock::now();
-    if (shown_ && now - last_ < std::chrono::milliseconds(100)) return;
-    last_ = now;
-    shown_ = true;
-    const double s = std::chrono::duration<double>(now - start_).count();
-    std::cerr << "\r\x1b[2K" << text << "  [" << static_cast<long>(s) << " s]" << std::flush;
+    if (!due()) return;
+    std::cerr << "\r\x1b[2K" << text << "  [" << static_cast<long>(elapsed()) << " s]" << std::flush;
+  }
+
+  // `done` of `total` (0: unknown) `unit`s: a bar, the rate and the time left.
+  void update(const std::string& label, std::uint64_t done, std::uint64_t total, const std::string& unit) {
+    if (!due()) return;
+    const double s = elapsed();
+    const double rate = s > 0 ? static_cast<double>(done) / s : 0;
+    std::string line = label + " ";
+    if (total > 0) {
+      constexpr int kWidth = 24;
+      const auto filled = static_cast<int>(kWidth * static_cast<double>(done) / static_cast<double>(total));
+      line += "[" + std::string(static_cast<std::size_t>(filled), '#') +
+              std::string(static_cast<std::size_t>(kWidth - filled), '.') + "] ";
+      line += std::to_string(done) + "/" + std::to_string(total) + " " + unit;
+    } else {
+      line += std::to_string(done) + " " + unit;
+    }
+    char buf[96];
+    std::snprintf(buf, sizeof buf, ", %.3g %s/s", rate, unit.c_str());
+    line += buf;
+    if (total > 0 && rate > 0 && done < total) {
+      std::snprintf(buf, sizeof buf, ", %.0f s left", static_cast<double>(total - done) / rate);
+      line += buf;
+    }
+    std::snprintf(buf, sizeof buf, "  [%ld s]", static_cast<long>(s));
+    std::cerr << "\r\x1b[2K" << line << buf << std::flush;
   }
 
   void finish() {
@@ -33,6 +61,18 @@ class ProgressLine {
   }
 
  private:
+  bool due() {
+    if (!enabled_) return false;
+    const auto now = std::chrono::steady_clock::now();
+    if (shown_ && now - last_ < std::chrono::milliseconds(100)) return false;
+    last_ = now;
+    shown_ = true;
+    return true;
+  }
+  [[nodiscard]] double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
   bool enabled_;
   bool shown_ = false;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();

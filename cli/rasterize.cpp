@@ -19,8 +19,8 @@ void register_rasterize(CLI::App& app, Common& common, Action& action) {
                                  "Rasterise a pshield-floorplan/1 conservatively (obstacles inflated by the robot "
                                  "radius, exact predicates) into a MovingAI .map");
   sub->add_option("floorplan", opts->plan, "Floor plan (.json)")->required();
-  sub->add_option("-o,--output", opts->out, "Map file (.map; default: stdout)");
-  sub->add_flag("--json", opts->json, "Print one JSON summary on stdout (needs -o)");
+  auto* out = sub->add_option("-o,--output", opts->out, "Map file (.map; default: stdout)");
+  sub->add_flag("--json", opts->json, "Print one JSON summary on stdout (needs -o)")->needs(out);
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
@@ -38,7 +38,7 @@ void register_rasterize(CLI::App& app, Common& common, Action& action) {
                                            {"free", r.grid.free_count()},       {"blocked_by_obstacles", obstacle},
                                            {"blocked_outside", outside},        {"cell_size", plan.cell_size},
                                            {"robot_radius", plan.robot_radius}, {"origin", {r.min_x, r.max_y}}};
-      if (opts->json && !opts->out.empty()) {
+      if (opts->json) {
         std::cout << summary.dump(2) << '\n';
       } else if (!common.quiet && !opts->out.empty()) {
         std::printf("%s: %lld x %lld cells of %g m, %zu free, %zu blocked by obstacles (radius %g m), %zu outside\n",

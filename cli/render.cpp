@@ -1,5 +1,7 @@
 #include <chrono>
 #include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "command.hpp"
 #include "pshield/models/error.hpp"
@@ -10,6 +12,7 @@ namespace pshield::cli {
 
 void register_render(CLI::App& app, Common& common, Action& action) {
   struct Options {
+    bool json = false;
     std::string scenario;
     std::string trace;
     std::string cert;
@@ -37,6 +40,7 @@ void register_render(CLI::App& app, Common& common, Action& action) {
       ->check(CLI::Range(1, 1024));
   sub->add_option("--max-states", opts->max_states, "State budget of --heatmap winning")->capture_default_str();
   sub->add_option("-o,--output", opts->out, "Output file: .svg, .png or .html")->required();
+  sub->add_flag("--json", opts->json, "Print one JSON summary on stdout");
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
@@ -84,9 +88,17 @@ void register_render(CLI::App& app, Common& common, Action& action) {
           break;
       }
       write_output(opts->out, bytes);
-      if (!common.quiet) {
-        const render::PixelSize size = render::pixel_size(scenario.grid(), svg);
-        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const render::PixelSize size = render::pixel_size(scenario.grid(), svg);
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (opts->json) {
+        std::cout << nlohmann::ordered_json{{"output", opts->out},
+                                            {"width_px", size.width},
+                                            {"height_px", size.height},
+                                            {"bytes", bytes.size()},
+                                            {"seconds", seconds}}
+                         .dump(2)
+                  << '\n';
+      } else if (!common.quiet) {
         std::printf("wrote %s: %lldx%lld px, %zu bytes, %.2f s\n", opts->out.c_str(),
                     static_cast<long long>(size.width), static_cast<long long>(size.height), bytes.size(), seconds);
       }

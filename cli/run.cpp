@@ -90,8 +90,9 @@ void register_run(CLI::App& app, Common& common, Action& action) {
           request.seed = opts->seed;
           request.threads = opts->threads;
           ProgressLine training(common.quiet || opts->json);
-          training.update("run: training " + request.method + " on " + scenario.name());
-          policy = train_policy(scenario, request);
+          policy = train_policy(scenario, request, [&training](std::size_t done, std::size_t total, const char* unit) {
+            training.update("run: training", done, total, unit);
+          });
         }
       }
       const double t_pre = policy ? policy->seconds() : 0.0;
@@ -126,7 +127,7 @@ void register_run(CLI::App& app, Common& common, Action& action) {
       std::uint64_t collisions = 0;
       ProgressLine progress(common.quiet || opts->json);
       for (int e = 0; e < opts->episodes; ++e) {
-        progress.update("run: episode " + std::to_string(e + 1) + " of " + std::to_string(opts->episodes));
+        progress.update("run", static_cast<std::uint64_t>(e), static_cast<std::uint64_t>(opts->episodes), "episodes");
         const Episode ep = run_episode(shield, *controller,
                                        {.seed = opts->seed + static_cast<std::uint64_t>(e),
                                         .record_trace = e == 0 && !opts->trace.empty(),

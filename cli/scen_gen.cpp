@@ -1,5 +1,6 @@
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "command.hpp"
 #include "pshield/models/error.hpp"
@@ -9,6 +10,7 @@ namespace pshield::cli {
 
 void register_scen_gen(CLI::App& app, Common& common, Action& action) {
   struct Options {
+    bool json = false;
     std::string map;
     std::size_t count = 0;
     std::uint64_t seed = 1;
@@ -20,7 +22,8 @@ void register_scen_gen(CLI::App& app, Common& common, Action& action) {
   sub->add_option("map", opts->map, "MovingAI .map file")->required();
   sub->add_option("-n,--count", opts->count, "Number of agents")->required()->check(CLI::PositiveNumber);
   sub->add_option("--seed", opts->seed, "Random seed (same seed, same file)")->capture_default_str();
-  sub->add_option("-o,--output", opts->out, "Output .scen file (default: stdout)");
+  auto* out = sub->add_option("-o,--output", opts->out, "Output .scen file (default: stdout)");
+  sub->add_flag("--json", opts->json, "Print one JSON summary on stdout (needs -o)")->needs(out);
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
@@ -29,8 +32,16 @@ void register_scen_gen(CLI::App& app, Common& common, Action& action) {
       const auto entries = generate_scen(grid, path.filename().string(), opts->count, opts->seed);
       const std::string text = write_movingai_scen(entries);
       write_output(opts->out, text);
-      if (!opts->out.empty() && !common.quiet)
+      if (opts->json) {
+        std::cout << nlohmann::ordered_json{{"map", opts->map},
+                                            {"agents", entries.size()},
+                                            {"seed", opts->seed},
+                                            {"output", opts->out}}
+                         .dump(2)
+                  << '\n';
+      } else if (!opts->out.empty() && !common.quiet) {
         std::cerr << "wrote " << entries.size() << " agents to " << opts->out << '\n';
+      }
       return kExitOk;
     };
   });

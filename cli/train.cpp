@@ -44,9 +44,10 @@ void register_train(CLI::App& app, Common& common, Action& action) {
     action = [opts, &common]() -> int {
       const Scenario scenario = load_scenario(opts->scenario, common.search_path());
       ProgressLine progress(common.quiet || opts->json);
-      progress.update("train: " + opts->request.method + " on " + scenario.name() + ", " +
-                      std::to_string(scenario.agents().size()) + " agents");
-      const TrainedPolicy policy = train_policy(scenario, opts->request);
+      const TrainedPolicy policy =
+          train_policy(scenario, opts->request, [&progress](std::size_t done, std::size_t total, const char* unit) {
+            progress.update("train", done, total, unit);
+          });
       progress.finish();
       write_output(opts->out, policy_to_json(scenario, policy).dump() + "\n");
       const nlohmann::ordered_json summary{{"scenario", scenario.name()},

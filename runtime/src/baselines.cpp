@@ -7,7 +7,7 @@
 namespace pshield {
 
 PretrainedFleet pretrain_fleet(const Scenario& scenario, PretrainMethod method, const PretrainSettings& settings,
-                               int threads) {
+                               int threads, const std::function<void(std::size_t, std::size_t)>& progress) {
   PretrainedFleet fleet;
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t n = scenario.agents().size();
@@ -16,12 +16,16 @@ PretrainedFleet pretrain_fleet(const Scenario& scenario, PretrainMethod method, 
   // gives the same tables (each agent's stream comes from the user's seed).
   std::vector<std::optional<Pretrained>> tables(n);
   std::atomic<std::size_t> next{0};
+  std::atomic<std::size_t> done{0};
+  const auto caller = std::this_thread::get_id();
   auto work = [&] {
     for (std::size_t i = next++; i < n; i = next++) {
       PretrainSettings s = settings;
       s.seed = settings.seed + i;
       tables[i] =
           method == PretrainMethod::exact ? pretrain_exact(fleet.mdps[i], s) : pretrain_q_learning(fleet.mdps[i], s);
+      ++done;
+      if (progress && std::this_thread::get_id() == caller) progress(done.load(), n);
     }
   };
   std::vector<std::thread> pool;

@@ -46,7 +46,8 @@ std::size_t own_state(const Scenario& sc, const AgentMdp& mdp, const JointState&
 
 }  // namespace
 
-IqlPolicy train_iql(const Shield& shield, const IqlSettings& settings) {
+IqlPolicy train_iql(const Shield& shield, const IqlSettings& settings,
+                    const std::function<void(std::size_t, std::size_t)>& progress) {
   const Scenario& sc = shield.scenario();
   const std::size_t n = sc.agents().size();
   IqlPolicy policy;
@@ -103,6 +104,7 @@ IqlPolicy train_iql(const Shield& shield, const IqlSettings& settings) {
       s = r.next;
     }
     policy.episodes = e + 1;
+    if (progress) progress(static_cast<std::size_t>(e + 1), static_cast<std::size_t>(settings.episodes));
   }
   policy.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return policy;

@@ -208,6 +208,34 @@ echo '{"format": "pshield-floorplan/1", "cell_size": 1, "robot_radius": 0.2, "bo
 run 2 rasterize "$tmp/door.json" && grep -q 'pshield.floorplan.E001' "$tmp/err" || fail "unknown floor plan field"
 run 2 rasterize "$tmp/none.json" && grep -q 'pshield.io.E001' "$tmp/err" || fail "missing floor plan"
 
+# --json: one object on stdout for every command that reports; --json without -o is refused
+run 0 certify "$src"/examples/exp1-narrow-corridor.json --json -o "$tmp/j.cert"
+"$py" -c 'import json,sys; r=json.load(open(sys.argv[1])); assert r["verdict"]=="certified" and r["performance"]["collisions"]==0' "$tmp/out" ||
+  fail "certify --json: $(cat "$tmp/out")"
+run 0 check-cert "$tmp/j.cert" "$src"/examples/exp1-narrow-corridor.json --json
+"$py" -c 'import json,sys; r=json.load(open(sys.argv[1])); assert r["ok"] is True and r["problems"]==[]' "$tmp/out" || fail "check-cert --json"
+run 1 check-cert "$tmp/perf-edited.cert" "$src"/examples/exp1-narrow-corridor.json --json
+"$py" -c 'import json,sys; r=json.load(open(sys.argv[1])); assert r["ok"] is False and r["problems"]' "$tmp/out" || fail "check-cert --json, bad"
+run 0 render "$src"/examples/exp1-narrow-corridor.json -o "$tmp/j.svg" --json
+"$py" -c 'import json,sys; r=json.load(open(sys.argv[1])); assert r["bytes"] > 0' "$tmp/out" || fail "render --json"
+run 0 export "$src"/examples/exp1-narrow-corridor.json --format promela -o "$tmp/j.pml" --json
+"$py" -c 'import json,sys; r=json.load(open(sys.argv[1])); assert r["format"]=="promela"' "$tmp/out" || fail "export --json"
+for sub in certify export rasterize; do
+  case $sub in
+    certify) args=("$src"/examples/exp1-narrow-corridor.json) ;;
+    export) args=("$src"/examples/exp1-narrow-corridor.json --format dot) ;;
+    rasterize) args=("$src"/examples/floorplans/warehouse.json) ;;
+  esac
+  run 2 "$sub" "${args[@]}" --json && grep -q 'requires' "$tmp/err" || fail "$sub --json without -o: $(cat "$tmp/err")"
+done
+# progress: a bar with the rate and the time left on a terminal, nothing when piped
+if command -v script >/dev/null; then
+  script -qc "$bin train $src/examples/exp3-crowded-passage.json -o $tmp/pp.json --method iql --episodes 3000" "$tmp/tty" >/dev/null
+  tr '\r' '\n' <"$tmp/tty" | grep -aq 'episodes/s.*left' || fail "train shows no progress bar on a terminal"
+fi
+run 0 train "$src"/examples/exp3-crowded-passage.json -o "$tmp/pp.json" --method iql --episodes 3000
+! grep -q $'\r' "$tmp/err" || fail "train draws progress into a pipe"
+
 # every certificate written above matches the certificate schema
 "$py" "$src/tests/schema/check_certificates.py" "$src" "$tmp/exp1.cert" "$tmp/bad.cert" "$tmp/exp3.cert" "$tmp/w.cert" ||
   fail "certificates do not match docs/formats/certificate.schema.json"

@@ -6,6 +6,7 @@
 // The shield itself is applied by the simulator, as for every method.
 
 #include <chrono>
+#include <functional>
 #include <vector>
 
 #include "pshield/runtime/pretrain.hpp"
@@ -23,9 +24,12 @@ struct PretrainedFleet {
 
 enum class PretrainMethod : std::uint8_t { q_learning, exact };
 
-// Q^tr for every agent, on `threads` threads (the tables do not depend on it).
+// Q^tr for every agent, on `threads` threads (the tables do not depend on
+// it). `progress`, when given, is called with (agents done, agents) from the
+// calling thread only.
 [[nodiscard]] PretrainedFleet pretrain_fleet(const Scenario& scenario, PretrainMethod method,
-                                             const PretrainSettings& settings, int threads = 1);
+                                             const PretrainSettings& settings, int threads = 1,
+                                             const std::function<void(std::size_t, std::size_t)>& progress = {});
 
 class MisController final : public Controller {
  public:

@@ -8,6 +8,7 @@
 // reported, not prevented.
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -37,7 +38,9 @@ struct IqlPolicy {
 // The observation key of o for agent o.agent in state `state` of its MDP.
 [[nodiscard]] std::string iql_key(const Scenario& scenario, const Observation& o, std::size_t state);
 
-[[nodiscard]] IqlPolicy train_iql(const Shield& shield, const IqlSettings& settings);
+// `progress`, when given, is called with (episodes done, episodes).
+[[nodiscard]] IqlPolicy train_iql(const Shield& shield, const IqlSettings& settings,
+                                  const std::function<void(std::size_t, std::size_t)>& progress = {});
 
 class IqlController final : public Controller {
  public:
