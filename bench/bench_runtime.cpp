@@ -18,6 +18,7 @@
 #include <fstream>
 #include <optional>
 
+#include "bench_support.hpp"
 #include "pshield/models/movingai.hpp"
 #include "pshield/models/scenario_io.hpp"
 #include "pshield/runtime/ours.hpp"
@@ -97,25 +98,12 @@ void OursArgs(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_OursDecision)->Apply(OursArgs)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 void BM_BerlinJointStep(benchmark::State& state) {
-  std::optional<std::filesystem::path> map;
-  for (const auto& d : pshield::MapSearchPath::from_environment().dirs()) {
-    if (std::filesystem::exists(d / "Berlin_1_256.map")) map = d / "Berlin_1_256.map";
-  }
-  if (!map) {
-    state.SkipWithError("Berlin_1_256.map not found: set PSHIELD_MAP_PATH");
-    return;
-  }
   const auto agents = static_cast<std::size_t>(state.range(0));
   const int steps = 10;
-  const auto dir = std::filesystem::temp_directory_path() / "pshield_bench_runtime";
-  std::filesystem::create_directories(dir);
-  const pshield::Grid grid = pshield::read_movingai_map(*map);
-  std::ofstream(dir / "a.scen") << pshield::write_movingai_scen(
-      pshield::generate_scen(grid, "Berlin_1_256.map", agents, 1));
-  std::ofstream(dir / "s.json") << R"({"format": "pshield-scenario/1", "name": "berlin", "map": {"file": ")"
-                                << map->string() << R"("}, "agents_from": {"scen": "a.scen", "count": )" << agents
-                                << R"(}, "episode": {"max_steps": )" << steps << "}}";
-  const pshield::Scenario sc = pshield::load_scenario(dir / "s.json", {});
+  const auto scenario = pshield::bench::berlin_scenario(state, agents, "runtime",
+                                                        R"(, "episode": {"max_steps": )" + std::to_string(steps) + "}");
+  if (!scenario) return;
+  const pshield::Scenario& sc = *scenario;
   const pshield::Shield shield(sc);
   const pshield::PretrainedFleet fleet = pshield::pretrain_fleet(sc, pshield::PretrainMethod::exact, {});
   pshield::OursSettings os;

@@ -7,6 +7,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench_support.hpp"
+
 #include <filesystem>
 #include <fstream>
 
@@ -79,24 +81,9 @@ BENCHMARK(BM_ExhaustiveEmpty8x8Given)
     ->UseRealTime();
 
 void BM_CompositionalBerlin(benchmark::State& state) {
-  std::optional<std::filesystem::path> map;
-  for (const auto& d : pshield::MapSearchPath::from_environment().dirs()) {
-    if (std::filesystem::exists(d / "Berlin_1_256.map")) map = d / "Berlin_1_256.map";
-  }
-  if (!map) {
-    state.SkipWithError("Berlin_1_256.map not found: set PSHIELD_MAP_PATH");
-    return;
-  }
-  const auto agents = static_cast<std::size_t>(state.range(0));
-  const auto dir = std::filesystem::temp_directory_path() / "pshield_bench_comp";
-  std::filesystem::create_directories(dir);
-  const pshield::Grid grid = pshield::read_movingai_map(*map);
-  std::ofstream(dir / "a.scen") << pshield::write_movingai_scen(
-      pshield::generate_scen(grid, "Berlin_1_256.map", agents, 1));
-  std::ofstream(dir / "s.json") << R"({"format": "pshield-scenario/1", "name": "berlin", "map": {"file": ")"
-                                << map->string() << R"("}, "agents_from": {"scen": "a.scen", "count": )" << agents
-                                << "}}";
-  const pshield::Shield shield(pshield::load_scenario(dir / "s.json", {}));
+  const auto scenario = pshield::bench::berlin_scenario(state, static_cast<std::size_t>(state.range(0)), "comp");
+  if (!scenario) return;
+  const pshield::Shield shield(*scenario);
   pshield::CompositionalResult r;
   for (auto _ : state) r = pshield::check_compositional(shield);
   state.counters["configurations"] = static_cast<double>(r.configurations);
