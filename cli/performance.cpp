@@ -7,6 +7,16 @@
 
 namespace pshield::cli {
 
+nlohmann::ordered_json episode_figures(const EpisodeResult& r, std::uint64_t seed) {
+  return {{"seed", seed},
+          {"return", r.total_return},
+          {"steps", r.steps ? nlohmann::ordered_json(*r.steps) : nlohmann::ordered_json(nullptr)},
+          {"success", r.success_share()},
+          {"collisions", r.collisions},
+          {"interventions", r.interventions},
+          {"protocol_activations", r.protocol_activations}};
+}
+
 nlohmann::ordered_json performance_evidence(const Shield& shield, const PerformanceRequest& request) {
   const Scenario& sc = shield.scenario();
   const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::exact, {});
@@ -23,15 +33,8 @@ nlohmann::ordered_json performance_evidence(const Shield& shield, const Performa
     const std::uint64_t seed = request.seed + static_cast<std::uint64_t>(e);
     const Episode ep = run_episode(shield, ours, {.seed = seed, .record_trace = false});
     const EpisodeResult& r = ep.result;
-    const double success = static_cast<double>(std::count(r.success.begin(), r.success.end(), true)) /
-                           static_cast<double>(r.success.size());
-    episodes.push_back({{"seed", seed},
-                        {"return", r.total_return},
-                        {"steps", r.steps ? nlohmann::ordered_json(*r.steps) : nlohmann::ordered_json(nullptr)},
-                        {"success", success},
-                        {"collisions", r.collisions},
-                        {"interventions", r.interventions},
-                        {"protocol_activations", r.protocol_activations}});
+    const double success = r.success_share();
+    episodes.push_back(episode_figures(r, seed));
     sum_return += r.total_return;
     sum_success += success;
     t_dep += r.decision_seconds;

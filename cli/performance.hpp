@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "pshield/runtime/simulator.hpp"
 #include "pshield/synth/shield.hpp"
 
 namespace pshield::cli {
@@ -16,6 +17,10 @@ struct PerformanceRequest {
   int episodes = 3;
   std::uint64_t seed = 1;
 };
+
+// The deterministic figures of one episode, as `run --json` and the
+// certificate's evidence report them (no timings).
+[[nodiscard]] nlohmann::ordered_json episode_figures(const EpisodeResult& r, std::uint64_t seed);
 
 [[nodiscard]] nlohmann::ordered_json performance_evidence(const Shield& shield, const PerformanceRequest& request);
 

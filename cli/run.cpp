@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
+#include "performance.hpp"
 #include "policy.hpp"
 #include "progress.hpp"
 #include "pshield/models/error.hpp"
@@ -134,21 +135,14 @@ void register_run(CLI::App& app, Common& common, Action& action) {
                                         .threads = opts->threads});
         if (e == 0 && !opts->trace.empty()) write_output(opts->trace, ep.trace.dump(1) + "\n");
         const EpisodeResult& r = ep.result;
-        const double success = static_cast<double>(std::count(r.success.begin(), r.success.end(), true)) /
-                               static_cast<double>(r.success.size());
-        episodes.push_back(
-            {{"seed", opts->seed + static_cast<std::uint64_t>(e)},
-             {"return", r.total_return},
-             {"steps", r.steps ? nlohmann::ordered_json(*r.steps) : nlohmann::ordered_json(nullptr)},
-             {"success", success},
-             {"collisions", r.collisions},
-             {"interventions", r.interventions},
-             {"protocol_activations", r.protocol_activations},
-             {"t_pre_s", t_pre},
-             {"t_dep_s", r.decision_seconds},
-             {"t_step_mean_s",
-              r.decision_seconds / static_cast<double>(std::max(1, r.steps.value_or(scenario.episode().max_steps)))},
-             {"t_step_max_s", r.max_step_seconds}});
+        const double success = r.success_share();
+        nlohmann::ordered_json figures = episode_figures(r, opts->seed + static_cast<std::uint64_t>(e));
+        figures["t_pre_s"] = t_pre;
+        figures["t_dep_s"] = r.decision_seconds;
+        figures["t_step_mean_s"] =
+            r.decision_seconds / static_cast<double>(std::max(1, r.steps.value_or(scenario.episode().max_steps)));
+        figures["t_step_max_s"] = r.max_step_seconds;
+        episodes.push_back(std::move(figures));
         sum_return += r.total_return;
         sum_success += success;
         sum_dep += r.decision_seconds;

@@ -6,6 +6,7 @@
 // world. Reports what the runtime issue asks per episode and records
 // pshield-trace/1 traces.
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -81,6 +82,12 @@ struct EpisodeResult {
   bool shielded = true;         // false: the controller ran without the shield (IQL)
   double decision_seconds = 0;  // time spent proposing and filtering (T_dep)
   double max_step_seconds = 0;  // the slowest joint step's decisions
+
+  // The share of agents done at the end.
+  [[nodiscard]] double success_share() const {
+    if (success.empty()) return 0;
+    return static_cast<double>(std::count(success.begin(), success.end(), true)) / static_cast<double>(success.size());
+  }
 };
 
 struct EpisodeOptions {
