@@ -1,5 +1,6 @@
 add_library(pshield_runtime
   src/baselines.cpp
+  src/coordination.cpp
   src/iql.cpp
   src/ours.cpp
   src/predictive.cpp

@@ -111,6 +111,60 @@ const FrameQ* OursController::static_table(std::size_t agent, std::size_t state,
   return st.static_cache.emplace(std::move(key), std::move(q)).first->second.get();
 }
 
+std::vector<Mover> OursController::movers(std::size_t agent, const Observation& o) const {
+  const AgentState& st = agents_[agent];
+  const Scenario& sc = shield_.scenario();
+  const Grid& g = sc.grid();
+  const MotionModel m = sc.agents()[agent].motion;
+  const std::uint64_t epoch = st.clock / static_cast<std::uint64_t>(std::max(1, settings_.epoch_steps));
+  const std::uint64_t mine = priority_rank(sc.agents()[agent].name, epoch);
+  const Coord self = g.coord(o.self);
+  std::vector<Mover> out;
+  for (std::size_t n = 0; n < o.neighbours.size(); ++n) {
+    const Neighbour& nb = o.neighbours[n];
+    const Coord p = g.coord(nb.cell);
+    if (m.distance(self, p) > settings_.response.horizon + 2) continue;
+    if (priority_rank(sc.agents()[nb.agent].name, epoch) <= mine) continue;
+    Coord heading{0, 0};
+    const auto it = std::find_if(st.seen.begin(), st.seen.end(), [&](const Seen& x) { return x.agent == nb.agent; });
+    if (it != st.seen.end()) heading = it->heading;
+    if (heading.x == 0 && heading.y == 0) {
+      // Never seen moving: expect it to come towards the agent, along the
+      // longer axis (both axes for an 8-connected neighbour).
+      const std::int64_t dx = self.x - p.x;
+      const std::int64_t dy = self.y - p.y;
+      auto sign = [](std::int64_t v) { return static_cast<std::int64_t>((v > 0) - (v < 0)); };
+      if (sc.agents()[nb.agent].motion.kind() == MotionModel::Kind::eight_connected) {
+        heading = {sign(dx), sign(dy)};
+      } else if (std::abs(dx) >= std::abs(dy)) {
+        heading = {sign(dx), 0};
+      } else {
+        heading = {0, sign(dy)};
+      }
+    }
+    out.push_back({n, heading});
+  }
+  return out;
+}
+
+void OursController::remember(std::size_t agent, const Observation& o) {
+  AgentState& st = agents_[agent];
+  const Grid& g = shield_.scenario().grid();
+  std::vector<Seen> next;
+  next.reserve(o.neighbours.size());
+  for (const Neighbour& nb : o.neighbours) {
+    Seen s{nb.agent, nb.cell, {0, 0}};
+    const auto it = std::find_if(st.seen.begin(), st.seen.end(), [&](const Seen& x) { return x.agent == nb.agent; });
+    if (it != st.seen.end()) {
+      const Coord a = g.coord(it->cell);
+      const Coord b = g.coord(nb.cell);
+      s.heading = it->cell == nb.cell ? it->heading : Coord{b.x - a.x, b.y - a.y};
+    }
+    next.push_back(s);
+  }
+  st.seen = std::move(next);
+}
+
 Action OursController::propose(std::size_t agent, const Observation& o) {
   AgentState& st = agents_[agent];
   st.activated = false;
@@ -121,6 +175,7 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
   const std::size_t state = known_.known_state(agent, o);
   const std::uint32_t coins = mdp.coins_of(state);
   const auto moves = sc.agents()[agent].motion.moves();
+  const bool priority = settings_.protocol && settings_.protocol_kind == ProtocolKind::priority;
 
   // Steps 1 and 2: Q^st.
   const bool needs_static = static_trigger(agent, state, o);
@@ -133,23 +188,45 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
   const FrameQ* frame_q = needs_static ? static_table(agent, state, o, *frame) : nullptr;
   const StaticValues q_st(mdp, q_tr, coins, frame_q);
   const std::size_t a_nom = q_st.argmax(o.self);
+  const bool refused = !shield_.is_safe(o, moves[a_nom]);
 
   // Step 3: MB-FH-IQL when the greedy rollout of Q^st meets the worst case
   // within k_dyna + 1 moves (always in the protocol's conservative steps,
   // which act on Q^0).
   std::optional<TimedQTables> q0;
+  bool predicted = false;
   if (needs_game) {
     const DynamicGame game(shield_, *frame, q_st, o, atlases_, settings_.dyna);
-    if (second_conservative || !shield_.is_safe(o, moves[a_nom]) || game.greedy_rollout_violates()) {
+    predicted = game.greedy_rollout_violates();
+    if (second_conservative || refused || predicted) {
       ++st.stats.dynamic_triggers;
       q0.emplace(settings_.exact ? game.solve_exact() : game.solve_sampled(st.rng));
       st.stats.game_iterations += static_cast<std::uint64_t>(q0->iterations);
     }
   }
+  const std::size_t a_safe = q0 ? q0->argmax(0, o.self) : a_nom;
+
+  // Step 4, priority roles: a conflict is a refusal now, a worst-case
+  // intervention predicted within k_dyna + 1 moves, or a higher-ranked
+  // neighbour near enough to meet within the plan's horizon; then the agent
+  // plans its best response to the higher-ranked ones (none for the first in
+  // rank, which plans around the others where they stand).
+  if (priority) {
+    const std::vector<Mover> mv = needs_game ? movers(agent, o) : std::vector<Mover>{};
+    const bool conflict = needs_game && (refused || predicted || !mv.empty());
+    remember(agent, o);
+    ++st.clock;
+    if (!conflict) return moves[a_safe];
+    st.activated = true;
+    ++st.stats.protocol_activations;
+    ++st.coordination;
+    return best_response(shield_, o, *frame, q_st, mv, settings_.response);
+  }
+
   std::vector<float> values(moves.size());
   for (std::size_t a = 0; a < moves.size(); ++a) values[a] = q0 ? q0->at(0, o.self, a) : q_st.at(o.self, a);
 
-  // Step 4: Algorithm 2, the second of its two steps.
+  // Step 4, the paper's Algorithm 2: the second of its two steps.
   if (st.pending == Pending::nominal) {
     st.pending = Pending::none;
     return moves[a_nom];  // a_{i,stat,2}; the shield makes it phi_i(o, .)
@@ -163,9 +240,8 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     }
     return best_safe_action(shield_, o, moves, values, back);
   }
-  const std::size_t a_safe = q0 ? q0->argmax(0, o.self) : a_nom;
   // Its first step, when argmax Q^st is verified unsafe now.
-  if (settings_.protocol && !shield_.is_safe(o, moves[a_nom])) {
+  if (settings_.protocol && refused) {
     st.activated = true;
     ++st.stats.protocol_activations;
     ++st.coordination;

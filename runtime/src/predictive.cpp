@@ -52,7 +52,11 @@ DynamicGame::DynamicGame(const Shield& shield, const StaticFrameProblem& frame, 
   cells_ = std::move(local.cells);
   depth_ = std::move(local.depth);
   const Rewards& r = sc.rewards();
-  shield_penalty_ = r.step + (settings.penalty == DynamicGameSettings::Penalty::shield ? r.collision : r.obstacle);
+  switch (settings.penalty) {
+    case DynamicGameSettings::Penalty::paper: shield_penalty_ = r.step; break;
+    case DynamicGameSettings::Penalty::collision: shield_penalty_ = r.step + r.collision; break;
+    case DynamicGameSettings::Penalty::obstacle: shield_penalty_ = r.step + r.obstacle; break;
+  }
   // R_j(k | p_j) for every observed neighbour and k = 0 .. h, and the
   // threats: (target, neighbour, position) for every target in the shield's
   // assumed one-step reach of a position the neighbour may hold at step k.

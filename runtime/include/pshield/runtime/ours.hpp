@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "pshield/runtime/baselines.hpp"
+#include "pshield/runtime/coordination.hpp"
 #include "pshield/runtime/predictive.hpp"
 
 namespace pshield {
@@ -44,12 +45,21 @@ struct SwitchSchedule {
 [[nodiscard]] Action best_safe_action(const Shield& shield, const Observation& o, std::span<const Action> moves,
                                       std::span<const float> values, std::span<const Action> excluded);
 
+// How Algorithm 2 breaks the symmetry of a conflict (docs/algorithms.md):
+// priority (the default): roles from priority_rank, the first goes on with
+// argmax Q^0, the others play best_response; paper: the two-step branches
+// drawn with probability epsilon(c_i), as the paper writes it.
+enum class ProtocolKind : std::uint8_t { priority, paper };
+
 struct OursSettings {
   StaticShieldSettings stat;  // horizon = k_stat
   DynamicGameSettings dyna;   // horizon = k_dyna
   SwitchSchedule schedule;
   bool exact = false;    // exact dynamic programming for Q^st and Q^0
   bool protocol = true;  // Algorithm 2 (off: the predictive shield alone)
+  ProtocolKind protocol_kind = ProtocolKind::priority;
+  ResponseSettings response;
+  int epoch_steps = 32;  // priority: the ranks change every this many steps
 };
 
 // Counters over an episode, summed over agents.
@@ -78,8 +88,15 @@ class OursController final : public Controller {
  private:
   enum class Pending : std::uint8_t { none, nominal, conservative };
   using CacheKey = std::tuple<Cell, std::uint32_t, std::vector<std::uint8_t>>;
+  struct Seen {
+    std::uint32_t agent;
+    Cell cell;
+    Coord heading;  // its last observed displacement; (0, 0) before any
+  };
   struct AgentState {
     Rng rng;
+    std::uint64_t clock = 0;  // steps this agent has decided: the episode's step count
+    std::vector<Seen> seen;   // the neighbours of the last step
     std::uint64_t coordination = 0;  // c_i
     Pending pending = Pending::none;
     Cell previous = 0;  // s_{i,t} of a conservative first step
@@ -91,6 +108,10 @@ class OursController final : public Controller {
   const FrameQ* static_table(std::size_t agent, std::size_t state, const Observation& o,
                              const StaticFrameProblem& frame);
   [[nodiscard]] bool static_trigger(std::size_t agent, std::size_t state, const Observation& o) const;
+  // The priority protocol's movers (higher-ranked neighbours near enough to
+  // meet within the plan's horizon), from the neighbours' observed headings.
+  [[nodiscard]] std::vector<Mover> movers(std::size_t agent, const Observation& o) const;
+  void remember(std::size_t agent, const Observation& o);
 
   const Shield& shield_;
   const PretrainedFleet& fleet_;

@@ -60,9 +60,12 @@ struct DynamicGameSettings {
   int max_iterations = 3000;
   double threshold = 1e-6;  // on ||Q^0 - Q^0_prev||^2
   int patience = 30;        // consecutive iterations under the threshold
-  // How a move the worst case forbids is paid: shield (Ours: the agent stays,
-  // reward r_shield) or obstacle (DMPS: like a static obstacle).
-  enum class Penalty : std::uint8_t { shield, obstacle } penalty = Penalty::shield;
+  // How a move the worst case forbids is paid (docs/algorithms.md, r_shield):
+  // paper (Ours' default: the shield makes it a stay, so it earns what
+  // staying earns, r_step, the paper's definition read literally), collision
+  // (r_step + r_collision, what the attempted move would cause) or obstacle
+  // (DMPS: like a static obstacle, r_step + r_obstacle).
+  enum class Penalty : std::uint8_t { paper, collision, obstacle } penalty = Penalty::paper;
 };
 
 // Q^0 .. Q^{k_d} over the game's cells (those within k_d + 1 moves of the

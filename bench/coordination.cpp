@@ -1,0 +1,295 @@
+// pshield_coordination: do shielded agents reach their goals? The
+// coordination issue's table, measured in one run: the paper's three
+// scenarios, a head-on meeting in a two-lane corridor at three sensing
+// ranges, and seeded random 10 x 10 instances (free space with 2 to 8
+// agents; 4 agents at obstacle densities 0.1 to 0.3), for Ours and the
+// baselines. Every figure is computed here from seeded episodes; the same
+// arguments print the same table.
+//
+// Usage: pshield_coordination [--cases paper,headon,random] [--methods ours,mis,dynaq,dmps]
+//                             [--episodes 20] [--inits 45] [--seed 1] [--exact-pretrain]
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <map>
+#include <memory>
+#include <numeric>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "pshield/models/scenario_io.hpp"
+#include "pshield/runtime/baselines.hpp"
+#include "pshield/runtime/ours.hpp"
+#include "pshield/runtime/rng.hpp"
+
+namespace {
+
+using namespace pshield;
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string x; std::getline(in, x, ',');) {
+    if (!x.empty()) out.push_back(x);
+  }
+  return out;
+}
+
+struct Config {
+  std::vector<std::string> cases{"paper", "headon", "random"};
+  std::vector<std::string> methods{"ours", "mis", "dynaq", "dmps"};
+  int episodes = 20;
+  int inits = 45;
+  std::uint64_t seed = 1;
+  bool exact_pretrain = false;
+};
+
+// One scenario's instance with the episode seed that runs it.
+struct Instance {
+  std::shared_ptr<const Scenario> scenario;
+  std::uint64_t seed;
+  int lower_bound;  // the longest single-agent shortest path (0: unknown)
+};
+
+struct Tally {
+  int episodes = 0;
+  int finished = 0;
+  double success = 0;
+  double ret = 0;
+  std::vector<double> steps;  // finished episodes
+  std::vector<double> ratio;  // steps / lower bound, capped episodes at max_steps
+  std::uint64_t collisions = 0;
+  std::uint64_t activations = 0;
+};
+
+std::unique_ptr<Controller> make_controller(const std::string& method, const Shield& shield,
+                                            const PretrainedFleet& fleet) {
+  const Scenario& sc = shield.scenario();
+  if (method == "ours") {
+    OursSettings os;
+    os.stat.horizon = sc.horizons().stat;
+    os.dyna.horizon = sc.horizons().dyna;
+    return std::make_unique<OursController>(shield, fleet, os);
+  }
+  if (method == "mis") return std::make_unique<MisController>(fleet);
+  if (method == "dmps") return std::make_unique<DmpsController>(shield, fleet, sc.horizons().stat);
+  if (method == "dynaq") {
+    StaticShieldSettings st;
+    st.horizon = sc.horizons().stat;
+    return std::make_unique<DynaQController>(fleet, st);
+  }
+  std::fprintf(stderr, "unknown method %s\n", method.c_str());
+  std::exit(2);
+}
+
+Tally run_set(const std::vector<Instance>& set, const std::string& method, const Config& cfg) {
+  Tally t;
+  for (const Instance& inst : set) {
+    const Shield shield(*inst.scenario);
+    PretrainSettings ps;
+    ps.seed = inst.seed;
+    const PretrainedFleet fleet = pretrain_fleet(
+        *inst.scenario, cfg.exact_pretrain ? PretrainMethod::exact : PretrainMethod::q_learning, ps, 1);
+    auto controller = make_controller(method, shield, fleet);
+    const Episode ep = run_episode(shield, *controller, {.seed = inst.seed});
+    const EpisodeResult& r = ep.result;
+    ++t.episodes;
+    t.success += r.success_share();
+    t.ret += r.total_return;
+    t.collisions += r.collisions;
+    t.activations += r.protocol_activations;
+    const int steps = r.steps.value_or(inst.scenario->episode().max_steps);
+    if (r.steps) {
+      ++t.finished;
+      t.steps.push_back(*r.steps);
+    }
+    if (inst.lower_bound > 0) t.ratio.push_back(static_cast<double>(steps) / inst.lower_bound);
+  }
+  return t;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+}
+
+void print_row(const std::string& label, const std::string& method, const Tally& t) {
+  const double mean_steps =
+      t.steps.empty() ? 0 : std::accumulate(t.steps.begin(), t.steps.end(), 0.0) / static_cast<double>(t.steps.size());
+  const double max_steps = t.steps.empty() ? 0 : *std::max_element(t.steps.begin(), t.steps.end());
+  char steps[64];
+  if (t.steps.empty()) {
+    std::snprintf(steps, sizeof steps, "%10s %6s", "none", "");
+  } else {
+    std::snprintf(steps, sizeof steps, "%10.1f %6.0f", mean_steps, max_steps);
+  }
+  char ratio[32] = "     -";
+  if (!t.ratio.empty()) std::snprintf(ratio, sizeof ratio, "%6.2f", median(t.ratio));
+  std::printf("%-34s %-6s %5d/%-3d %7.3f %9.1f %s %s %10llu %6llu\n", label.c_str(), method.c_str(), t.finished,
+              t.episodes, t.success / t.episodes, t.ret / t.episodes, steps, ratio,
+              static_cast<unsigned long long>(t.collisions), static_cast<unsigned long long>(t.activations));
+  std::fflush(stdout);
+}
+
+std::shared_ptr<const Scenario> load_example(const std::string& name) {
+  return std::make_shared<const Scenario>(load_scenario(std::string(PSHIELD_EXAMPLES_DIR) + "/" + name, {}));
+}
+
+// Head-on in a 7 x 2 two-lane corridor: two agents at opposite ends of the
+// upper lane, each with the other's start as goal.
+std::shared_ptr<const Scenario> headon(int range) {
+  std::vector<AgentSpec> agents(2);
+  const Grid grid(7, 2, std::vector<std::uint8_t>(14, 0));
+  agents[0].name = "west";
+  agents[0].start = grid.index({0, 0});
+  agents[0].task = GoalTask{grid.index({6, 0})};
+  agents[1].name = "east";
+  agents[1].start = grid.index({6, 0});
+  agents[1].task = GoalTask{grid.index({0, 0})};
+  for (auto& a : agents) a.sensing_range = range;
+  Horizons h;
+  h.stat = 7;
+  h.dyna = 2;
+  return std::make_shared<const Scenario>("headon-range-" + std::to_string(range), grid, std::move(agents),
+                                          std::vector<Coin>{}, Rewards{}, EpisodeSettings{}, h);
+}
+
+int bfs_distance(const Grid& g, Cell from, Cell to) {
+  std::vector<int> d(g.cell_count(), -1);
+  std::vector<Cell> q{from};
+  d[from] = 0;
+  const MotionModel m;
+  for (std::size_t k = 0; k < q.size(); ++k) {
+    for (Action a : m.moves()) {
+      const auto t = m.step(g, q[k], a);
+      if (t && d[*t] < 0) {
+        d[*t] = d[q[k]] + 1;
+        q.push_back(*t);
+      }
+    }
+  }
+  return d[to];
+}
+
+// A random size x size instance: obstacles of the given density, agents with
+// distinct starts and goals, every start connected to its goal; seeded.
+std::optional<Instance> random_instance(int size, double density, std::size_t n, std::uint64_t seed) {
+  Rng rng(seed);
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    std::vector<std::uint8_t> blocked(static_cast<std::size_t>(size * size), 0);
+    for (auto& b : blocked) b = rng.unit() < density ? 1 : 0;
+    const Grid grid(size, size, blocked);
+    std::vector<Cell> free;
+    for (Cell c = 0; c < grid.cell_count(); ++c) {
+      if (grid.is_free(c)) free.push_back(c);
+    }
+    if (free.size() < 2 * n) continue;
+    for (std::size_t i = 0; i + 1 < free.size(); ++i) std::swap(free[i], free[i + rng.below(free.size() - i)]);
+    std::vector<AgentSpec> agents(n);
+    int lb = 0;
+    bool ok = true;
+    for (std::size_t i = 0; i < n && ok; ++i) {
+      agents[i].name = "a" + std::to_string(i);
+      agents[i].start = free[i];
+      agents[i].task = GoalTask{free[n + i]};
+      const int d = bfs_distance(grid, free[i], free[n + i]);
+      ok = d > 0;
+      lb = std::max(lb, d);
+    }
+    if (!ok) continue;
+    Horizons h;
+    h.stat = 7;
+    h.dyna = 2;
+    char name[64];
+    std::snprintf(name, sizeof name, "random-%d-%.2f-%zu-%llu", size, density, n,
+                  static_cast<unsigned long long>(seed));
+    return Instance{std::make_shared<const Scenario>(name, grid, std::move(agents), std::vector<Coin>{}, Rewards{},
+                                                     EpisodeSettings{}, h),
+                    seed, lb};
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Config cfg;
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    auto value = [&]() -> std::string {
+      if (k + 1 >= argc) {
+        std::fprintf(stderr, "%s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++k];
+    };
+    if (a == "--cases") {
+      cfg.cases = split(value());
+    } else if (a == "--methods") {
+      cfg.methods = split(value());
+    } else if (a == "--episodes") {
+      cfg.episodes = std::stoi(value());
+    } else if (a == "--inits") {
+      cfg.inits = std::stoi(value());
+    } else if (a == "--seed") {
+      cfg.seed = std::stoull(value());
+    } else if (a == "--exact-pretrain") {
+      cfg.exact_pretrain = true;
+    } else {
+      std::fprintf(stderr, "usage: pshield_coordination [--cases paper,headon,random] [--methods ours,...] "
+                           "[--episodes N] [--inits N] [--seed S] [--exact-pretrain]\n");
+      return 2;
+    }
+  }
+  std::printf("%-34s %-6s %9s %7s %9s %10s %6s %6s %10s %6s\n", "case", "method", "finished", "success", "return",
+              "steps", "max", "x LB", "collisions", "proto");
+  std::vector<std::pair<std::string, std::vector<Instance>>> sets;
+  auto seeded = [&](const std::shared_ptr<const Scenario>& sc) {
+    std::vector<Instance> v;
+    for (int e = 0; e < cfg.episodes; ++e) v.push_back({sc, cfg.seed + static_cast<std::uint64_t>(e), 0});
+    return v;
+  };
+  for (const std::string& c : cfg.cases) {
+    if (c == "paper") {
+      for (const char* f : {"exp1-narrow-corridor.json", "exp2-symmetric.json", "exp3-crowded-passage.json"}) {
+        sets.emplace_back(f, seeded(load_example(f)));
+      }
+    } else if (c == "headon") {
+      for (int range : {2, 4, 6}) sets.emplace_back("headon 7x2 range " + std::to_string(range), seeded(headon(range)));
+    } else if (c == "random") {
+      for (std::size_t n = 2; n <= 8; n += 2) {
+        std::vector<Instance> v;
+        for (int i = 0; i < cfg.inits; ++i) {
+          if (auto inst = random_instance(10, 0.0, n, cfg.seed * 1000003 + static_cast<std::uint64_t>(i))) {
+            v.push_back(*inst);
+          }
+        }
+        sets.emplace_back("random 10x10 free, " + std::to_string(n) + " agents", std::move(v));
+      }
+      for (double density : {0.1, 0.2, 0.3}) {
+        std::vector<Instance> v;
+        for (int i = 0; i < cfg.inits; ++i) {
+          if (auto inst = random_instance(10, density, 4, cfg.seed * 1000003 + static_cast<std::uint64_t>(i))) {
+            v.push_back(*inst);
+          }
+        }
+        char label[64];
+        std::snprintf(label, sizeof label, "random 10x10 density %.1f, 4 agents", density);
+        sets.emplace_back(label, std::move(v));
+      }
+    } else {
+      std::fprintf(stderr, "unknown case %s\n", c.c_str());
+      return 2;
+    }
+  }
+  for (const auto& [label, set] : sets) {
+    for (const std::string& m : cfg.methods) print_row(label, m, run_set(set, m, cfg));
+  }
+  return 0;
+}

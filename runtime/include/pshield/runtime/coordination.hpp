@@ -1,0 +1,61 @@
+#pragma once
+// Communication-free coordination for Ours' conflict protocol
+// (docs/algorithms.md, "The conflict resolution protocol"):
+//   - roles: in a conflict, every agent ranks itself and the neighbours it
+//     observes by a hash of their names and the epoch (the step count
+//     divided by a fixed length). Names are part of what an agent observes of
+//     its neighbours and the step count is its own clock, so the agents of a
+//     conflict agree on who goes first without a message, the order never
+//     fades as a conflict drags on, and it changes only from epoch to epoch,
+//     so that no geometry can leave the same agent first forever;
+//   - a best response: the agent plans its next few steps (stay included)
+//     against a model in which the higher-ranked neighbours keep moving along
+//     their last observed heading whenever their own shield lets them, and
+//     the others stand still. Every move the plan considers for the agent is
+//     one the deployed shield (Shield::is_safe) allows in the modelled
+//     configuration; a step in which a higher-ranked neighbour's move is
+//     refused only because of where this agent stands costs a penalty. The
+//     yielding agent therefore steps off the other's path (or waits, or backs
+//     off to let it through) rather than only retreating.
+// The plan proposes; the simulator still applies only Shield::filter of it.
+
+#include <cstdint>
+#include <span>
+#include <string_view>
+
+#include "pshield/runtime/predictive.hpp"
+
+namespace pshield {
+
+// The rank of an agent in an epoch: higher goes first. A 64-bit mix of the
+// name's bytes and the epoch (FNV-1a, then splitmix64); equal names cannot
+// occur in a scenario.
+[[nodiscard]] std::uint64_t priority_rank(std::string_view name, std::uint64_t epoch) noexcept;
+
+// A neighbour the agent expects to keep moving: o.neighbours[neighbour],
+// displacing by `heading` per step ((0, 0): it stands still).
+struct Mover {
+  std::size_t neighbour = 0;
+  Coord heading;
+};
+
+struct ResponseSettings {
+  int horizon = 4;             // steps planned
+  double block_penalty = 5.0;  // per step a mover is refused because of the agent
+  double gamma = 0.99;
+};
+
+// The first action (stay or one of the agent's moves) of the best plan over
+// `settings.horizon` steps, as described above. Values: the frame's rewards
+// (frame.step) while planning and max_a terminal after the last step, like
+// the dynamic game. Stay is always a candidate, so the result is allowed by
+// the shield in the current observation.
+[[nodiscard]] Action best_response(const Shield& shield, const Observation& o, const StaticFrameProblem& frame,
+                                   const StaticValues& terminal, std::span<const Mover> movers,
+                                   const ResponseSettings& settings);
+
+// Whether mover m, stepping along its heading from where it stands, would be
+// refused by its shield now because of agent o.agent alone.
+[[nodiscard]] bool blocks_mover(const Shield& shield, const Observation& o, const Mover& m);
+
+}  // namespace pshield

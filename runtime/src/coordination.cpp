@@ -1,0 +1,204 @@
+#include "pshield/runtime/coordination.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <optional>
+#include <vector>
+#include <cstdio>
+#include <cstdlib>
+
+namespace pshield {
+
+std::uint64_t priority_rank(std::string_view name, std::uint64_t epoch) noexcept {
+  std::uint64_t h = 0xCBF29CE484222325ULL;  // FNV-1a offset basis
+  for (const char ch : name) {
+    h ^= static_cast<unsigned char>(ch);
+    h *= 0x100000001B3ULL;
+  }
+  std::uint64_t z = h + 0x9E3779B97F4A7C15ULL * (epoch + 1);
+  z = (z ^ (z >> 30U)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27U)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31U);
+}
+
+namespace {
+
+// The modelled world of one plan: the agent's cell and its neighbours' cells.
+class Model {
+ public:
+  Model(const Shield& shield, const Observation& o, std::span<const Mover> movers)
+      : shield_(shield), o_(o), movers_(movers), sc_(shield.scenario()), g_(sc_.grid()) {}
+
+  // The agent's observation with itself on `self` and the neighbours on `cells`.
+  // At t = 0 every neighbour counts (the shield that runs now); later only
+  // the movers do: the lower-ranked neighbours are expected to make way.
+  [[nodiscard]] Observation mine(int t, Cell self, std::span<const Cell> cells, std::vector<Neighbour>& buf) const {
+    buf.clear();
+    const AgentSpec& me = sc_.agents()[o_.agent];
+    for (std::size_t n = 0; n < o_.neighbours.size(); ++n) {
+      if (t > 0 && !is_mover(n)) continue;
+      if (me.motion.distance(g_.coord(self), g_.coord(cells[n])) > me.sensing_range) continue;
+      Neighbour nb = o_.neighbours[n];
+      nb.cell = cells[n];
+      buf.push_back(nb);
+    }
+    return Observation{o_.agent, self, buf, o_.coin_believed};
+  }
+
+  // Where mover k goes from `cells` with the agent on `self`, and whether
+  // its shield refused the move only because of the agent.
+  struct MoverStep {
+    Cell next;
+    bool blocked_by_agent;
+  };
+  [[nodiscard]] MoverStep mover_step(std::size_t k, Cell self, std::span<const Cell> cells,
+                                     std::vector<Neighbour>& buf) const {
+    const Mover& mv = movers_[k];
+    const Cell from = cells[mv.neighbour];
+    const std::size_t j = o_.neighbours[mv.neighbour].agent;
+    const AgentSpec& spec = sc_.agents()[j];
+    const Coord p = g_.coord(from);
+    Coord t{p.x + mv.heading.x, p.y + mv.heading.y};
+    if (!g_.is_free(t) || (mv.heading.x == 0 && mv.heading.y == 0)) {
+      // A wall ahead (or no heading): expect it to come towards the agent.
+      const Coord me = g_.coord(self);
+      const std::int64_t dx = me.x - p.x;
+      const std::int64_t dy = me.y - p.y;
+      auto sign = [](std::int64_t v) { return static_cast<std::int64_t>((v > 0) - (v < 0)); };
+      const Coord along_x{p.x + sign(dx), p.y};
+      const Coord along_y{p.x, p.y + sign(dy)};
+      const bool x_first = std::abs(dx) >= std::abs(dy);
+      const Coord first = x_first ? along_x : along_y;
+      const Coord second = x_first ? along_y : along_x;
+      t = g_.is_free(first) && first != p ? first : second;
+      if (t == p || !g_.is_free(t)) return {from, false};
+    }
+    std::optional<Action> move;
+    for (Action b : spec.motion.moves()) {
+      if (spec.motion.step(g_, from, b) == g_.index(t)) move = b;
+    }
+    if (!move) return {from, false};
+    // j's observation: the agent and the other neighbours within j's range.
+    auto observe = [&](bool with_agent) {
+      buf.clear();
+      if (with_agent && spec.motion.distance(p, g_.coord(self)) <= spec.sensing_range) {
+        Neighbour me{};
+        me.agent = o_.agent;
+        me.cell = self;
+        buf.push_back(me);
+      }
+      for (std::size_t n = 0; n < o_.neighbours.size(); ++n) {
+        if (n == mv.neighbour || spec.motion.distance(p, g_.coord(cells[n])) > spec.sensing_range) continue;
+        Neighbour nb = o_.neighbours[n];
+        nb.cell = cells[n];
+        buf.push_back(nb);
+      }
+      return Observation{static_cast<std::uint32_t>(j), from, buf, o_.coin_believed};
+    };
+    if (shield_.is_safe(observe(true), *move)) return {g_.index(t), false};
+    return {from, shield_.is_safe(observe(false), *move)};
+  }
+
+  [[nodiscard]] std::size_t mover_count() const noexcept { return movers_.size(); }
+  [[nodiscard]] bool is_mover(std::size_t n) const noexcept {
+    return std::any_of(movers_.begin(), movers_.end(), [&](const Mover& m) { return m.neighbour == n; });
+  }
+  [[nodiscard]] std::size_t mover_neighbour(std::size_t k) const noexcept { return movers_[k].neighbour; }
+
+ private:
+  const Shield& shield_;
+  const Observation& o_;
+  std::span<const Mover> movers_;
+  const Scenario& sc_;
+  const Grid& g_;
+};
+
+struct Planner {
+  const Shield& shield;
+  const Observation& o;
+  const StaticFrameProblem& frame;
+  const StaticValues& terminal;
+  const Model& model;
+  const ResponseSettings& settings;
+  std::vector<Action> actions;     // the candidates, in tie-breaking order
+  std::vector<std::size_t> index;  // each move's index among the agent's moves
+  std::vector<std::vector<Neighbour>> bufs;
+
+  double value(int t, Cell self, const std::vector<Cell>& cells, std::optional<Action>* first) {
+    if (t == settings.horizon) return terminal.max(self);
+    const Rewards& r = shield.scenario().rewards();
+    std::vector<Neighbour>& buf = bufs[static_cast<std::size_t>(t)];
+    double best = -std::numeric_limits<double>::infinity();
+    // The neighbours' next cells do not depend on the agent's action (they
+    // see where it stands now), so compute them once per node.
+    std::vector<Cell> next_cells = cells;
+    double penalty = 0;
+    for (std::size_t k = 0; k < model.mover_count(); ++k) {
+      const auto s = model.mover_step(k, self, cells, buf);
+      next_cells[model.mover_neighbour(k)] = s.next;
+      if (s.blocked_by_agent) penalty += settings.block_penalty;
+    }
+    const Observation mine = model.mine(t, self, cells, buf);
+    for (std::size_t a = 0; a < actions.size(); ++a) {
+      double v = -penalty;
+      Cell next = self;
+      bool terminal_hit = false;
+      if (actions[a] == Action::stay) {
+        v += r.step;
+      } else {
+        if (!shield.is_safe(mine, actions[a])) continue;  // the shield would make it a stay
+        const StaticFrameProblem::Outcome out = frame.step(self, index[a]);
+        if (!out.terminal && out.next == self) continue;  // a static constraint: no better than stay
+        v += out.value;
+        next = out.next;
+        terminal_hit = out.terminal;
+      }
+      if (!terminal_hit) v += settings.gamma * value(t + 1, next, next_cells, nullptr);
+      if (t == 0 && std::getenv("PSHIELD_DEBUG")) std::fprintf(stderr, "agent %u self %u a %d v %f movers %zu\n", o.agent, self, static_cast<int>(actions[a]), v, model.mover_count());
+      if (v > best) {
+        best = v;
+        if (first) *first = actions[a];
+      }
+    }
+    return best;
+  }
+};
+
+}  // namespace
+
+Action best_response(const Shield& shield, const Observation& o, const StaticFrameProblem& frame,
+                     const StaticValues& terminal, std::span<const Mover> movers, const ResponseSettings& settings) {
+  const Model model(shield, o, movers);
+  // Candidates in the order that breaks ties: the moves, best terminal value
+  // first, then stay (among equal plans, progress now beats progress later).
+  const auto moves = shield.scenario().agents()[o.agent].motion.moves();
+  std::vector<std::size_t> order(moves.size());
+  for (std::size_t a = 0; a < order.size(); ++a) order[a] = a;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t x, std::size_t y) { return terminal.at(o.self, x) > terminal.at(o.self, y); });
+  Planner p{shield, o, frame, terminal, model, settings, {}, {}, {}};
+  for (std::size_t a : order) {
+    p.actions.push_back(moves[a]);
+    p.index.push_back(a);
+  }
+  p.actions.push_back(Action::stay);
+  p.index.push_back(0);
+  p.bufs.resize(static_cast<std::size_t>(std::max(settings.horizon, 1)));
+  std::vector<Cell> cells;
+  for (const Neighbour& n : o.neighbours) cells.push_back(n.cell);
+  std::optional<Action> first;
+  if (settings.horizon <= 0) return Action::stay;
+  p.value(0, o.self, cells, &first);
+  return first.value_or(Action::stay);
+}
+
+bool blocks_mover(const Shield& shield, const Observation& o, const Mover& m) {
+  const Mover one[] = {m};
+  const Model model(shield, o, one);
+  std::vector<Cell> cells;
+  for (const Neighbour& n : o.neighbours) cells.push_back(n.cell);
+  std::vector<Neighbour> buf;
+  return model.mover_step(0, o.self, cells, buf).blocked_by_agent;
+}
+
+}  // namespace pshield
