@@ -144,6 +144,21 @@ def monitor(a, others, hazards=False):
     return f"(define-fun monitor{a.n} ((u Int) (v Int)) Bool\n  (or (and (= u 0) (= v 0))\n   (and {body})))\n"
 
 
+def monitor_parked(a, parked, mobile=(), hazards=False):
+    """varphi_a with the agents in `parked` flagged parked (docs/semantics.md,
+    "Parked neighbours"): a parked neighbour forbids only its own cell, a
+    mobile one its whole R(1 | p)."""
+    parts = [f"(legal{a.n} u v)"]
+    if hazards:
+        parts.append(f"(not (hb{a.n} u v))")
+    for b in parked:
+        parts.append(f"(=> sees_{a.n}{b.n} (not (and (= (+ {a.x} u) {b.x}) (= (+ {a.y} v) {b.y}))))")
+    for b in mobile:
+        parts.append(f"(=> sees_{a.n}{b.n} (not (reach{b.n} (+ {a.x} u) (+ {a.y} v))))")
+    body = "\n    ".join(parts)
+    return f"(define-fun monitor{a.n} ((u Int) (v Int)) Bool\n  (or (and (= u 0) (= v 0))\n   (and {body})))\n"
+
+
 def tx(a):
     return f"(+ {a.x} {a.u})"
 
@@ -429,10 +444,120 @@ def build_step3():
     return text + "(check-sat)\n"
 
 
+PARKED_CLAIM = [
+    "A parked agent j (done under on_done \"stay\", parked \"static\") only stays:",
+    "(uj, vj) = (0, 0). The other agent i, 4- or 8-connected (Boolean ei), observes",
+    "only j, flagged parked, so its monitor forbids only j's cell; j's model (ej) is",
+    "arbitrary.",
+]
+
+
+def parked_pair_file(header_lines, condition, *, stays=True, forbids_cell=True, negative=False):
+    i, j = Agent("i", "sym"), Agent("j", "sym")
+    text = comment(header_lines) + PRELUDE
+    text += declare_agent(i) + declare_agent(j)
+    text += consistency(i, j)
+    text += f"(assert (not (and (= {i.x} {j.x}) (= {i.y} {j.y})))) ; distinct cells\n"
+    text += sees(i, j)
+    if forbids_cell:
+        text += "; the parked pair premise: i observes only j, flagged parked; no hazard believed present\n"
+        text += monitor_parked(i, [j])
+    else:
+        text += "; MUTANT: a parked neighbour forbids nothing, not even its own cell\n"
+        text += monitor_parked(i, [])
+    text += f"(assert (monitor{i.n} {i.u} {i.v}))\n"
+    if stays:
+        text += f"(assert (and (= {j.u} 0) (= {j.v} 0))) ; j is parked: its only action is stay\n"
+    else:
+        text += f"; MUTANT: the 'parked' j may still make any legal move\n"
+        text += f"(assert (or (and (= {j.u} 0) (= {j.v} 0)) (legal{j.n} {j.u} {j.v})))\n"
+    text += f"(assert {condition}) ; CONDITION\n"
+    crossing = f"(and {midpoint(i, j)} (not {swap(i, j)}))"
+    text += goal_block(f"(or {vertex(i, j)} {swap(i, j)} {crossing})")
+    text += "(check-sat)\n"
+    if negative:
+        text += "(get-model)\n"
+    return text
+
+
+def build_parked():
+    files = {}
+    ri = "(>= ri 1)"
+    files["l5_parked_pair"] = parked_pair_file(
+        ["l5_parked_pair.smt2: THEOREM.md Lemma 5a (parked pair).", *PARKED_CLAIM,
+         "Claim: with ri >= 1 the step has no vertex conflict, no swap and no diagonal",
+         "crossing, on every map. (rj is not used: j does not move.)", *PAIR_ENCODING,
+         "Asserts the negation of the claim; expected answer: unsat."],
+        ri)
+    files["l5_negative_parked_blind"] = parked_pair_file(
+        ["l5_negative_parked_blind.smt2: negative control for l5_parked_pair (THEOREM.md Lemma 5a).",
+         "The query of l5_parked_pair with the condition replaced by ri = 0: a blind agent",
+         "walks into the parked one.", *PAIR_ENCODING,
+         "Expected answer: sat, and the model is a counterexample on a real map."],
+        "(= ri 0)", negative=True)
+    i, j = Agent("i", "sym"), Agent("j", "sym")
+    files["l5_negative_parked_forbids_nothing"] = parked_pair_file(
+        ["l5_negative_parked_forbids_nothing.smt2: negative control for l5_parked_pair (THEOREM.md Lemma 5a).",
+         "The query of l5_parked_pair with i's monitor changed: a parked neighbour forbids",
+         "nothing, not even its own cell. Then i walks into it, whatever the ranges.", *PAIR_ENCODING,
+         "Expected answer: sat, and the model is a counterexample on a real map."],
+        f"(and {ri} {cond_s(i, j)})", forbids_cell=False, negative=True)
+    files["l5_negative_parked_moves"] = parked_pair_file(
+        ["l5_negative_parked_moves.smt2: negative control for l5_parked_pair (THEOREM.md Lemma 5a).",
+         "The query of l5_parked_pair with the premise that j only stays dropped: a",
+         "'parked' agent that can still move (any legal move). Forbidding only its cell",
+         "is then unsafe even under the full sensing condition S: i steps next to j, j",
+         "steps into the same cell.", *PAIR_ENCODING,
+         "Expected answer: sat, and the model is a counterexample on a real map."],
+        f"(and {ri} {cond_s(i, j)})", stays=False, negative=True)
+    return files
+
+
+def build_step3_parked():
+    ags = [Agent(n, "sym") for n in ("i", "j", "k")]
+    i, j, k = ags
+    text = comment([
+        "l4_step_three_agents_parked.smt2: THEOREM.md Lemma 4 with a parked agent, N = 3, one step.",
+        "Agents i and j, each 4- or 8-connected (symbolic), are at work; k is parked",
+        "(done under on_done \"stay\", parked \"static\"): it only stays, and i and j,",
+        "observing it, forbid only its cell. i and j observe each other as mobile. Own",
+        "hazards, beliefs and the map as in l4_step_three_agents. Condition: S(i, j),",
+        "and ri >= 1, rj >= 1 for the pairs with k (Lemma 5a). From a safe state, any",
+        "joint allowed action gives no agent on a blocked cell or a present own",
+        "hazard, no vertex conflict and no swap.",
+        "Asserts the negation; expected answer: unsat.",
+    ]) + PRELUDE
+    for a in ags:
+        text += declare_agent(a, hazards=True)
+    for x in range(3):
+        for y in range(x + 1, 3):
+            a, b = ags[x], ags[y]
+            text += consistency(a, b)
+            text += f"(assert (not (and (= {a.x} {b.x}) (= {a.y} {b.y})))) ; s is safe: distinct cells\n"
+    for a in ags:
+        text += f"(assert (not (hs{a.n} 0 0))) ; s is safe: no present own hazard\n"
+    for a, others in ((i, (j, k)), (j, (i, k))):
+        for b in others:
+            text += sees(a, b)
+    text += monitor_parked(i, [k], [j], hazards=True) + f"(assert (monitori {i.u} {i.v}))\n"
+    text += monitor_parked(j, [k], [i], hazards=True) + f"(assert (monitorj {j.u} {j.v}))\n"
+    text += f"(assert (and (= {k.u} 0) (= {k.v} 0))) ; k is parked: its only action is stay\n"
+    text += f"(assert (and {cond_s(i, j)} (>= ri 1) (>= rj 1))) ; CONDITION\n"
+    bad = [f"(not (and (free{a.n} {a.u} {a.v}) (not (hn{a.n} {a.u} {a.v}))))" for a in ags]
+    for x in range(3):
+        for y in range(x + 1, 3):
+            bad.append(vertex(ags[x], ags[y]))
+            bad.append(swap(ags[x], ags[y]))
+    text += goal_block("(or " + "\n    ".join(bad) + ")")
+    return text + "(check-sat)\n"
+
+
 def build_all():
     files = {"l1_backup": build_l1(), "l2_monotonicity": build_l2(), "l2_negative_reversed": build_l2_negative(),
              "l4_step_three_agents": build_step3()}
     files.update(build_pairs())
+    files.update(build_parked())
+    files["l4_step_three_agents_parked"] = build_step3_parked()
     return files
 
 
