@@ -79,7 +79,8 @@ inline Scenario random_scenario(const RandomLimits& limits = {}) {
   r.collision = *rc::gen::inRange(-50, 0);
   EpisodeSettings ep{*rc::gen::inRange(1, 1000), vanish ? OnDone::vanish : OnDone::stay};
   Horizons h{*rc::gen::inRange(1, Horizons::kMax + 1), *rc::gen::inRange(1, Horizons::kMax + 1)};
-  return Scenario("random", grid, std::move(agents), std::move(coins), r, ep, h);
+  const ShieldSpec sh{*rc::gen::element(Parked::static_, Parked::mobile)};
+  return Scenario("random", grid, std::move(agents), std::move(coins), r, ep, h, sh);
 }
 
 }  // namespace pshield::test

@@ -26,8 +26,19 @@ std::string_view to_string(OnDone d) noexcept {
   return d == OnDone::vanish ? "vanish" : "stay";
 }
 
+std::string_view to_string(Parked p) noexcept {
+  return p == Parked::mobile ? "mobile" : "static";
+}
+
+std::optional<Parked> parked_from_string(std::string_view s) noexcept {
+  if (s == "static") return Parked::static_;
+  if (s == "mobile") return Parked::mobile;
+  return std::nullopt;
+}
+
 Scenario::Scenario(std::string name, Grid grid, std::vector<AgentSpec> agents, std::vector<Coin> coins, Rewards rewards,
-                   EpisodeSettings episode, Horizons horizons, MapSource map_source, const Locator& locate)
+                   EpisodeSettings episode, Horizons horizons, ShieldSpec shield, MapSource map_source,
+                   const Locator& locate)
     : name_(std::move(name)),
       grid_(std::move(grid)),
       agents_(std::move(agents)),
@@ -35,8 +46,15 @@ Scenario::Scenario(std::string name, Grid grid, std::vector<AgentSpec> agents, s
       rewards_(rewards),
       episode_(episode),
       horizons_(horizons),
+      shield_(shield),
       map_source_(std::move(map_source)) {
   validate(locate);
+}
+
+Scenario Scenario::with_shield(ShieldSpec shield) const {
+  Scenario out = *this;
+  out.shield_ = shield;  // no rule of validate() involves the shield spec
+  return out;
 }
 
 std::optional<std::size_t> Scenario::coin_at(Cell cell) const noexcept {

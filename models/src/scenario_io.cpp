@@ -425,12 +425,15 @@ Scenario parse_scenario(std::string_view text, const std::string& file, const st
     }
   }
   Horizons horizons;
+  ShieldSpec shield;
   if (const json* sh = Reader::optional(doc, "shield")) {
-    r.expect_object(*sh, "/shield", {"k_stat", "k_dyna"});
+    r.expect_object(*sh, "/shield", {"k_stat", "k_dyna", "parked"});
     if (const json* k = Reader::optional(*sh, "k_stat"))
       horizons.stat = static_cast<int>(r.integer(*k, "/shield/k_stat", 1, Horizons::kMax));
     if (const json* k = Reader::optional(*sh, "k_dyna"))
       horizons.dyna = static_cast<int>(r.integer(*k, "/shield/k_dyna", 1, Horizons::kMax));
+    if (const json* p = Reader::optional(*sh, "parked"))
+      shield.parked = *parked_from_string(r.choice(*p, "/shield/parked", {"static", "mobile"}));
   }
 
   // Semantic errors come out of the Scenario constructor with pointers; name
@@ -439,7 +442,7 @@ Scenario parse_scenario(std::string_view text, const std::string& file, const st
     return SourceLocation{file, pointer, 0, 0};
   });
   return Scenario(std::move(name), std::move(map.grid), std::move(agents), std::move(coins), rewards, episode, horizons,
-                  std::move(map.source), in_file);
+                  shield, std::move(map.source), in_file);
 }
 
 Scenario load_scenario(const std::filesystem::path& file, const MapSearchPath& search) {
@@ -492,7 +495,8 @@ nlohmann::ordered_json scenario_to_json(const Scenario& s, MapStyle style) {
   out["rewards"] = {{"goal", r.goal},           {"coin", r.coin},         {"step", r.step},
                     {"collision", r.collision}, {"obstacle", r.obstacle}, {"wrong_coin", r.wrong_coin}};
   out["episode"] = {{"max_steps", s.episode().max_steps}, {"on_done", to_string(s.episode().on_done)}};
-  out["shield"] = {{"k_stat", s.horizons().stat}, {"k_dyna", s.horizons().dyna}};
+  out["shield"] = {
+      {"k_stat", s.horizons().stat}, {"k_dyna", s.horizons().dyna}, {"parked", to_string(s.shield().parked)}};
   return out;
 }
 

@@ -128,7 +128,8 @@ WorstCaseSet worst_case_set(const Scenario& scenario, const Observation& o, std:
       throw Error(errc::out_of_range, {},
                   "no reach atlas for the motion model of agent \"" + scenario.agents()[n.agent].name + "\"");
     }
-    factors.push_back(atlases[kind]->reach(n.cell, k));
+    // A parked neighbour only stays: R_j(k | p_j) = {p_j} = R_j(0 | p_j).
+    factors.push_back(atlases[kind]->reach(n.cell, n.parked ? 0 : k));
   }
   return WorstCaseSet(o.self, std::move(factors));
 }

@@ -12,7 +12,8 @@ Shield Shield::restricted_to(std::span<const std::size_t> agents) const {
   for (std::size_t i : agents) sub.push_back(scenario_.agents()[i]);
   return Shield(
       Scenario(scenario_.name(), scenario_.grid(), std::move(sub), {scenario_.coins().begin(), scenario_.coins().end()},
-               scenario_.rewards(), scenario_.episode(), scenario_.horizons(), scenario_.map_source()),
+               scenario_.rewards(), scenario_.episode(), scenario_.horizons(), scenario_.shield(),
+               scenario_.map_source()),
       options_);
 }
 
@@ -20,11 +21,13 @@ Observation Shield::observe(std::size_t i, const JointState& s, ObservationBuffe
   const Grid& g = scenario_.grid();
   const AgentSpec& me = scenario_.agents()[i];
   const Coord p = g.coord(s.positions[i]);
+  const bool parks = scenario_.parks_done_agents();
   buf.neighbours.clear();
   for (std::size_t j = 0; j < s.positions.size(); ++j) {
     if (j == i || s.on_grid[j] == 0) continue;
     if (me.motion.distance(p, g.coord(s.positions[j])) <= me.sensing_range) {
-      buf.neighbours.push_back({static_cast<std::uint32_t>(j), s.positions[j]});
+      buf.neighbours.push_back(
+          {static_cast<std::uint32_t>(j), s.positions[j], parks && agent_done(scenario_, s, j)});
     }
   }
   const auto coins = scenario_.coins();
@@ -56,7 +59,7 @@ bool Shield::is_safe(const Observation& o, Action a) const {
     return false;
   }
   for (const Neighbour& n : o.neighbours) {
-    if (in_assumed_reach(n.agent, n.cell, *target)) return false;
+    if (forbids(n, *target)) return false;
   }
   return true;
 }

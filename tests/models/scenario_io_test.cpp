@@ -97,6 +97,29 @@ TEST(ScenarioIo, CanonicalTextIgnoresLayoutAndDefaults) {
   EXPECT_NE(canonical_scenario_text(a), canonical_scenario_text(c));
 }
 
+TEST(ScenarioIo, ParkedOptionReadsWritesAndCounts) {
+  const std::string base = R"({"format": "pshield-scenario/1", "name": "p", "map": {"rows": ["..."]},
+    "agents": [{"name": "a", "start": [0, 0], "goal": [2, 0]}])";
+  const Scenario dflt = parse_scenario(base + "}", "d.json", ".");
+  EXPECT_EQ(dflt.shield().parked, Parked::static_);
+  const Scenario stat = parse_scenario(base + R"(, "shield": {"parked": "static"}})", "s.json", ".");
+  const Scenario mob = parse_scenario(base + R"(, "shield": {"parked": "mobile"}})", "m.json", ".");
+  EXPECT_EQ(stat, dflt);
+  EXPECT_EQ(canonical_scenario_text(stat), canonical_scenario_text(dflt));
+  EXPECT_EQ(mob.shield().parked, Parked::mobile);
+  EXPECT_NE(mob, stat);
+  EXPECT_NE(canonical_scenario_text(mob), canonical_scenario_text(stat));
+  EXPECT_NE(canonical_scenario_text(mob).find(R"("parked":"mobile")"), std::string::npos);
+  EXPECT_EQ(parse_scenario(save_scenario_text(mob), "again.json", "."), mob);
+  EXPECT_EQ(stat.with_shield(ShieldSpec{Parked::mobile}), mob);
+  try {
+    (void)parse_scenario(base + R"(, "shield": {"parked": "frozen"}})", "f.json", ".");
+    FAIL() << "an unknown parked value must be an error";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), R"(pshield.scenario.E010: f.json: /shield/parked: "frozen" is not one of "static", "mobile")");
+  }
+}
+
 TEST(ScenarioIo, ShippedExamplesLoad) {
   for (const char* name : {"exp1-narrow-corridor.json", "exp2-symmetric.json", "exp3-crowded-passage.json"}) {
     SCOPED_TRACE(name);

@@ -82,6 +82,20 @@ struct Horizons {
   friend bool operator==(const Horizons&, const Horizons&) = default;
 };
 
+// How a shield treats a neighbour that has finished its task under
+// on_done: "stay" (docs/semantics.md, "Parked neighbours"). static: such a
+// neighbour only ever stays, so only its own cell is forbidden; mobile: it is
+// treated like any other neighbour (its whole one-step reach is forbidden).
+enum class Parked : std::uint8_t { static_, mobile };
+[[nodiscard]] std::string_view to_string(Parked p) noexcept;
+[[nodiscard]] std::optional<Parked> parked_from_string(std::string_view s) noexcept;
+
+// The shield settings of a scenario besides the horizons ("/shield").
+struct ShieldSpec {
+  Parked parked = Parked::static_;
+  friend bool operator==(const ShieldSpec&, const ShieldSpec&) = default;
+};
+
 // Where the map came from, kept so that saving a scenario can refer to the
 // same file instead of inlining it. Not part of a scenario's identity.
 struct MapSource {
@@ -96,8 +110,8 @@ using Locator = std::function<SourceLocation(const std::string& pointer)>;
 class Scenario {
  public:
   Scenario(std::string name, Grid grid, std::vector<AgentSpec> agents, std::vector<Coin> coins = {},
-           Rewards rewards = {}, EpisodeSettings episode = {}, Horizons horizons = {}, MapSource map_source = {},
-           const Locator& locate = {});
+           Rewards rewards = {}, EpisodeSettings episode = {}, Horizons horizons = {}, ShieldSpec shield = {},
+           MapSource map_source = {}, const Locator& locate = {});
 
   [[nodiscard]] const std::string& name() const noexcept { return name_; }
   [[nodiscard]] const Grid& grid() const noexcept { return grid_; }
@@ -106,6 +120,14 @@ class Scenario {
   [[nodiscard]] const Rewards& rewards() const noexcept { return rewards_; }
   [[nodiscard]] const EpisodeSettings& episode() const noexcept { return episode_; }
   [[nodiscard]] const Horizons& horizons() const noexcept { return horizons_; }
+  [[nodiscard]] const ShieldSpec& shield() const noexcept { return shield_; }
+  // Whether a finished agent is a parked neighbour (only stays, forbids only
+  // its own cell): on_done "stay" and parked "static".
+  [[nodiscard]] bool parks_done_agents() const noexcept {
+    return episode_.on_done == OnDone::stay && shield_.parked == Parked::static_;
+  }
+  // The same scenario with other shield settings (a CLI override, say).
+  [[nodiscard]] Scenario with_shield(ShieldSpec shield) const;
   [[nodiscard]] const MapSource& map_source() const noexcept { return map_source_; }
 
   // The coin on a cell, if any.
@@ -113,7 +135,7 @@ class Scenario {
 
   friend bool operator==(const Scenario& a, const Scenario& b) {
     return a.name_ == b.name_ && a.grid_ == b.grid_ && a.agents_ == b.agents_ && a.coins_ == b.coins_ &&
-           a.rewards_ == b.rewards_ && a.episode_ == b.episode_ && a.horizons_ == b.horizons_;
+           a.rewards_ == b.rewards_ && a.episode_ == b.episode_ && a.horizons_ == b.horizons_ && a.shield_ == b.shield_;
   }
 
  private:
@@ -126,6 +148,7 @@ class Scenario {
   Rewards rewards_;
   EpisodeSettings episode_;
   Horizons horizons_;
+  ShieldSpec shield_;
   MapSource map_source_;
   std::vector<std::uint32_t> coin_index_;  // cell -> coin index + 1, 0 for none; empty without coins
 };

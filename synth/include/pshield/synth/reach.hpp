@@ -10,7 +10,8 @@
 //
 // And the worst-case products tilde R_{i,k} (eq. worst_case_set): for the
 // neighbours an agent observes, the product of their k-step reach sets,
-// with the agent's own cell in its own slot.
+// with the agent's own cell in its own slot. A parked neighbour
+// (Neighbour::parked) only stays, so its factor is R_j(0 | p_j) = {p_j}.
 
 #include <cstdint>
 #include <span>
@@ -55,7 +56,8 @@ class ReachAtlas {
 };
 
 // tilde R_{i,k}: the product over the observed neighbours of R_j(k | p_j)
-// (each under its own motion model), times {p_i}. Views into the atlases.
+// (each under its own motion model; {p_j} for a parked one), times {p_i}.
+// Views into the atlases.
 class WorstCaseSet {
  public:
   WorstCaseSet(Cell self, std::vector<std::span<const Cell>> factors) : self_(self), factors_(std::move(factors)) {}

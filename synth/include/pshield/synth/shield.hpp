@@ -24,6 +24,11 @@ namespace pshield {
 struct Neighbour {
   std::uint32_t agent = 0;
   Cell cell = 0;
+  // A parked neighbour (docs/semantics.md, "Parked neighbours"): it has
+  // finished its task under on_done "stay" with parked "static", so it only
+  // ever stays and forbids only its own cell. Being done is observable (the
+  // robot is in o_i), no communication is involved.
+  bool parked = false;
 };
 
 // o_i(s): agent i's own cell, the agents it senses, and which coins it
@@ -59,7 +64,8 @@ class Shield {
   // o_i(s), written into buf; the result views buf. \pre agent i is on the grid.
   [[nodiscard]] Observation observe(std::size_t i, const JointState& s, ObservationBuffer& buf) const;
 
-  // varphi_i(o, a).
+  // varphi_i(o, a). A parked neighbour forbids only its own cell, any other
+  // neighbour every cell of its assumed one-step reach.
   [[nodiscard]] bool is_safe(const Observation& o, Action a) const;
   // phi_i(o, a): a when safe, stay otherwise.
   [[nodiscard]] Action filter(const Observation& o, Action proposal) const {
@@ -74,9 +80,13 @@ class Shield {
   // compositional check uses it to look at one or two agents at a time.
   [[nodiscard]] Shield restricted_to(std::span<const std::size_t> agents) const;
 
-  // R_j(1 | p) as agent i assumes it for neighbour j: p and every cell j can
-  // move to in one step.
+  // R_j(1 | p) as agent i assumes it for a mobile neighbour j: p and every
+  // cell j can move to in one step.
   [[nodiscard]] bool in_assumed_reach(std::size_t neighbour, Cell p, Cell target) const;
+  // The cells a neighbour forbids: {p} when parked, else in_assumed_reach.
+  [[nodiscard]] bool forbids(const Neighbour& n, Cell target) const {
+    return n.parked ? target == n.cell : in_assumed_reach(n.agent, n.cell, target);
+  }
 
  private:
   Scenario scenario_;
