@@ -7,7 +7,8 @@
 // arguments print the same table.
 //
 // Usage: pshield_coordination [--cases paper,headon,random] [--methods ours,mis,dynaq,dmps]
-//                             [--episodes 20] [--inits 45] [--seed 1] [--exact-pretrain]
+//                             [--episodes 20] [--inits 45] [--seed 1] [--protocol priority|paper]
+//                             [--r-shield paper|collision] [--exact-pretrain]
 
 #include <algorithm>
 #include <cstdio>
@@ -46,6 +47,8 @@ struct Config {
   int inits = 45;
   std::uint64_t seed = 1;
   bool exact_pretrain = false;
+  ProtocolKind protocol = ProtocolKind::priority;
+  DynamicGameSettings::Penalty penalty = DynamicGameSettings::Penalty::paper;
 };
 
 // One scenario's instance with the episode seed that runs it.
@@ -67,12 +70,14 @@ struct Tally {
 };
 
 std::unique_ptr<Controller> make_controller(const std::string& method, const Shield& shield,
-                                            const PretrainedFleet& fleet) {
+                                            const PretrainedFleet& fleet, const Config& cfg) {
   const Scenario& sc = shield.scenario();
   if (method == "ours") {
     OursSettings os;
     os.stat.horizon = sc.horizons().stat;
     os.dyna.horizon = sc.horizons().dyna;
+    os.protocol_kind = cfg.protocol;
+    os.dyna.penalty = cfg.penalty;
     return std::make_unique<OursController>(shield, fleet, os);
   }
   if (method == "mis") return std::make_unique<MisController>(fleet);
@@ -94,7 +99,7 @@ Tally run_set(const std::vector<Instance>& set, const std::string& method, const
     ps.seed = inst.seed;
     const PretrainedFleet fleet = pretrain_fleet(
         *inst.scenario, cfg.exact_pretrain ? PretrainMethod::exact : PretrainMethod::q_learning, ps, 1);
-    auto controller = make_controller(method, shield, fleet);
+    auto controller = make_controller(method, shield, fleet, cfg);
     const Episode ep = run_episode(shield, *controller, {.seed = inst.seed});
     const EpisodeResult& r = ep.result;
     ++t.episodes;
@@ -239,11 +244,15 @@ int main(int argc, char** argv) {
       cfg.inits = std::stoi(value());
     } else if (a == "--seed") {
       cfg.seed = std::stoull(value());
+    } else if (a == "--protocol") {
+      cfg.protocol = value() == "paper" ? ProtocolKind::paper : ProtocolKind::priority;
+    } else if (a == "--r-shield") {
+      cfg.penalty = value() == "collision" ? DynamicGameSettings::Penalty::collision : DynamicGameSettings::Penalty::paper;
     } else if (a == "--exact-pretrain") {
       cfg.exact_pretrain = true;
     } else {
       std::fprintf(stderr, "usage: pshield_coordination [--cases paper,headon,random] [--methods ours,...] "
-                           "[--episodes N] [--inits N] [--seed S] [--exact-pretrain]\n");
+                           "[--episodes N] [--inits N] [--seed S] [--protocol priority|paper] [--r-shield paper|collision] [--exact-pretrain]\n");
       return 2;
     }
   }

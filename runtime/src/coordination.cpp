@@ -120,6 +120,7 @@ struct Planner {
   const StaticValues& terminal;
   const Model& model;
   const ResponseSettings& settings;
+  Cell previous;
   std::vector<Action> actions;     // the candidates, in tie-breaking order
   std::vector<std::size_t> index;  // each move's index among the agent's moves
   std::vector<std::vector<Neighbour>> bufs;
@@ -153,6 +154,7 @@ struct Planner {
         next = out.next;
         terminal_hit = out.terminal;
       }
+      if (t == 0 && next == previous && next != self) v -= settings.reversal_penalty;  // no back-and-forth
       if (!terminal_hit) v += settings.gamma * value(t + 1, next, next_cells, nullptr);
       if (t == 0 && std::getenv("PSHIELD_DEBUG")) std::fprintf(stderr, "agent %u self %u a %d v %f movers %zu\n", o.agent, self, static_cast<int>(actions[a]), v, model.mover_count());
       if (v > best) {
@@ -167,7 +169,8 @@ struct Planner {
 }  // namespace
 
 Action best_response(const Shield& shield, const Observation& o, const StaticFrameProblem& frame,
-                     const StaticValues& terminal, std::span<const Mover> movers, const ResponseSettings& settings) {
+                     const StaticValues& terminal, std::span<const Mover> movers, Cell previous,
+                     const ResponseSettings& settings) {
   const Model model(shield, o, movers);
   // Candidates in the order that breaks ties: the moves, best terminal value
   // first, then stay (among equal plans, progress now beats progress later).
@@ -176,7 +179,7 @@ Action best_response(const Shield& shield, const Observation& o, const StaticFra
   for (std::size_t a = 0; a < order.size(); ++a) order[a] = a;
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t x, std::size_t y) { return terminal.at(o.self, x) > terminal.at(o.self, y); });
-  Planner p{shield, o, frame, terminal, model, settings, {}, {}, {}};
+  Planner p{shield, o, frame, terminal, model, settings, previous, {}, {}, {}};
   for (std::size_t a : order) {
     p.actions.push_back(moves[a]);
     p.index.push_back(a);

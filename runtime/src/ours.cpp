@@ -123,7 +123,7 @@ std::vector<Mover> OursController::movers(std::size_t agent, const Observation& 
   for (std::size_t n = 0; n < o.neighbours.size(); ++n) {
     const Neighbour& nb = o.neighbours[n];
     const Coord p = g.coord(nb.cell);
-    if (m.distance(self, p) > settings_.response.horizon + 2) continue;
+    if (nb.parked || m.distance(self, p) > settings_.response.horizon + 2) continue;  // a parked one never moves
     if (priority_rank(sc.agents()[nb.agent].name, epoch) <= mine) continue;
     Coord heading{0, 0};
     const auto it = std::find_if(st.seen.begin(), st.seen.end(), [&](const Seen& x) { return x.agent == nb.agent; });
@@ -153,16 +153,41 @@ void OursController::remember(std::size_t agent, const Observation& o) {
   std::vector<Seen> next;
   next.reserve(o.neighbours.size());
   for (const Neighbour& nb : o.neighbours) {
-    Seen s{nb.agent, nb.cell, {0, 0}};
+    Seen s{nb.agent, nb.cell, {0, 0}, 0, nb.parked};
     const auto it = std::find_if(st.seen.begin(), st.seen.end(), [&](const Seen& x) { return x.agent == nb.agent; });
     if (it != st.seen.end()) {
       const Coord a = g.coord(it->cell);
       const Coord b = g.coord(nb.cell);
-      s.heading = it->cell == nb.cell ? it->heading : Coord{b.x - a.x, b.y - a.y};
+      s.heading = it->cell == nb.cell || it->age > 0 ? it->heading : Coord{b.x - a.x, b.y - a.y};
     }
     next.push_back(s);
   }
+  // A neighbour that went out of sight is remembered for a few steps where
+  // it was last seen, with its heading: the agent's memory of its own
+  // observations, nothing communicated.
+  for (const Seen& old : st.seen) {
+    if (old.age + 1 >= kMemory || old.parked) continue;
+    if (std::any_of(next.begin(), next.end(), [&](const Seen& x) { return x.agent == old.agent; })) continue;
+    Seen s = old;
+    ++s.age;
+    next.push_back(s);
+  }
   st.seen = std::move(next);
+}
+
+Observation OursController::recalled(std::size_t agent, const Observation& o, std::vector<Neighbour>& buf) const {
+  const AgentState& st = agents_[agent];
+  buf.assign(o.neighbours.begin(), o.neighbours.end());
+  for (const Seen& s : st.seen) {
+    if (s.cell == o.self) continue;  // a stale memory of the agent's own cell
+    if (std::any_of(buf.begin(), buf.end(), [&](const Neighbour& n) { return n.agent == s.agent || n.cell == s.cell; }))
+      continue;
+    Neighbour n{};
+    n.agent = s.agent;
+    n.cell = s.cell;
+    buf.push_back(n);
+  }
+  return Observation{o.agent, o.self, buf, o.coin_believed};
 }
 
 Action OursController::propose(std::size_t agent, const Observation& o) {
@@ -212,15 +237,21 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
   // plans its best response to the higher-ranked ones (none for the first in
   // rank, which plans around the others where they stand).
   if (priority) {
-    const std::vector<Mover> mv = needs_game ? movers(agent, o) : std::vector<Mover>{};
-    const bool conflict = needs_game && (refused || predicted || !mv.empty());
+    // The neighbours it sees, and those it saw a moment ago (recalled).
+    std::vector<Neighbour> buf;
+    const Observation known = recalled(agent, o, buf);
+    const std::vector<Mover> mv = movers(agent, known);
+    const bool conflict = (needs_game && (refused || predicted)) || !mv.empty();
     remember(agent, o);
     ++st.clock;
+    const Cell previous = st.last_cell;
+    st.last_cell = o.self;
     if (!conflict) return moves[a_safe];
     st.activated = true;
     ++st.stats.protocol_activations;
     ++st.coordination;
-    return best_response(shield_, o, *frame, q_st, mv, settings_.response);
+    if (!frame) frame.emplace(sc, agent, mdp, q_tr, state, o, std::span<const Cell>{}, settings_.stat);
+    return best_response(shield_, known, *frame, q_st, mv, previous, settings_.response);
   }
 
   std::vector<float> values(moves.size());

@@ -41,17 +41,20 @@ struct Mover {
 
 struct ResponseSettings {
   int horizon = 4;             // steps planned
-  double block_penalty = 5.0;  // per step a mover is refused because of the agent
+  double block_penalty = 5.0;     // per step a mover is refused because of the agent
+  double reversal_penalty = 2.0;  // for stepping straight back to the cell just left
   double gamma = 0.99;
 };
 
 // The first action (stay or one of the agent's moves) of the best plan over
 // `settings.horizon` steps, as described above. Values: the frame's rewards
 // (frame.step) while planning and max_a terminal after the last step, like
-// the dynamic game. Stay is always a candidate, so the result is allowed by
+// the dynamic game; stepping straight back to `previous` (the cell the agent
+// left last step) costs reversal_penalty, so that a plan is not undone
+// by the next. Stay is always a candidate, so the result is allowed by
 // the shield in the current observation.
 [[nodiscard]] Action best_response(const Shield& shield, const Observation& o, const StaticFrameProblem& frame,
-                                   const StaticValues& terminal, std::span<const Mover> movers,
+                                   const StaticValues& terminal, std::span<const Mover> movers, Cell previous,
                                    const ResponseSettings& settings);
 
 // Whether mover m, stepping along its heading from where it stands, would be

@@ -16,6 +16,7 @@
 // deterministic model instead of sampled Q-learning.
 
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <memory>
 #include <random>
@@ -92,11 +93,15 @@ class OursController final : public Controller {
     std::uint32_t agent;
     Cell cell;
     Coord heading;  // its last observed displacement; (0, 0) before any
+    int age;        // steps since it was last seen (0: seen now)
+    bool parked;    // seen parked: it will not move again
   };
+  static constexpr int kMemory = 3;  // steps a neighbour out of sight is remembered
   struct AgentState {
     Rng rng;
     std::uint64_t clock = 0;  // steps this agent has decided: the episode's step count
     std::vector<Seen> seen;   // the neighbours of the last step
+    Cell last_cell = std::numeric_limits<Cell>::max();  // where it stood at its last decision
     std::uint64_t coordination = 0;  // c_i
     Pending pending = Pending::none;
     Cell previous = 0;  // s_{i,t} of a conservative first step
@@ -112,6 +117,8 @@ class OursController final : public Controller {
   // meet within the plan's horizon), from the neighbours' observed headings.
   [[nodiscard]] std::vector<Mover> movers(std::size_t agent, const Observation& o) const;
   void remember(std::size_t agent, const Observation& o);
+  // o with the neighbours remembered from the last kMemory steps added.
+  [[nodiscard]] Observation recalled(std::size_t agent, const Observation& o, std::vector<Neighbour>& buf) const;
 
   const Shield& shield_;
   const PretrainedFleet& fleet_;
