@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <memory>
@@ -47,6 +48,7 @@ struct Config {
   int inits = 45;
   std::uint64_t seed = 1;
   bool exact_pretrain = false;
+  std::string dump;  // write the scenarios of unfinished episodes here
   ProtocolKind protocol = ProtocolKind::priority;
   DynamicGameSettings::Penalty penalty = DynamicGameSettings::Penalty::paper;
 };
@@ -108,6 +110,10 @@ Tally run_set(const std::vector<Instance>& set, const std::string& method, const
     t.collisions += r.collisions;
     t.activations += r.protocol_activations;
     const int steps = r.steps.value_or(inst.scenario->episode().max_steps);
+    if (!r.steps && !cfg.dump.empty()) {
+      std::ofstream(cfg.dump + "/" + inst.scenario->name() + "-" + method + ".json")
+          << save_scenario_text(*inst.scenario, MapStyle::inline_rows);
+    }
     if (r.steps) {
       ++t.finished;
       t.steps.push_back(*r.steps);
@@ -248,6 +254,8 @@ int main(int argc, char** argv) {
       cfg.protocol = value() == "paper" ? ProtocolKind::paper : ProtocolKind::priority;
     } else if (a == "--r-shield") {
       cfg.penalty = value() == "collision" ? DynamicGameSettings::Penalty::collision : DynamicGameSettings::Penalty::paper;
+    } else if (a == "--dump") {
+      cfg.dump = value();
     } else if (a == "--exact-pretrain") {
       cfg.exact_pretrain = true;
     } else {

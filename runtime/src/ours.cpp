@@ -83,6 +83,10 @@ bool OursController::static_trigger(std::size_t agent, std::size_t state, const 
     const std::size_t a = q.argmax(s);
     const auto target = m.step(sc.grid(), c, mdp.action(a));
     if (!target) return true;  // a wall the table never saw
+    if (std::any_of(o.neighbours.begin(), o.neighbours.end(),
+                    [&](const Neighbour& n) { return n.parked && n.cell == *target; })) {
+      return true;  // a parked agent: a static obstacle from now on
+    }
     if (const auto coin = sc.coin_at(*target);
         coin && o.coin_believed[*coin] != 0 && coin_is_hazard_for(sc, agent, *coin)) {
       return true;
@@ -100,7 +104,10 @@ const FrameQ* OursController::static_table(std::size_t agent, std::size_t state,
   AgentState& st = agents_[agent];
   // The static game is stationary: its solution depends on the cell, the
   // task state and the coin beliefs only, so it is solved once per key.
-  CacheKey key{o.self, fleet_.mdps[agent].coins_of(state), {o.coin_believed.begin(), o.coin_believed.end()}};
+  CacheKey key{o.self,
+               fleet_.mdps[agent].coins_of(state),
+               {o.coin_believed.begin(), o.coin_believed.end()},
+               {frame.blocked().begin(), frame.blocked().end()}};
   if (auto it = st.static_cache.find(key); it != st.static_cache.end()) {
     ++st.stats.static_cache_hits;
     return it->second.get();
@@ -206,10 +213,13 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
   const bool needs_static = static_trigger(agent, state, o);
   const bool second_conservative = st.pending == Pending::conservative;
   const bool needs_game = !o.neighbours.empty();
-  std::optional<StaticFrameProblem> frame;
-  if (needs_static || needs_game) {
-    frame.emplace(sc, agent, mdp, q_tr, state, o, std::span<const Cell>{}, settings_.stat);
+  // Parked neighbours are static obstacles of the frame: they never move again.
+  std::vector<Cell> parked;
+  for (const Neighbour& n : o.neighbours) {
+    if (n.parked) parked.push_back(n.cell);
   }
+  std::optional<StaticFrameProblem> frame;
+  if (needs_static || needs_game) frame.emplace(sc, agent, mdp, q_tr, state, o, parked, settings_.stat);
   const FrameQ* frame_q = needs_static ? static_table(agent, state, o, *frame) : nullptr;
   const StaticValues q_st(mdp, q_tr, coins, frame_q);
   const std::size_t a_nom = q_st.argmax(o.self);
@@ -250,7 +260,7 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     st.activated = true;
     ++st.stats.protocol_activations;
     ++st.coordination;
-    if (!frame) frame.emplace(sc, agent, mdp, q_tr, state, o, std::span<const Cell>{}, settings_.stat);
+    if (!frame) frame.emplace(sc, agent, mdp, q_tr, state, o, parked, settings_.stat);
     return best_response(shield_, known, *frame, q_st, mv, previous, settings_.response);
   }
 

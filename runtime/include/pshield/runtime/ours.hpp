@@ -88,7 +88,8 @@ class OursController final : public Controller {
 
  private:
   enum class Pending : std::uint8_t { none, nominal, conservative };
-  using CacheKey = std::tuple<Cell, std::uint32_t, std::vector<std::uint8_t>>;
+  // (cell, task state, coin beliefs, parked cells in view)
+  using CacheKey = std::tuple<Cell, std::uint32_t, std::vector<std::uint8_t>, std::vector<Cell>>;
   struct Seen {
     std::uint32_t agent;
     Cell cell;

@@ -80,6 +80,7 @@ class StaticFrameProblem {
   [[nodiscard]] Outcome step(Cell c, std::size_t a) const;
   [[nodiscard]] Action action(std::size_t a) const { return mdp_.action(a); }
   [[nodiscard]] std::span<const Cell> frame() const noexcept { return frame_; }
+  [[nodiscard]] std::span<const Cell> blocked() const noexcept { return blocked_; }  // sorted
 
  private:
   [[nodiscard]] FrameQ empty_table(bool from_q_tr) const;
