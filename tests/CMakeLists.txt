@@ -1,12 +1,9 @@
 include(GoogleTest)
 
 # Tests that need the MovingAI maps find them through PSHIELD_MAP_PATH, as
-# users do; it defaults to ../shared/data/movingai beside the checkout.
-set(_default_map_path "$ENV{PSHIELD_MAP_PATH}")
-if(NOT _default_map_path AND EXISTS "${PROJECT_SOURCE_DIR}/../shared/data/movingai")
-  get_filename_component(_default_map_path "${PROJECT_SOURCE_DIR}/../shared/data/movingai" ABSOLUTE)
-endif()
-set(PSHIELD_TEST_MAP_PATH "${_default_map_path}" CACHE STRING "PSHIELD_MAP_PATH for the tests")
+# users do; it points at the maps that ship in data/movingai, so a fresh
+# clone runs every test.
+set(PSHIELD_TEST_MAP_PATH "${PROJECT_SOURCE_DIR}/data/movingai" CACHE STRING "PSHIELD_MAP_PATH for the tests")
 
 configure_file(test_config.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/pshield_test_config.hpp @ONLY)
 
@@ -60,7 +57,7 @@ set_tests_properties(cli.end_to_end PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${P
 
 add_test(NAME docs.tutorial
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/tutorial_test.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})
-set_tests_properties(docs.tutorial PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}" SKIP_RETURN_CODE 77)
+set_tests_properties(docs.tutorial PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}")
 
 add_test(NAME spin.crosscheck
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/spin/spin_crosscheck.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})

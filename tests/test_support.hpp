@@ -13,7 +13,9 @@
 
 namespace pshield::test {
 
-// The folder of the MovingAI maps, from PSHIELD_MAP_PATH, when it holds them.
+// The folder of the MovingAI maps, found as users find them: the first folder
+// of PSHIELD_MAP_PATH that holds them. CTest points PSHIELD_MAP_PATH at the
+// repository's data/movingai (PSHIELD_TEST_MAP_PATH).
 inline std::optional<std::filesystem::path> movingai_dir() {
   for (const auto& d : MapSearchPath::from_environment().dirs()) {
     if (std::filesystem::exists(d / "empty-8-8.map")) return d;
@@ -21,9 +23,11 @@ inline std::optional<std::filesystem::path> movingai_dir() {
   return std::nullopt;
 }
 
-#define PSHIELD_REQUIRE_MOVINGAI(dir_var)                                                              \
-  const auto dir_var##_opt = ::pshield::test::movingai_dir();                                          \
-  if (!dir_var##_opt) GTEST_SKIP() << "MovingAI maps not found: set PSHIELD_MAP_PATH to their folder"; \
+// The maps ship with the repository, so a test that cannot find them fails.
+#define PSHIELD_REQUIRE_MOVINGAI(dir_var)                                                                \
+  const auto dir_var##_opt = ::pshield::test::movingai_dir();                                            \
+  ASSERT_TRUE(dir_var##_opt.has_value()) << "MovingAI maps not found on PSHIELD_MAP_PATH (expected the " \
+                                            "repository's data/movingai)";                               \
   const std::filesystem::path dir_var = *dir_var##_opt
 
 // Runs f, expecting a pshield::Error with this id; returns its text.

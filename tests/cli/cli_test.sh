@@ -248,19 +248,18 @@ a, b = (json.load(open(f))["stats"] for f in sys.argv[1:])
 assert (a["states"], a["transitions"], a["level_sizes"]) == (b["states"], b["transitions"], b["level_sizes"])
 PY
 
-# MovingAI examples and scen-gen, when the maps are on PSHIELD_MAP_PATH
-if [ -n "${PSHIELD_MAP_PATH:-}" ] && [ -f "${PSHIELD_MAP_PATH%%:*}/Berlin_1_256.map" ]; then
-  run 0 validate "$src"/examples/movingai/*.json
-  run 0 scen-gen Berlin_1_256.map -n 50 --seed 5 -o "$tmp/a.scen"
-  run 0 scen-gen Berlin_1_256.map -n 50 --seed 5 -o "$tmp/b.scen"
-  cmp -s "$tmp/a.scen" "$tmp/b.scen" || fail "scen-gen is not deterministic in its seed"
-  [ "$(grep -vc '^version' "$tmp/a.scen")" -eq 50 ] || fail "scen-gen wrote the wrong number of agents"
-  run 0 validate "$tmp/a.scen"
-  run 0 certify "$src"/examples/movingai/berlin-200.json --quiet --performance-episodes 0 -o "$tmp/berlin.cert"
-  grep -q '"verdict": "certified"' "$tmp/berlin.cert" || fail "berlin-200 not certified"
-else
-  echo "SKIP: MovingAI maps not on PSHIELD_MAP_PATH; the movingai examples and scen-gen were not run"
-fi
+# MovingAI examples and scen-gen: the maps ship in data/movingai and are
+# found through PSHIELD_MAP_PATH, as users find them
+map_dir=${PSHIELD_MAP_PATH:-}
+[ -f "${map_dir%%:*}/Berlin_1_256.map" ] || fail "Berlin_1_256.map is not on PSHIELD_MAP_PATH (${PSHIELD_MAP_PATH:-unset})"
+run 0 validate "$src"/examples/movingai/*.json
+run 0 scen-gen Berlin_1_256.map -n 50 --seed 5 -o "$tmp/a.scen"
+run 0 scen-gen Berlin_1_256.map -n 50 --seed 5 -o "$tmp/b.scen"
+cmp -s "$tmp/a.scen" "$tmp/b.scen" || fail "scen-gen is not deterministic in its seed"
+[ "$(grep -vc '^version' "$tmp/a.scen")" -eq 50 ] || fail "scen-gen wrote the wrong number of agents"
+run 0 validate "$tmp/a.scen"
+run 0 certify "$src"/examples/movingai/berlin-200.json --quiet --performance-episodes 0 -o "$tmp/berlin.cert"
+grep -q '"verdict": "certified"' "$tmp/berlin.cert" || fail "berlin-200 not certified"
 
 echo "cli tests: $failures failures"
 [ "$failures" -eq 0 ]

@@ -1,20 +1,21 @@
 #!/bin/bash
 # Runs every ```sh block of docs/tutorial.md, in order, as written, from a
 # scratch copy of the repository's layout, with the built pshield first on
-# PATH. Skips (exit 77) when the MovingAI maps are not on PSHIELD_MAP_PATH.
+# PATH. The tutorial sets PSHIELD_MAP_PATH itself, to the maps that ship in
+# data/movingai, so the caller's value is dropped: the commands must work as a
+# new user types them.
 set -euo pipefail
 pshield=$1
 src=$2
-if [ -z "${PSHIELD_MAP_PATH:-}" ] || [ ! -f "${PSHIELD_MAP_PATH%%:*}/room-32-32-4.map" ]; then
-  echo "SKIP: room-32-32-4.map not on PSHIELD_MAP_PATH; the tutorial needs the MovingAI maps"
-  exit 77
-fi
+unset PSHIELD_MAP_PATH
+[ -f "$src/data/movingai/room-32-32-4.map" ] || { echo "FAIL: data/movingai/room-32-32-4.map is missing"; exit 1; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 mkdir -p "$work/repo/build/cli"
 ln -s "$pshield" "$work/repo/build/cli/pshield"
 ln -s "$src/examples" "$work/repo/examples"
 ln -s "$src/tests" "$work/repo/tests"
+ln -s "$src/data" "$work/repo/data"
 script="$work/tutorial.sh"
 {
   echo 'set -euo pipefail'

@@ -70,6 +70,21 @@ TEST(MovingAiMap, EveryBenchmarkMapLoads) {
   EXPECT_EQ(berlin.height(), 256);
 }
 
+TEST(MovingAiScen, EveryShippedScenMatchesItsMap) {
+  PSHIELD_REQUIRE_MOVINGAI(dir);
+  int scens = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".scen") continue;
+    SCOPED_TRACE(entry.path().string());
+    const auto entries = read_movingai_scen(entry.path());
+    ASSERT_FALSE(entries.empty());
+    const Grid g = read_movingai_map(dir / entries.front().map);
+    check_scen_against(entries, entries.size(), g, entry.path().filename().string());
+    ++scens;
+  }
+  EXPECT_GE(scens, 4);
+}
+
 TEST(MovingAiScen, ParsesWithAndWithoutVersion) {
   const auto a = parse_movingai_scen("version 1\n0\tm.map\t4\t2\t0\t0\t3\t1\t4\n", "a.scen");
   const auto b = parse_movingai_scen("0 m.map 4 2 0 0 3 1 4.5\n", "b.scen");

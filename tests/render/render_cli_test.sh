@@ -144,19 +144,18 @@ run 2 render "$tmp/wide.json" --cell-px 1000 -o "$tmp/huge.png" && grep -q 'pshi
   fail "huge PNG: $(cat "$tmp/err")"
 [ ! -e "$tmp/x.pdf" ] && [ ! -e "$tmp/b.svg" ] || fail "a failed render left a file"
 
-# the large map: walls as runs, a small file, fast
-if [ -n "${PSHIELD_MAP_PATH:-}" ] && [ -f "${PSHIELD_MAP_PATH%%:*}/Berlin_1_256.map" ]; then
-  start=$(date +%s%N)
-  run 0 render "$src"/examples/movingai/berlin-200.json -o "$tmp/berlin.svg" --quiet
-  run 0 render "$src"/examples/movingai/berlin-200.json -o "$tmp/berlin.png" --quiet
-  ms=$((($(date +%s%N) - start) / 1000000))
-  [ "$ms" -lt 4000 ] || fail "berlin-200 SVG and PNG took $ms ms"
-  size=$(stat -c %s "$tmp/berlin.svg")
-  [ "$size" -lt 400000 ] || fail "berlin-200.svg has $size bytes"
-  "$py" -c 'import sys, xml.etree.ElementTree as ET; ET.parse(sys.argv[1])' "$tmp/berlin.svg" || fail "berlin.svg is not XML"
-else
-  echo "SKIP: MovingAI maps not on PSHIELD_MAP_PATH; berlin-200 was not rendered"
-fi
+# the large map: walls as runs, a small file, fast (Berlin_1_256.map ships
+# in data/movingai; PSHIELD_MAP_PATH finds it)
+map_dir=${PSHIELD_MAP_PATH:-}
+[ -f "${map_dir%%:*}/Berlin_1_256.map" ] || fail "Berlin_1_256.map is not on PSHIELD_MAP_PATH (${PSHIELD_MAP_PATH:-unset})"
+start=$(date +%s%N)
+run 0 render "$src"/examples/movingai/berlin-200.json -o "$tmp/berlin.svg" --quiet
+run 0 render "$src"/examples/movingai/berlin-200.json -o "$tmp/berlin.png" --quiet
+ms=$((($(date +%s%N) - start) / 1000000))
+[ "$ms" -lt 4000 ] || fail "berlin-200 SVG and PNG took $ms ms"
+size=$(stat -c %s "$tmp/berlin.svg")
+[ "$size" -lt 400000 ] || fail "berlin-200.svg has $size bytes"
+"$py" -c 'import sys, xml.etree.ElementTree as ET; ET.parse(sys.argv[1])' "$tmp/berlin.svg" || fail "berlin.svg is not XML"
 
 echo "render cli tests: $failures failures"
 [ "$failures" -eq 0 ]
