@@ -11,11 +11,8 @@ fast=0
 
 scripts/install-deps.sh
 
-# The MovingAI maps live outside the repository; point the tests at them
-# when they are there (tests that need them skip otherwise, saying why).
-if [ -z "${PSHIELD_MAP_PATH:-}" ] && [ -d "$root/../shared/data/movingai" ]; then
-  export PSHIELD_MAP_PATH="$(cd "$root/../shared/data/movingai" && pwd)"
-fi
+# The MovingAI maps the tests use ship in data/movingai; the tests find them
+# through PSHIELD_MAP_PATH, which CTest sets from PSHIELD_TEST_MAP_PATH.
 # RapidCheck draws a fresh seed per run unless told; CI pins one (a failing
 # property prints the seed that reproduces it).
 export RC_PARAMS="${RC_PARAMS:-seed=20261214 max_success=300}"
@@ -32,7 +29,7 @@ run_suite() {
   local dir=$1
   shift
   echo "== build $dir ($*)"
-  cmake -S . -B "$dir" -G Ninja -DPSHIELD_WERROR=ON -DPSHIELD_TEST_MAP_PATH="${PSHIELD_MAP_PATH:-}" "$@" >/dev/null
+  cmake -S . -B "$dir" -G Ninja -DPSHIELD_WERROR=ON -DPSHIELD_TEST_MAP_PATH="$root/data/movingai" "$@" >/dev/null
   cmake --build "$dir" -j "$jobs"
   echo "== test $dir"
   ctest --test-dir "$dir" --output-on-failure -j "$jobs" --timeout 600
