@@ -132,7 +132,7 @@ Grid parse_movingai_map(std::string_view text, const std::string& file) {
                       std::to_string(width));
     }
     for (std::size_t x = 0; x < row.size(); ++x) {
-      // SEMANTICS.md: '.', 'G', 'S' are free; every other letter is blocked.
+      // docs/semantics.md: '.', 'G', 'S' are free; every other letter is blocked.
       blocked[r * static_cast<std::size_t>(width) + x] = is_free_glyph(row[x]) ? 0 : 1;
     }
   }

@@ -25,7 +25,7 @@ TEST(MovingAiMap, LenientWhereRealFilesAre) {
   // No type line, width before height, CRLF, trailing blank lines.
   const Grid g = parse_movingai_map("width 2\r\nheight 2\r\nmap\r\n..\r\n.@\r\n\r\n\r\n", "t.map");
   EXPECT_EQ(g.free_count(), 3u);
-  // Letters outside the legend are blocked, as SEMANTICS.md says.
+  // Letters outside the legend are blocked, as docs/semantics.md says.
   EXPECT_FALSE(parse_movingai_map("height 1\nwidth 2\nmap\n.x\n", "t.map").is_free(Coord{1, 0}));
 }
 

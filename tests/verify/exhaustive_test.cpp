@@ -168,8 +168,9 @@ TEST(TransitionViolation, NamesEachClause) {
 namespace pshield {
 namespace {
 
-// SEMANTICS.md's sufficient condition (min range >= 1, max >= 2) is stated for
-// 4-connected fleets; for a 4- and an 8-connected agent it is not enough
+// The sufficient condition of docs/semantics.md (min range >= 1, max >= 2)
+// holds for fleets of one motion model; for a 4- and an 8-connected agent it
+// is not enough
 // (proofs/THEOREM.md): at Manhattan 3 and Chebyshev 2 neither sees the other,
 // and both can step onto [1, 0].
 TEST(Exhaustive, MixedMotionPairMeetingTheFourConnectedConditionCollides) {

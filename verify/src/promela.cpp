@@ -14,7 +14,7 @@ namespace {
 
 // The part of every model that does not depend on the scenario.
 constexpr std::string_view kPrelude =
-    R"(/* ---- SEMANTICS.md "Agents and actions": the actions, numbered as pshield::Action; stay is the
+    R"(/* ---- semantics.md "Agents and actions": the actions, numbered as pshield::Action; stay is the
  * backup action. DX, DY: the move vector of an action (models/src/motion.cpp). ---- */
 #define STAY 0
 #define UP 1
@@ -30,7 +30,7 @@ constexpr std::string_view kPrelude =
 #define DY(a) (((a) == UP || (a) == UP_LEFT || (a) == UP_RIGHT) -> -1 : \
                (((a) == DOWN || (a) == DOWN_LEFT || (a) == DOWN_RIGHT) -> 1 : 0))
 
-/* ---- Step metrics (SEMANTICS.md "Agents and actions": Manhattan for 4-connected, Chebyshev for
+/* ---- Step metrics (semantics.md "Agents and actions": Manhattan for 4-connected, Chebyshev for
  * 8-connected), used for sensing. ---- */
 #define ABS(v) (((v) < 0) -> -(v) : (v))
 #define D4(ax, ay, bx, by) (ABS((ax) - (bx)) + ABS((ay) - (by)))
@@ -39,7 +39,7 @@ constexpr std::string_view kPrelude =
  * free and, for a diagonal move, both orthogonal cells it passes are free. */
 #define LEGAL(px, py, dx, dy) (FREE_XY((px) + (dx), (py) + (dy)) && \
                                ((dx) == 0 || (dy) == 0 || (FREE_XY((px) + (dx), (py)) && FREE_XY((px), (py) + (dy)))))
-/* SEMANTICS.md "Agents and actions": R_j(1 | p), the one-step reach, the cells j can occupy after one
+/* semantics.md "Agents and actions": R_j(1 | p), the one-step reach, the cells j can occupy after one
  * step: p itself and every target of a legal move (a vector at distance 1 in the model's own metric). */
 #define REACH4(px, py, qx, qy) (((qx) == (px) && (qy) == (py)) || \
                                 (D4(px, py, qx, qy) == 1 && LEGAL(px, py, (qx) - (px), (qy) - (py))))
@@ -115,7 +115,7 @@ class PromelaWriter {
     return std::string(array) + "[" + std::to_string(i) + "]";
   }
 
-  // The step metric of a motion model (SEMANTICS.md "Agents and actions").
+  // The step metric of a motion model (semantics.md "Agents and actions").
   [[nodiscard]] static std::string metric(MotionModel m) {
     return m.kind() == MotionModel::Kind::eight_connected ? "D8" : "D4";
   }
@@ -162,7 +162,7 @@ class PromelaWriter {
     line(0,
          " * The shielded joint system of scenario \"" + comment_text(sc_.name()) + "\" as a Promela model for SPIN,");
     line(0, " * written by pshield " PSHIELD_VERIFY_VERSION " (pshield export --format promela). Semantics pshield/1:");
-    line(0, " * shared/design/SEMANTICS.md; clauses are quoted by their headings below.");
+    line(0, " * docs/semantics.md (in the pshield repository); clauses are quoted by their headings below.");
     line(0, " * scenario sha256 " + scenario_digest(sc_));
     line(0, " *");
     if (initial_ == Initial::given) {
@@ -171,7 +171,7 @@ class PromelaWriter {
       line(0, " * W_0: every safe joint state with all coins present and no agent on a coin cell (initial \"all\").");
     }
     line(0,
-         " * Property (SEMANTICS.md \"Safety property\"), asserted on every joint transition: no attempted move of an");
+         " * Property (semantics.md \"Safety property\"), asserted on every joint transition: no attempted move of an");
     line(0,
          " * active agent into a blocked or off-map cell or onto a present hazard of its own, no vertex conflict, no");
     line(0, " * swap. This is what `pshield certify --method exhaustive` checks.");
@@ -189,7 +189,7 @@ class PromelaWriter {
   }
 
   void grid_section() {
-    line(0, "/* ---- SEMANTICS.md \"Grid and coordinates\": W x H cells, [x, y] with [0, 0] the top-left cell, cell");
+    line(0, "/* ---- semantics.md \"Grid and coordinates\": W x H cells, [x, y] with [0, 0] the top-left cell, cell");
     line(0, " * index y * W + x. Off-map is blocked. ---- */");
     line(0, "#define W " + str(g_.width()));
     line(0, "#define H " + str(g_.height()));
@@ -212,7 +212,7 @@ class PromelaWriter {
     const std::size_t cells = g_.cell_count();
     const std::string pos_type = cells <= 256 ? "byte" : cells <= 32768 ? "short" : "int";
     line(0,
-         "/* ---- SEMANTICS.md \"Joint state, for counting\": the agents' positions, the presence bit of every coin");
+         "/* ---- semantics.md \"Joint state, for counting\": the agents' positions, the presence bit of every coin");
     line(0, " * and, under on_done \"vanish\", each agent's on-grid bit. ---- */");
     line(0, pos_type + " pos[" + N + "];  /* cell index of each agent */");
     if (!sc_.coins().empty()) {
@@ -246,7 +246,7 @@ class PromelaWriter {
   }
 
   void agent_section() {
-    line(0, "/* ---- The agents (SEMANTICS.md \"Agents and actions\", \"Tasks and rewards\"). DONE: agent_done(), the");
+    line(0, "/* ---- The agents (semantics.md \"Agents and actions\", \"Tasks and rewards\"). DONE: agent_done(), the");
     line(0, " * task is finished; ACTIVE: on the grid and not done, so it moves (a done agent only stays). ---- */");
     for (std::size_t i = 0; i < n_; ++i) {
       const AgentSpec& a = sc_.agents()[i];
@@ -269,7 +269,7 @@ class PromelaWriter {
     blank();
     // The safe-state predicate (check_state()).
     line(0,
-         "/* SEMANTICS.md \"Safety property\", safe state (check_state()): no on-grid agent on a blocked cell or on a");
+         "/* semantics.md \"Safety property\", safe state (check_state()): no on-grid agent on a blocked cell or on a");
     line(0, " * present hazard of its own, no two on-grid agents in one cell. */");
     std::vector<std::string> terms;
     for (std::size_t i = 0; i < n_; ++i) {
@@ -295,7 +295,7 @@ class PromelaWriter {
   }
 
   void map_table(int ind) {
-    line(ind, "/* The map table (SEMANTICS.md \"Grid and coordinates\"): the free cells, row by row. */");
+    line(ind, "/* The map table (semantics.md \"Grid and coordinates\"): the free cells, row by row. */");
     const auto rows = g_.to_rows();
     for (std::int64_t y = 0; y < g_.height(); ++y) {
       std::string stmts;
@@ -334,7 +334,7 @@ class PromelaWriter {
 
   void initial_all(int ind) {
     line(ind,
-         "/* W_0 for initial \"all\" (SEMANTICS.md \"Safety property\", detail::Exhaustive::run()): every agent on");
+         "/* W_0 for initial \"all\" (semantics.md \"Safety property\", detail::Exhaustive::run()): every agent on");
     line(ind, " * any free cell that holds no coin, all coins present; under \"vanish\" a done agent is off the grid;");
     line(ind, " * the states that are not safe are discarded. */");
     std::vector<Cell> cands;
@@ -373,7 +373,7 @@ class PromelaWriter {
 
   void proposals(int ind) {
     line(ind,
-         "/* SEMANTICS.md \"One step\": all agents choose at once. A proposal is one of the agent's motion model's");
+         "/* semantics.md \"One step\": all agents choose at once. A proposal is one of the agent's motion model's");
     line(ind,
          " * moves (the policy actions A_i) or stay, which the verifier quantifies over too; an agent that is done");
     line(ind, " * or off the grid only stays (proofs/THEOREM.md (H1)). Every proposer is covered: the property is");
@@ -405,7 +405,7 @@ class PromelaWriter {
       return;
     }
     line(ind,
-         "/* SEMANTICS.md \"The decentralized post-posed shield\" 1.: a == stay is safe; phi_i falls back to stay */");
+         "/* semantics.md \"The decentralized post-posed shield\" 1.: a == stay is safe; phi_i falls back to stay */");
     line(ind, idx("act", i) + " = STAY;");
     line(ind, "if");
     line(ind, ":: " + p + " != STAY ->");
@@ -421,7 +421,7 @@ class PromelaWriter {
     } else {
       line(in, "/* 2.: ... not a hazard for agent " + I + " as o_" + I +
                    " tells it: a coin within sensing range is there iff its bit says so,");
-      line(in, " * one out of range counts as still there (SEMANTICS.md \"Observation\") */");
+      line(in, " * one out of range counts as still there (semantics.md \"Observation\") */");
       for (std::size_t k : haz) {
         const Coord c = g_.coord(sc_.coins()[k].cell);
         line(in, "safe = safe && !(" + target_is(i, k) + " && (" + idx("coin", k) + " || " + metric(me.motion) + "(" +
@@ -430,7 +430,7 @@ class PromelaWriter {
       }
     }
     line(in,
-         "/* 2.: ... and t is not in R_j(1 | p_j) of any observed agent j (SEMANTICS.md \"Observation\": j is on the");
+         "/* 2.: ... and t is not in R_j(1 | p_j) of any observed agent j (semantics.md \"Observation\": j is on the");
     line(in, " * grid and within distance " + str(me.sensing_range) + " of p_" + I + " in agent " + I +
                  "'s own metric; R_j under the model agent " + I + " assumes for j) */");
     for (std::size_t j = 0; j < n_; ++j) {
@@ -460,13 +460,13 @@ class PromelaWriter {
     line(ind, "/* The shields: each agent's proposal through its own phi_i, as Shield::is_safe decides it. */");
     for (std::size_t i = 0; i < n_; ++i) shield_of(ind, i);
     line(ind,
-         "/* SEMANTICS.md \"One step\": T(s, a) = (T_1(s_1, a_1), ..., T_N(s_N, a_N)), the attempted targets of the");
+         "/* semantics.md \"One step\": T(s, a) = (T_1(s_1, a_1), ..., T_N(s_N, a_N)), the attempted targets of the");
     line(ind, " * shielded actions; a done or off-grid agent's action is stay. */");
     for (std::size_t i = 0; i < n_; ++i) {
       line(ind, idx("tx", i) + " = " + idx("px", i) + " + DX(" + idx("act", i) + "); " + idx("ty", i) + " = " +
                     idx("py", i) + " + DY(" + idx("act", i) + ");");
     }
-    line(ind, "/* SEMANTICS.md \"Safety property\" on this transition (the exhaustive checker's find_violation()). */");
+    line(ind, "/* semantics.md \"Safety property\" on this transition (the exhaustive checker's find_violation()). */");
     for (std::size_t i = 0; i < n_; ++i) {
       const std::string on = vanish_ ? "!" + idx("ongrid", i) + " || " : std::string();
       line(ind, "/* " + agent_label(i) +
@@ -501,7 +501,7 @@ class PromelaWriter {
     if (any_coins) {
       line(
           ind,
-          "/* SEMANTICS.md \"Tasks and rewards\": an active agent that steps onto a coin of its colour collects it */");
+          "/* semantics.md \"Tasks and rewards\": an active agent that steps onto a coin of its colour collects it */");
       for (std::size_t i = 0; i < n_; ++i) {
         for (std::size_t k : own_coins(i)) {
           line(ind, "if :: " + idx("isactive", i) + " && " + idx("pos", i) + " == " +
@@ -511,13 +511,13 @@ class PromelaWriter {
       }
     }
     if (vanish_) {
-      line(ind, "/* SEMANTICS.md \"Tasks and rewards\", on_done \"vanish\": a done agent leaves the grid */");
+      line(ind, "/* semantics.md \"Tasks and rewards\", on_done \"vanish\": a done agent leaves the grid */");
       for (std::size_t i = 0; i < n_; ++i) {
         line(ind, "if :: " + idx("ongrid", i) + " && DONE" + std::to_string(i) + " -> " + idx("ongrid", i) +
                       " = 0 :: else -> skip fi;");
       }
     } else {
-      line(ind, "/* SEMANTICS.md \"Tasks and rewards\", on_done \"stay\": a done agent stays, still an obstacle */");
+      line(ind, "/* semantics.md \"Tasks and rewards\", on_done \"stay\": a done agent stays, still an obstacle */");
     }
     line(ind, "/* The step is over: clear the proposals so that the state vector is the joint state. */");
     std::string reset;
@@ -544,7 +544,7 @@ class PromelaWriter {
     blank();
     line(1,
          "/* W_t = union over s in W_{t-1} and every proposal of T(s, (phi_1(o_1(s), a_1), ..., phi_N(o_N(s), a_N)))");
-    line(1, " * (SEMANTICS.md \"Safety property\"): one atomic step per joint transition. */");
+    line(1, " * (semantics.md \"Safety property\"): one atomic step per joint transition. */");
     line(1, "do");
     line(1, ":: atomic {");
     proposals(3);

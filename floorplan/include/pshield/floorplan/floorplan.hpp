@@ -1,6 +1,6 @@
 #pragma once
 // Floor plans in metres (pshield-floorplan/1, docs/formats/floorplan.md) and
-// their conservative rasterisation onto the grid of SEMANTICS.md.
+// their conservative rasterisation onto the grid of docs/semantics.md.
 //
 // A cell is blocked when its closed square comes within the robot radius r of
 // an obstacle (it meets the obstacle's Minkowski sum with the disc of radius

@@ -1,5 +1,5 @@
 #pragma once
-// The map of SEMANTICS.md: a width x height rectangle of free and blocked
+// The map of docs/semantics.md: a width x height rectangle of free and blocked
 // cells, coordinates [x, y] with [0, 0] the top-left cell, cell index
 // y * width + x. Off-map is blocked.
 

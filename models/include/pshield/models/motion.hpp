@@ -1,5 +1,5 @@
 #pragma once
-// Motion models of SEMANTICS.md: the actions an agent has, where each one
+// Motion models of docs/semantics.md: the actions an agent has, where each one
 // takes it (T_i), its one-step reach R_i(1 | p), and its step metric (used for
 // sensing). 4-connected is the default, 8-connected an option; a new model is
 // one more row in the table behind MotionModel.

@@ -1,6 +1,6 @@
 #pragma once
 // A scenario: the map, the agents with their tasks, the coins, rewards and
-// episode and shield settings of SEMANTICS.md. A Scenario is valid once
+// episode and shield settings of docs/semantics.md. A Scenario is valid once
 // constructed; the constructor checks every semantic rule and throws
 // pshield::Error with a JSON pointer into the pshield-scenario/1 form.
 

@@ -1,5 +1,5 @@
 #pragma once
-// The joint world of SEMANTICS.md: a joint state (agent positions, coin
+// The joint world of docs/semantics.md: a joint state (agent positions, coin
 // presence, on-grid bits under on_done "vanish"), the safe-state check, and
 // the synchronous step function T with rewards and events. The simulator and
 // the verifier's trace replay both call step(); shielded actions are filtered
@@ -27,7 +27,7 @@ struct JointState {
 
 [[nodiscard]] JointState initial_state(const Scenario& scenario);
 
-// W_0 of SEMANTICS.md: the scenario's start (given) or every safe joint state
+// W_0 of docs/semantics.md: the scenario's start (given) or every safe joint state
 // with all coins present and no agent on a coin cell (all).
 enum class Initial : std::uint8_t { given, all };
 [[nodiscard]] std::string_view to_string(Initial i) noexcept;
@@ -76,7 +76,7 @@ struct StepResult {
   std::vector<Cell> targets;         // where each agent tried to go (its cell when blocked)
 };
 
-// One synchronous step of T (SEMANTICS.md "One step"). A move into a blocked
+// One synchronous step of T (docs/semantics.md "One step"). A move into a blocked
 // cell or a hazard leaves the agent in place (reward obstacle / wrong_coin); a
 // vertex conflict or swap leaves every agent involved in place (reward
 // collision each), repeated until no conflict remains; finished agents stay

@@ -1,5 +1,5 @@
 #pragma once
-// The Dec-POMDP simulator of SEMANTICS.md: synchronous steps in which every
+// The Dec-POMDP simulator of docs/semantics.md: synchronous steps in which every
 // agent proposes from its own observation only, the shield filters each
 // shielded agent's proposal (the runtime applies no action except through
 // Shield::filter), and the step function T of models/world.hpp moves the

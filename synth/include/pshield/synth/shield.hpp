@@ -1,5 +1,5 @@
 #pragma once
-// The decentralized post-posed shield of SEMANTICS.md ("The decentralized
+// The decentralized post-posed shield of docs/semantics.md ("The decentralized
 // post-posed shield"): agent i's monitor varphi_i (Shield::is_safe) and the
 // shield phi_i (Shield::filter, stay as backup), after the paper's Definition
 // of the decentralized shield (eq. for phi_i). This is the one implementation:

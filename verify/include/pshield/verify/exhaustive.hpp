@@ -1,5 +1,5 @@
 #pragma once
-// Exhaustive check of the safety property of SEMANTICS.md: explicit-state
+// Exhaustive check of the safety property of docs/semantics.md: explicit-state
 // breadth-first search of the joint shielded system from W_0, computing
 // W_0 ⊆ W_1 ⊆ ... up to the fixpoint (the paper's eq. defWt), with the exact
 // number of states and transitions and the shortest counterexample.

@@ -1,6 +1,6 @@
 #pragma once
 // Export of the composed shielded system as a Promela model for SPIN, an
-// independent second checker of the safety property of SEMANTICS.md.
+// independent second checker of the safety property of docs/semantics.md.
 //
 // The model is self-contained: the map is a constant table, the joint state
 // is the agents' positions, the coin presence bits and (under on_done
