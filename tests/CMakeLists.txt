@@ -82,3 +82,8 @@ set_tests_properties(render.replay_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEO
 # scripts/fetch-maps.sh against a fake local server and an unreachable one.
 add_test(NAME scripts.fetch_maps COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/fetch_maps_test.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(scripts.fetch_maps PROPERTIES TIMEOUT 120)
+
+# The repository stands alone: nothing points at a file outside it (and the
+# check catches injected references).
+add_test(NAME docs.no_outside_refs
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/no_outside_refs_test.sh ${PROJECT_SOURCE_DIR})
