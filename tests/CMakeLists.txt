@@ -4,6 +4,17 @@ include(GoogleTest)
 # users do; it points at the maps that ship in data/movingai, so a fresh
 # clone runs every test.
 set(PSHIELD_TEST_MAP_PATH "${PROJECT_SOURCE_DIR}/data/movingai" CACHE STRING "PSHIELD_MAP_PATH for the tests")
+string(REPLACE ":" ";" _test_map_dirs "${PSHIELD_TEST_MAP_PATH}")
+list(GET _test_map_dirs 0 _test_map_dir)
+if(NOT EXISTS "${_test_map_dir}/empty-8-8.map")
+  message(FATAL_ERROR "PSHIELD_TEST_MAP_PATH (${PSHIELD_TEST_MAP_PATH}) does not start with a folder of MovingAI maps; "
+                      "the repository's are in ${PROJECT_SOURCE_DIR}/data/movingai")
+endif()
+if(NOT PSHIELD_TEST_MAP_PATH STREQUAL "${PROJECT_SOURCE_DIR}/data/movingai")
+  # A build folder configured before the maps shipped keeps its old value.
+  message(WARNING "The tests read their maps from ${PSHIELD_TEST_MAP_PATH}, not from the repository's data/movingai; "
+                  "pass -DPSHIELD_TEST_MAP_PATH=${PROJECT_SOURCE_DIR}/data/movingai to test what ships")
+endif()
 
 configure_file(test_config.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/pshield_test_config.hpp @ONLY)
 
