@@ -16,7 +16,7 @@ namespace fs = std::filesystem;
 
 std::optional<fs::path> find_map(const std::string& name) {
   for (const auto& d : pshield::MapSearchPath::from_environment().dirs()) {
-    if (fs::exists(d / name)) return d / name;
+    if (fs::exists(d / name)) return fs::absolute(d / name);  // the scenario below is in a temporary folder
   }
   return std::nullopt;
 }
@@ -39,7 +39,7 @@ void BM_LoadScenarioBerlin(benchmark::State& state) {
   const auto agents = static_cast<std::size_t>(state.range(0));
   const auto file = make_scenario("Berlin_1_256.map", agents);
   if (!file) {
-    state.SkipWithError("Berlin_1_256.map not found: set PSHIELD_MAP_PATH");
+    state.SkipWithError("Berlin_1_256.map not found: set PSHIELD_MAP_PATH (it ships in data/movingai)");
     return;
   }
   for (auto _ : state) {
@@ -58,7 +58,7 @@ BENCHMARK(BM_LoadScenarioBerlin)
 void BM_ParseMovingAiMapBerlin(benchmark::State& state) {
   const auto map = find_map("Berlin_1_256.map");
   if (!map) {
-    state.SkipWithError("Berlin_1_256.map not found: set PSHIELD_MAP_PATH");
+    state.SkipWithError("Berlin_1_256.map not found: set PSHIELD_MAP_PATH (it ships in data/movingai)");
     return;
   }
   const std::string text = pshield::read_text_file(*map);

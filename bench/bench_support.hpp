@@ -21,10 +21,12 @@ inline std::optional<Scenario> berlin_scenario(benchmark::State& state, std::siz
                                                const std::string& extra = "") {
   std::optional<std::filesystem::path> map;
   for (const auto& d : MapSearchPath::from_environment().dirs()) {
-    if (std::filesystem::exists(d / "Berlin_1_256.map")) map = d / "Berlin_1_256.map";
+    // Absolute: the scenario written below lives in a temporary folder, and
+    // PSHIELD_MAP_PATH may be relative (data/movingai from the repository root).
+    if (std::filesystem::exists(d / "Berlin_1_256.map")) map = std::filesystem::absolute(d / "Berlin_1_256.map");
   }
   if (!map) {
-    state.SkipWithError("Berlin_1_256.map not found: set PSHIELD_MAP_PATH");
+    state.SkipWithError("Berlin_1_256.map not found: set PSHIELD_MAP_PATH (it ships in data/movingai)");
     return std::nullopt;
   }
   const auto dir = std::filesystem::temp_directory_path() / ("pshield_bench_" + tag);
