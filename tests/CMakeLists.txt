@@ -1,12 +1,20 @@
 include(GoogleTest)
 
 # Tests that need the MovingAI maps find them through PSHIELD_MAP_PATH, as
-# users do; it defaults to ../shared/data/movingai beside the checkout.
-set(_default_map_path "$ENV{PSHIELD_MAP_PATH}")
-if(NOT _default_map_path AND EXISTS "${PROJECT_SOURCE_DIR}/../shared/data/movingai")
-  get_filename_component(_default_map_path "${PROJECT_SOURCE_DIR}/../shared/data/movingai" ABSOLUTE)
+# users do; it points at the maps that ship in data/movingai, so a fresh
+# clone runs every test.
+set(PSHIELD_TEST_MAP_PATH "${PROJECT_SOURCE_DIR}/data/movingai" CACHE STRING "PSHIELD_MAP_PATH for the tests")
+string(REPLACE ":" ";" _test_map_dirs "${PSHIELD_TEST_MAP_PATH}")
+list(GET _test_map_dirs 0 _test_map_dir)
+if(NOT EXISTS "${_test_map_dir}/empty-8-8.map")
+  message(FATAL_ERROR "PSHIELD_TEST_MAP_PATH (${PSHIELD_TEST_MAP_PATH}) does not start with a folder of MovingAI maps; "
+                      "the repository's are in ${PROJECT_SOURCE_DIR}/data/movingai")
 endif()
-set(PSHIELD_TEST_MAP_PATH "${_default_map_path}" CACHE STRING "PSHIELD_MAP_PATH for the tests")
+if(NOT PSHIELD_TEST_MAP_PATH STREQUAL "${PROJECT_SOURCE_DIR}/data/movingai")
+  # A build folder configured before the maps shipped keeps its old value.
+  message(WARNING "The tests read their maps from ${PSHIELD_TEST_MAP_PATH}, not from the repository's data/movingai; "
+                  "pass -DPSHIELD_TEST_MAP_PATH=${PROJECT_SOURCE_DIR}/data/movingai to test what ships")
+endif()
 
 configure_file(test_config.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/pshield_test_config.hpp @ONLY)
 
@@ -60,7 +68,7 @@ set_tests_properties(cli.end_to_end PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${P
 
 add_test(NAME docs.tutorial
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/tutorial_test.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})
-set_tests_properties(docs.tutorial PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}" SKIP_RETURN_CODE 77)
+set_tests_properties(docs.tutorial PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}")
 
 add_test(NAME spin.crosscheck
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/spin/spin_crosscheck.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})
@@ -81,3 +89,12 @@ add_test(NAME render.replay_chromium
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/render/replay_test.py $<TARGET_FILE:pshield>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/render-replay.png)
 set_tests_properties(render.replay_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 ENVIRONMENT "${_render_env}")
+
+# scripts/fetch-maps.sh against a fake local server and an unreachable one.
+add_test(NAME scripts.fetch_maps COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/fetch_maps_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(scripts.fetch_maps PROPERTIES TIMEOUT 120)
+
+# The repository stands alone: nothing points at a file outside it (and the
+# check catches injected references).
+add_test(NAME docs.no_outside_refs
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/no_outside_refs_test.sh ${PROJECT_SOURCE_DIR})

@@ -25,7 +25,7 @@ TEST(MovingAiMap, LenientWhereRealFilesAre) {
   // No type line, width before height, CRLF, trailing blank lines.
   const Grid g = parse_movingai_map("width 2\r\nheight 2\r\nmap\r\n..\r\n.@\r\n\r\n\r\n", "t.map");
   EXPECT_EQ(g.free_count(), 3u);
-  // Letters outside the legend are blocked, as SEMANTICS.md says.
+  // Letters outside the legend are blocked, as docs/semantics.md says.
   EXPECT_FALSE(parse_movingai_map("height 1\nwidth 2\nmap\n.x\n", "t.map").is_free(Coord{1, 0}));
 }
 
@@ -68,6 +68,21 @@ TEST(MovingAiMap, EveryBenchmarkMapLoads) {
   const Grid berlin = read_movingai_map(dir / "Berlin_1_256.map");
   EXPECT_EQ(berlin.width(), 256);
   EXPECT_EQ(berlin.height(), 256);
+}
+
+TEST(MovingAiScen, EveryShippedScenMatchesItsMap) {
+  PSHIELD_REQUIRE_MOVINGAI(dir);
+  int scens = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".scen") continue;
+    SCOPED_TRACE(entry.path().string());
+    const auto entries = read_movingai_scen(entry.path());
+    ASSERT_FALSE(entries.empty());
+    const Grid g = read_movingai_map(dir / entries.front().map);
+    check_scen_against(entries, entries.size(), g, entry.path().filename().string());
+    ++scens;
+  }
+  EXPECT_GE(scens, 4);
 }
 
 TEST(MovingAiScen, ParsesWithAndWithoutVersion) {
