@@ -26,8 +26,8 @@ namespace {
 // The modelled world of one plan: the agent's cell and its neighbours' cells.
 class Model {
  public:
-  Model(const Shield& shield, const Observation& o, std::span<const Mover> movers)
-      : shield_(shield), o_(o), movers_(movers), sc_(shield.scenario()), g_(sc_.grid()) {}
+  Model(const Shield& shield, const Observation& o, std::size_t observed, std::span<const Mover> movers)
+      : shield_(shield), o_(o), observed_(observed), movers_(movers), sc_(shield.scenario()), g_(sc_.grid()) {}
 
   // The agent's observation with itself on `self` and the neighbours on `cells`.
   // At t = 0 every neighbour counts (the shield that runs now); later only
@@ -36,7 +36,7 @@ class Model {
     buf.clear();
     const AgentSpec& me = sc_.agents()[o_.agent];
     for (std::size_t n = 0; n < o_.neighbours.size(); ++n) {
-      if (t > 0 && !is_mover(n)) continue;
+      if (t > 0 ? !is_mover(n) : n >= observed_) continue;
       if (me.motion.distance(g_.coord(self), g_.coord(cells[n])) > me.sensing_range) continue;
       Neighbour nb = o_.neighbours[n];
       nb.cell = cells[n];
@@ -108,6 +108,7 @@ class Model {
  private:
   const Shield& shield_;
   const Observation& o_;
+  std::size_t observed_;  // o_.neighbours[0 .. observed_) are seen now, the rest remembered
   std::span<const Mover> movers_;
   const Scenario& sc_;
   const Grid& g_;
@@ -168,10 +169,10 @@ struct Planner {
 
 }  // namespace
 
-Action best_response(const Shield& shield, const Observation& o, const StaticFrameProblem& frame,
+Action best_response(const Shield& shield, const Observation& o, std::size_t observed, const StaticFrameProblem& frame,
                      const StaticValues& terminal, std::span<const Mover> movers, Cell previous,
                      const ResponseSettings& settings) {
-  const Model model(shield, o, movers);
+  const Model model(shield, o, observed, movers);
   // Candidates in the order that breaks ties: the moves, best terminal value
   // first, then stay (among equal plans, progress now beats progress later).
   const auto moves = shield.scenario().agents()[o.agent].motion.moves();
@@ -197,7 +198,7 @@ Action best_response(const Shield& shield, const Observation& o, const StaticFra
 
 bool blocks_mover(const Shield& shield, const Observation& o, const Mover& m) {
   const Mover one[] = {m};
-  const Model model(shield, o, one);
+  const Model model(shield, o, o.neighbours.size(), one);
   std::vector<Cell> cells;
   for (const Neighbour& n : o.neighbours) cells.push_back(n.cell);
   std::vector<Neighbour> buf;

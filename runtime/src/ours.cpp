@@ -169,14 +169,17 @@ void OursController::remember(std::size_t agent, const Observation& o) {
     }
     next.push_back(s);
   }
-  // A neighbour that went out of sight is remembered for a few steps where
-  // it was last seen, with its heading: the agent's memory of its own
-  // observations, nothing communicated.
+  // A neighbour that went out of sight is remembered for a few steps, moved
+  // on along its heading while the map allows: the agent's memory of its
+  // own observations, nothing communicated.
   for (const Seen& old : st.seen) {
     if (old.age + 1 >= kMemory || old.parked) continue;
     if (std::any_of(next.begin(), next.end(), [&](const Seen& x) { return x.agent == old.agent; })) continue;
     Seen s = old;
     ++s.age;
+    const Coord p = g.coord(old.cell);
+    const Coord t{p.x + old.heading.x, p.y + old.heading.y};
+    if (g.is_free(t) && g.index(t) != o.self) s.cell = g.index(t);
     next.push_back(s);
   }
   st.seen = std::move(next);
@@ -261,7 +264,7 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     ++st.stats.protocol_activations;
     ++st.coordination;
     if (!frame) frame.emplace(sc, agent, mdp, q_tr, state, o, parked, settings_.stat);
-    return best_response(shield_, known, *frame, q_st, mv, previous, settings_.response);
+    return best_response(shield_, known, o.neighbours.size(), *frame, q_st, mv, previous, settings_.response);
   }
 
   std::vector<float> values(moves.size());

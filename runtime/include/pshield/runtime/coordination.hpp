@@ -53,7 +53,11 @@ struct ResponseSettings {
 // left last step) costs reversal_penalty, so that a plan is not undone
 // by the next. Stay is always a candidate, so the result is allowed by
 // the shield in the current observation.
-[[nodiscard]] Action best_response(const Shield& shield, const Observation& o, const StaticFrameProblem& frame,
+// o.neighbours[0 .. observed) are the neighbours seen now (the shield's
+// observation); any after them are remembered ones, modelled but not
+// counted by the shield check of the first step.
+[[nodiscard]] Action best_response(const Shield& shield, const Observation& o, std::size_t observed,
+                                   const StaticFrameProblem& frame,
                                    const StaticValues& terminal, std::span<const Mover> movers, Cell previous,
                                    const ResponseSettings& settings);
 
