@@ -4,8 +4,6 @@
 #include <limits>
 #include <optional>
 #include <vector>
-#include <cstdio>
-#include <cstdlib>
 
 namespace pshield {
 
@@ -47,19 +45,22 @@ class Model {
 
   // Where mover k goes from `cells` with the agent on `self`, and whether
   // its shield refused the move only because of the agent.
+  // Its heading is where it moved or tried to move: it persists from step to
+  // step of the plan.
   struct MoverStep {
     Cell next;
     bool blocked_by_agent;
+    Coord heading;
   };
-  [[nodiscard]] MoverStep mover_step(std::size_t k, Cell self, std::span<const Cell> cells,
+  [[nodiscard]] MoverStep mover_step(std::size_t k, Cell self, std::span<const Cell> cells, Coord heading,
                                      std::vector<Neighbour>& buf) const {
     const Mover& mv = movers_[k];
     const Cell from = cells[mv.neighbour];
     const std::size_t j = o_.neighbours[mv.neighbour].agent;
     const AgentSpec& spec = sc_.agents()[j];
     const Coord p = g_.coord(from);
-    Coord t{p.x + mv.heading.x, p.y + mv.heading.y};
-    if (!g_.is_free(t) || (mv.heading.x == 0 && mv.heading.y == 0)) {
+    Coord t{p.x + heading.x, p.y + heading.y};
+    if (!g_.is_free(t) || (heading.x == 0 && heading.y == 0)) {
       // A wall ahead (or no heading): expect it to come towards the agent.
       const Coord me = g_.coord(self);
       const std::int64_t dx = me.x - p.x;
@@ -71,13 +72,14 @@ class Model {
       const Coord first = x_first ? along_x : along_y;
       const Coord second = x_first ? along_y : along_x;
       t = g_.is_free(first) && first != p ? first : second;
-      if (t == p || !g_.is_free(t)) return {from, false};
+      if (t == p || !g_.is_free(t)) return {from, false, heading};
     }
+    const Coord dir{t.x - p.x, t.y - p.y};
     std::optional<Action> move;
     for (Action b : spec.motion.moves()) {
       if (spec.motion.step(g_, from, b) == g_.index(t)) move = b;
     }
-    if (!move) return {from, false};
+    if (!move) return {from, false, heading};
     // j's observation: the agent and the other neighbours within j's range.
     auto observe = [&](bool with_agent) {
       buf.clear();
@@ -95,8 +97,8 @@ class Model {
       }
       return Observation{static_cast<std::uint32_t>(j), from, buf, o_.coin_believed};
     };
-    if (shield_.is_safe(observe(true), *move)) return {g_.index(t), false};
-    return {from, shield_.is_safe(observe(false), *move)};
+    if (shield_.is_safe(observe(true), *move)) return {g_.index(t), false, dir};
+    return {from, shield_.is_safe(observe(false), *move), dir};
   }
 
   [[nodiscard]] std::size_t mover_count() const noexcept { return movers_.size(); }
@@ -104,6 +106,7 @@ class Model {
     return std::any_of(movers_.begin(), movers_.end(), [&](const Mover& m) { return m.neighbour == n; });
   }
   [[nodiscard]] std::size_t mover_neighbour(std::size_t k) const noexcept { return movers_[k].neighbour; }
+  [[nodiscard]] Coord mover_heading(std::size_t k) const noexcept { return movers_[k].heading; }
 
  private:
   const Shield& shield_;
@@ -126,7 +129,8 @@ struct Planner {
   std::vector<std::size_t> index;  // each move's index among the agent's moves
   std::vector<std::vector<Neighbour>> bufs;
 
-  double value(int t, Cell self, const std::vector<Cell>& cells, std::optional<Action>* first) {
+  double value(int t, Cell self, const std::vector<Cell>& cells, const std::vector<Coord>& headings,
+               std::optional<Action>* first) {
     if (t == settings.horizon) return terminal.max(self);
     const Rewards& r = shield.scenario().rewards();
     std::vector<Neighbour>& buf = bufs[static_cast<std::size_t>(t)];
@@ -134,10 +138,12 @@ struct Planner {
     // The neighbours' next cells do not depend on the agent's action (they
     // see where it stands now), so compute them once per node.
     std::vector<Cell> next_cells = cells;
+    std::vector<Coord> next_headings = headings;
     double penalty = 0;
     for (std::size_t k = 0; k < model.mover_count(); ++k) {
-      const auto s = model.mover_step(k, self, cells, buf);
+      const auto s = model.mover_step(k, self, cells, headings[k], buf);
       next_cells[model.mover_neighbour(k)] = s.next;
+      next_headings[k] = s.heading;
       if (s.blocked_by_agent) penalty += settings.block_penalty;
     }
     const Observation mine = model.mine(t, self, cells, buf);
@@ -156,8 +162,7 @@ struct Planner {
         terminal_hit = out.terminal;
       }
       if (t == 0 && next == previous && next != self) v -= settings.reversal_penalty;  // no back-and-forth
-      if (!terminal_hit) v += settings.gamma * value(t + 1, next, next_cells, nullptr);
-      if (t == 0 && std::getenv("PSHIELD_DEBUG")) std::fprintf(stderr, "agent %u self %u a %d v %f movers %zu\n", o.agent, self, static_cast<int>(actions[a]), v, model.mover_count());
+      if (!terminal_hit) v += settings.gamma * value(t + 1, next, next_cells, next_headings, nullptr);
       if (v > best) {
         best = v;
         if (first) *first = actions[a];
@@ -192,7 +197,9 @@ Action best_response(const Shield& shield, const Observation& o, std::size_t obs
   for (const Neighbour& n : o.neighbours) cells.push_back(n.cell);
   std::optional<Action> first;
   if (settings.horizon <= 0) return Action::stay;
-  p.value(0, o.self, cells, &first);
+  std::vector<Coord> headings;
+  for (std::size_t k = 0; k < model.mover_count(); ++k) headings.push_back(model.mover_heading(k));
+  p.value(0, o.self, cells, headings, &first);
   return first.value_or(Action::stay);
 }
 
@@ -202,7 +209,7 @@ bool blocks_mover(const Shield& shield, const Observation& o, const Mover& m) {
   std::vector<Cell> cells;
   for (const Neighbour& n : o.neighbours) cells.push_back(n.cell);
   std::vector<Neighbour> buf;
-  return model.mover_step(0, o.self, cells, buf).blocked_by_agent;
+  return model.mover_step(0, o.self, cells, m.heading, buf).blocked_by_agent;
 }
 
 }  // namespace pshield

@@ -53,6 +53,7 @@ OursController::OursController(const Shield& shield, const PretrainedFleet& flee
 
 void OursController::reset(const Scenario& scenario, std::uint64_t seed) {
   known_.reset(scenario, seed);
+  salt_ = seed;
   agents_.clear();
   agents_.resize(scenario.agents().size());
   for (std::size_t i = 0; i < agents_.size(); ++i) agents_[i].rng.seed(agent_seed(seed, i));
@@ -123,7 +124,10 @@ std::vector<Mover> OursController::movers(std::size_t agent, const Observation& 
   const Scenario& sc = shield_.scenario();
   const Grid& g = sc.grid();
   const MotionModel m = sc.agents()[agent].motion;
-  const std::uint64_t epoch = st.clock / static_cast<std::uint64_t>(std::max(1, settings_.epoch_steps));
+  // The epoch, salted with the episode's seed (shared configuration, like
+  // the map): different episodes draw different orders.
+  const std::uint64_t epoch =
+      (st.clock / static_cast<std::uint64_t>(std::max(1, settings_.epoch_steps))) ^ (salt_ * 0x9E3779B97F4A7C15ULL);
   const std::uint64_t mine = priority_rank(sc.agents()[agent].name, epoch);
   const Coord self = g.coord(o.self);
   std::vector<Mover> out;

@@ -60,7 +60,7 @@ struct OursSettings {
   bool protocol = true;  // Algorithm 2 (off: the predictive shield alone)
   ProtocolKind protocol_kind = ProtocolKind::priority;
   ResponseSettings response;
-  int epoch_steps = 32;  // priority: the ranks change every this many steps
+  int epoch_steps = 16;  // priority: the ranks change every this many steps
 };
 
 // Counters over an episode, summed over agents.
@@ -128,6 +128,7 @@ class OursController final : public Controller {
   std::vector<const ReachAtlas*> atlases_;  // by MotionModel::Kind
   MisController known_{fleet_};
   std::vector<AgentState> agents_;
+  std::uint64_t salt_ = 0;  // the episode's seed, mixed into the ranks
 };
 
 // The local planner of DMPS (Banerjee et al. 2024): when the greedy rollout
