@@ -99,8 +99,8 @@ Tally run_set(const std::vector<Instance>& set, const std::string& method, const
     const Shield shield(*inst.scenario);
     PretrainSettings ps;
     ps.seed = inst.seed;
-    const PretrainedFleet fleet = pretrain_fleet(
-        *inst.scenario, cfg.exact_pretrain ? PretrainMethod::exact : PretrainMethod::q_learning, ps, 1);
+    const PretrainedFleet fleet =
+        pretrain_fleet(*inst.scenario, cfg.exact_pretrain ? PretrainMethod::exact : PretrainMethod::q_learning, ps, 1);
     auto controller = make_controller(method, shield, fleet, cfg);
     const Episode ep = run_episode(shield, *controller, {.seed = inst.seed});
     const EpisodeResult& r = ep.result;
@@ -253,14 +253,17 @@ int main(int argc, char** argv) {
     } else if (a == "--protocol") {
       cfg.protocol = value() == "paper" ? ProtocolKind::paper : ProtocolKind::priority;
     } else if (a == "--r-shield") {
-      cfg.penalty = value() == "collision" ? DynamicGameSettings::Penalty::collision : DynamicGameSettings::Penalty::paper;
+      cfg.penalty =
+          value() == "collision" ? DynamicGameSettings::Penalty::collision : DynamicGameSettings::Penalty::paper;
     } else if (a == "--dump") {
       cfg.dump = value();
     } else if (a == "--exact-pretrain") {
       cfg.exact_pretrain = true;
     } else {
-      std::fprintf(stderr, "usage: pshield_coordination [--cases paper,headon,random] [--methods ours,...] "
-                           "[--episodes N] [--inits N] [--seed S] [--protocol priority|paper] [--r-shield paper|collision] [--exact-pretrain]\n");
+      std::fprintf(stderr,
+                   "usage: pshield_coordination [--cases paper,headon,random] [--methods ours,...] "
+                   "[--episodes N] [--inits N] [--seed S] [--protocol priority|paper] [--r-shield paper|collision] "
+                   "[--exact-pretrain]\n");
       return 2;
     }
   }

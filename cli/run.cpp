@@ -16,7 +16,9 @@ namespace pshield::cli {
 void register_run(CLI::App& app, Common& common, Action& action) {
   struct Options {
     std::string scenario;
-    std::string method = "mis";
+    std::string method = "ours";
+    std::string protocol = "priority";
+    std::string r_shield = "paper";
     std::string pretrain = "q-learning";
     bool with_obstacles = false;
     int episodes = 10;
@@ -57,6 +59,16 @@ void register_run(CLI::App& app, Common& common, Action& action) {
   sub->add_flag("--exact", opts->exact,
                 "ours: solve the static and dynamic games by exact dynamic programming instead of sampled Q-learning");
   sub->add_flag("--no-protocol", opts->no_protocol, "ours: the predictive shield without the conflict protocol");
+  sub->add_option("--protocol", opts->protocol,
+                  "ours: how the conflict protocol breaks symmetry: priority (roles from ranks of the agents' names, "
+                  "the others make way) or paper (Algorithm 2's two-step branches drawn with a decaying probability)")
+      ->check(CLI::IsMember({"priority", "paper"}))
+      ->capture_default_str();
+  sub->add_option("--r-shield", opts->r_shield,
+                  "ours: the reward of a move the worst case refuses in MB-FH-IQL: paper (r_step, the paper's "
+                  "definition) or collision (r_step + r_collision)")
+      ->check(CLI::IsMember({"paper", "collision"}))
+      ->capture_default_str();
   sub->add_option("--k-stat", opts->k_stat, "Static horizon (default: the scenario's shield.k_stat)")
       ->check(CLI::Range(1, Horizons::kMax));
   sub->add_option("--k-dyna", opts->k_dyna, "Dynamic horizon (default: the scenario's shield.k_dyna)")
@@ -107,6 +119,9 @@ void register_run(CLI::App& app, Common& common, Action& action) {
         os.dyna.horizon = k_dyna;
         os.exact = opts->exact;
         os.protocol = !opts->no_protocol;
+        os.protocol_kind = opts->protocol == "paper" ? ProtocolKind::paper : ProtocolKind::priority;
+        os.dyna.penalty = opts->r_shield == "collision" ? DynamicGameSettings::Penalty::collision
+                                                        : DynamicGameSettings::Penalty::paper;
         controller = std::make_unique<OursController>(shield, *policy->fleet, os);
       } else if (opts->method == "dmps") {
         controller = std::make_unique<DmpsController>(shield, *policy->fleet, k_stat);

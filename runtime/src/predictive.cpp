@@ -53,9 +53,15 @@ DynamicGame::DynamicGame(const Shield& shield, const StaticFrameProblem& frame, 
   depth_ = std::move(local.depth);
   const Rewards& r = sc.rewards();
   switch (settings.penalty) {
-    case DynamicGameSettings::Penalty::paper: shield_penalty_ = r.step; break;
-    case DynamicGameSettings::Penalty::collision: shield_penalty_ = r.step + r.collision; break;
-    case DynamicGameSettings::Penalty::obstacle: shield_penalty_ = r.step + r.obstacle; break;
+    case DynamicGameSettings::Penalty::paper:
+      shield_penalty_ = r.step;
+      break;
+    case DynamicGameSettings::Penalty::collision:
+      shield_penalty_ = r.step + r.collision;
+      break;
+    case DynamicGameSettings::Penalty::obstacle:
+      shield_penalty_ = r.step + r.obstacle;
+      break;
   }
   // R_j(k | p_j) for every observed neighbour and k = 0 .. h, and the
   // threats: (target, neighbour, position) for every target in the shield's

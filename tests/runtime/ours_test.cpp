@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <map>
 
 #include "pshield/models/scenario_io.hpp"
@@ -30,12 +31,17 @@ const char* kHeadOn = R"({"format": "pshield-scenario/1", "name": "head-on",
     "agents": [{"name": "a", "start": [1, 1], "goal": [5, 1]}, {"name": "b", "start": [5, 1], "goal": [1, 1]}],
     "episode": {"max_steps": 100}, "shield": {"k_stat": 7, "k_dyna": 2}})";
 
-TEST(Protocol, ResolvesTheHeadOnCorridorMeetingWhereMisStaysStuck) {
-  const Scenario sc = parse(kHeadOn);
-  const Shield shield(sc);
+// Reaches for 100 seeds of the head-on corridor with the bay, for Ours with
+// the given protocol and r_shield, and for MIS.
+struct BayRuns {
   int ours_reached = 0;
   int mis_reached = 0;
   std::uint64_t activations = 0;
+};
+BayRuns run_bay(ProtocolKind kind, DynamicGameSettings::Penalty penalty) {
+  const Scenario sc = parse(kHeadOn);
+  const Shield shield(sc);
+  BayRuns out;
   for (std::uint64_t seed = 1; seed <= 100; ++seed) {
     PretrainSettings pre;
     pre.seed = seed;
@@ -43,18 +49,117 @@ TEST(Protocol, ResolvesTheHeadOnCorridorMeetingWhereMisStaysStuck) {
     OursSettings os;
     os.stat.horizon = sc.horizons().stat;
     os.dyna.horizon = sc.horizons().dyna;
+    os.protocol_kind = kind;
+    os.dyna.penalty = penalty;
     OursController ours(shield, fleet, os);
     const Episode e = run_episode(shield, ours, {.seed = seed, .record_trace = false});
     EXPECT_EQ(e.result.collisions, 0u);
-    if (e.result.steps) ++ours_reached;
-    activations += e.result.protocol_activations;
+    if (e.result.steps) ++out.ours_reached;
+    out.activations += e.result.protocol_activations;
     MisController mis(fleet);
     const Episode m = run_episode(shield, mis, {.seed = seed, .record_trace = false});
-    if (m.result.steps) ++mis_reached;
+    if (m.result.steps) ++out.mis_reached;
   }
-  EXPECT_GE(ours_reached, 95);
-  EXPECT_EQ(mis_reached, 0);
-  EXPECT_GT(activations, 100u);  // the protocol did the work
+  return out;
+}
+
+TEST(Protocol, ResolvesTheHeadOnCorridorMeetingWhereMisStaysStuck) {
+  // The paper's Algorithm 2 with the collision-priced r_shield.
+  const BayRuns paper = run_bay(ProtocolKind::paper, DynamicGameSettings::Penalty::collision);
+  EXPECT_GE(paper.ours_reached, 95);
+  EXPECT_EQ(paper.mis_reached, 0);
+  EXPECT_GT(paper.activations, 100u);  // the protocol did the work
+  // The priority protocol (the default): roles by rank, so the bay is only
+  // used when the agent on the bay's side yields; a wrong order waits for
+  // the next epoch (docs/algorithms.md). Measured: 98 of 100.
+  const BayRuns priority = run_bay(ProtocolKind::priority, DynamicGameSettings::Penalty::paper);
+  std::cout << "bay: paper protocol " << paper.ours_reached << "/100, priority " << priority.ours_reached << "/100\n";
+  EXPECT_GE(priority.ours_reached, 80);
+  EXPECT_GT(priority.activations, 100u);
+}
+
+// More sensing never hurts: the two-lane head-on meeting, ranges 2, 4, 6.
+TEST(Protocol, TwoLaneHeadOnFinishesAtEverySensingRange) {
+  for (int range : {2, 4, 6}) {
+    const std::string r = std::to_string(range);
+    const Scenario sc = parse(R"({"format": "pshield-scenario/1", "name": "two-lane",
+        "map": {"rows": [".......", "......."]},
+        "agents": [{"name": "west", "start": [0, 0], "goal": [6, 0], "sensing_range": )" +
+                              r + R"(},
+                   {"name": "east", "start": [6, 0], "goal": [0, 0], "sensing_range": )" +
+                              r + R"(}]})");
+    const Shield shield(sc);
+    int reached = 0;
+    int steps = 0;
+    for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+      PretrainSettings pre;
+      pre.seed = seed;
+      const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::q_learning, pre);
+      OursController ours(shield, fleet, {});
+      const Episode e = run_episode(shield, ours, {.seed = seed});
+      EXPECT_EQ(e.result.collisions, 0u);
+      if (e.result.steps) {
+        ++reached;
+        steps += *e.result.steps;
+      }
+    }
+    EXPECT_EQ(reached, 20) << "range " << range;
+    EXPECT_LE(steps, 20 * 16) << "range " << range;  // the optimum is 8
+  }
+}
+
+// The paper's scenarios: every agent of every episode finishes.
+TEST(Protocol, EveryAgentFinishesThePaperScenarios) {
+  for (const char* name : {"exp1-narrow-corridor.json", "exp2-symmetric.json", "exp3-crowded-passage.json"}) {
+    const Scenario sc = load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / name, {});
+    const Shield shield(sc);
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+      PretrainSettings pre;
+      pre.seed = seed;
+      const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::q_learning, pre);
+      OursSettings os;
+      os.stat.horizon = sc.horizons().stat;
+      os.dyna.horizon = sc.horizons().dyna;
+      OursController ours(shield, fleet, os);
+      const Episode e = run_episode(shield, ours, {.seed = seed});
+      EXPECT_TRUE(e.result.steps) << name << " seed " << seed;
+      EXPECT_EQ(e.result.collisions, 0u);
+    }
+  }
+}
+
+TEST(Coordination, RanksAreAFunctionOfNameAndEpochOnly) {
+  EXPECT_EQ(priority_rank("red", 3), priority_rank("red", 3));
+  EXPECT_NE(priority_rank("red", 3), priority_rank("green", 3));
+  // Over many epochs each of two agents goes first about half the time.
+  int red_first = 0;
+  for (std::uint64_t e = 0; e < 1000; ++e) red_first += priority_rank("red", e) > priority_rank("green", e) ? 1 : 0;
+  EXPECT_GT(red_first, 400);
+  EXPECT_LT(red_first, 600);
+}
+
+// The best response is always an action the deployed shield allows now, and
+// with a mover coming down the lane the agent steps out of its way.
+TEST(Coordination, BestResponseIsAllowedAndMakesWay) {
+  const Scenario sc = parse(R"({"format": "pshield-scenario/1", "name": "lane",
+      "map": {"rows": [".......", "......."]},
+      "agents": [{"name": "a", "start": [2, 0], "goal": [6, 0]}, {"name": "b", "start": [4, 0], "goal": [0, 0]}]})");
+  const Shield shield(sc);
+  const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::exact, {});
+  ObservationBuffer buf;
+  const JointState s = initial_state(sc);
+  const Observation o = shield.observe(1, s, buf);  // b sees a two cells west
+  ASSERT_EQ(o.neighbours.size(), 1u);
+  const StaticFrameProblem frame(sc, 1, fleet.mdps[1], fleet.tables[1].q, fleet.mdps[1].start(), o, {}, {});
+  const StaticValues values(fleet.mdps[1], fleet.tables[1].q, 0, nullptr);
+  const Mover a_east{0, {1, 0}};
+  EXPECT_TRUE(blocks_mover(shield, o, a_east));  // b covers [3, 0]
+  const Action yield = best_response(shield, o, 1, frame, values, std::span<const Mover>(&a_east, 1), 0, {});
+  EXPECT_TRUE(shield.is_safe(o, yield));
+  EXPECT_EQ(yield, Action::down);  // off the lane, and still towards its goal
+  // Without the mover (b first in rank) it just waits for a to clear.
+  const Action go = best_response(shield, o, 1, frame, values, {}, 0, {});
+  EXPECT_TRUE(shield.is_safe(o, go));
 }
 
 TEST(Protocol, WithoutItThePredictiveShieldAloneDeadlocksThere) {
@@ -114,7 +219,8 @@ struct Game {
   std::vector<const ReachAtlas*> atlases;
   std::optional<DynamicGame> game;
 
-  Game(const std::string& text, int kd) : sc(parse(text)) {
+  Game(const std::string& text, int kd, DynamicGameSettings::Penalty penalty = DynamicGameSettings::Penalty::collision)
+      : sc(parse(text)) {
     const JointState s = initial_state(sc);
     o = shield.observe(0, s, buf);
     frame.emplace(sc, 0, fleet.mdps[0], fleet.tables[0].q, fleet.mdps[0].start(), o, std::span<const Cell>{}, st);
@@ -123,6 +229,7 @@ struct Game {
     atlases = {atlas[0].get(), nullptr};
     DynamicGameSettings ds;
     ds.horizon = kd;
+    ds.penalty = penalty;
     game.emplace(shield, *frame, *values, o, atlases, ds);
   }
   [[nodiscard]] std::size_t act(Action a) const {
@@ -153,6 +260,13 @@ TEST(MbFhIql, ExactOneStepGameByHand) {
   EXPECT_NEAR(q.at(0, p, g.act(Action::left)), -1 + gamma * v(0, 1), 1e-4);
   EXPECT_NE(g.sc.agents()[0].motion.moves()[q.argmax(0, p)], Action::right);
   EXPECT_TRUE(g.game->greedy_rollout_violates());
+  // The paper's r_shield (the default): a refused move earns what staying
+  // earns, so right is worth exactly waiting a step.
+  Game paper(kFacing, 0, DynamicGameSettings::Penalty::paper);
+  const TimedQTables qp = paper.game->solve_exact();
+  EXPECT_DOUBLE_EQ(paper.game->shield_penalty(), -1);
+  EXPECT_NEAR(qp.at(0, p, paper.act(Action::right)), -1 + gamma * v(1, 1), 1e-4);
+  EXPECT_TRUE(paper.game->greedy_rollout_violates());
 }
 
 TEST(MbFhIql, ExactBackwardInductionSatisfiesTheBellmanEquationOfTheGame) {

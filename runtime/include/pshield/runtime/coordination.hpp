@@ -40,7 +40,7 @@ struct Mover {
 };
 
 struct ResponseSettings {
-  int horizon = 4;             // steps planned
+  int horizon = 4;                // steps planned
   double block_penalty = 5.0;     // per step a mover is refused because of the agent
   double reversal_penalty = 2.0;  // for stepping straight back to the cell just left
   double gamma = 0.99;
@@ -57,9 +57,8 @@ struct ResponseSettings {
 // observation); any after them are remembered ones, modelled but not
 // counted by the shield check of the first step.
 [[nodiscard]] Action best_response(const Shield& shield, const Observation& o, std::size_t observed,
-                                   const StaticFrameProblem& frame,
-                                   const StaticValues& terminal, std::span<const Mover> movers, Cell previous,
-                                   const ResponseSettings& settings);
+                                   const StaticFrameProblem& frame, const StaticValues& terminal,
+                                   std::span<const Mover> movers, Cell previous, const ResponseSettings& settings);
 
 // Whether mover m, stepping along its heading from where it stands, would be
 // refused by its shield now because of agent o.agent alone.

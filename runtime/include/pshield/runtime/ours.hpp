@@ -100,10 +100,10 @@ class OursController final : public Controller {
   static constexpr int kMemory = 3;  // steps a neighbour out of sight is remembered
   struct AgentState {
     Rng rng;
-    std::uint64_t clock = 0;  // steps this agent has decided: the episode's step count
-    std::vector<Seen> seen;   // the neighbours of the last step
+    std::uint64_t clock = 0;                            // steps this agent has decided: the episode's step count
+    std::vector<Seen> seen;                             // the neighbours of the last step
     Cell last_cell = std::numeric_limits<Cell>::max();  // where it stood at its last decision
-    std::uint64_t coordination = 0;  // c_i
+    std::uint64_t coordination = 0;                     // c_i
     Pending pending = Pending::none;
     Cell previous = 0;  // s_{i,t} of a conservative first step
     bool activated = false;
