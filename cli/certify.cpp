@@ -24,6 +24,7 @@ void register_certify(CLI::App& app, Common& common, Action& action) {
     int performance_episodes = 3;
     bool json = false;
     std::uint64_t performance_seed = 1;
+    std::string parked;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand("certify",
@@ -51,10 +52,12 @@ void register_certify(CLI::App& app, Common& common, Action& action) {
       ->capture_default_str();
   sub->add_option("--performance-seed", opts->performance_seed, "Seed of the first evidence episode")
       ->capture_default_str();
+  add_parked_option(*sub, opts->parked);
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
-      const Scenario scenario = load_scenario(opts->scenario, common.search_path());
+      const Scenario scenario =
+          with_parked_override(load_scenario(opts->scenario, common.search_path()), opts->parked);
       const Shield shield(scenario);
       CertifyOptions options;
       options.method = opts->method == "exhaustive"      ? CertifyOptions::Choice::exhaustive
@@ -124,6 +127,7 @@ void register_check_cert(CLI::App& app, Common& common, Action& action) {
     std::string cert;
     std::string scenario;
     bool json = false;
+    std::string parked;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand("check-cert",
@@ -132,10 +136,14 @@ void register_check_cert(CLI::App& app, Common& common, Action& action) {
   sub->add_option("certificate", opts->cert, "Certificate file")->required();
   sub->add_option("scenario", opts->scenario, "Scenario file (.json)")->required();
   sub->add_flag("--json", opts->json, "Print one JSON object: ok and the problems found");
+  add_parked_option(*sub, opts->parked);
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
-      const Scenario scenario = load_scenario(opts->scenario, common.search_path());
+      // With the same --parked as certify was given (the option is in the
+      // scenario digest and in semantics.options.parked).
+      const Scenario scenario =
+          with_parked_override(load_scenario(opts->scenario, common.search_path()), opts->parked);
       const nlohmann::json cert = parse_json_text(read_text_file(opts->cert), opts->cert);
       CertificateCheck check = check_certificate(cert, scenario, opts->cert);
       if (cert.is_object() && cert.contains("performance")) {

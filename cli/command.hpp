@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "pshield/models/map_search.hpp"
+#include "pshield/models/scenario.hpp"
 
 namespace pshield::cli {
 
@@ -28,6 +29,11 @@ struct Common {
 };
 
 void add_common_options(CLI::App& sub, Common& common);
+
+// --parked static|mobile: overrides the scenario's shield.parked (empty: keep
+// it). The option is part of the scenario, so of its digest.
+void add_parked_option(CLI::App& sub, std::string& parked);
+[[nodiscard]] Scenario with_parked_override(const Scenario& scenario, const std::string& parked);
 
 // Writes text to the file, or to stdout when the path is empty; throws
 // pshield.io.E001 when the file cannot be written.

@@ -18,6 +18,7 @@ void register_export(CLI::App& app, Common& common, Action& action) {
     std::string out;
     std::string initial = "given";
     std::size_t max_states = 20000;
+    std::string parked;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand("export",
@@ -36,10 +37,12 @@ void register_export(CLI::App& app, Common& common, Action& action) {
   sub->add_option("--initial", opts->initial, "W_0: the given start (given) or every safe joint state (all)")
       ->check(CLI::IsMember({"given", "all"}))
       ->capture_default_str();
+  add_parked_option(*sub, opts->parked);
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
-      const Scenario scenario = load_scenario(opts->scenario, common.search_path());
+      const Scenario scenario =
+          with_parked_override(load_scenario(opts->scenario, common.search_path()), opts->parked);
       const Shield shield(scenario);
       const Initial initial = opts->initial == "all" ? Initial::all : Initial::given;
       std::string text;

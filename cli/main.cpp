@@ -21,6 +21,21 @@ void add_common_options(CLI::App& sub, Common& common) {
   sub.add_flag("-q,--quiet", common.quiet, "Print nothing but errors");
 }
 
+void add_parked_option(CLI::App& sub, std::string& parked) {
+  sub.add_option("--parked", parked,
+                 "How shields treat an agent that has finished under on_done stay: static (a parked neighbour, only "
+                 "its cell is forbidden) or mobile (its whole one-step reach is forbidden); overrides the scenario's "
+                 "shield.parked, and so changes the scenario digest")
+      ->check(CLI::IsMember({"static", "mobile"}));
+}
+
+Scenario with_parked_override(const Scenario& scenario, const std::string& parked) {
+  if (parked.empty()) return scenario;
+  ShieldSpec spec = scenario.shield();
+  spec.parked = *parked_from_string(parked);
+  return scenario.with_shield(spec);
+}
+
 void write_output(const std::string& path, const std::string& text) {
   if (path.empty()) {
     std::cout << text;

@@ -29,6 +29,7 @@ void register_run(CLI::App& app, Common& common, Action& action) {
     int k_stat = 0;
     int k_dyna = -1;
     int threads = 1;
+    std::string parked;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand(
@@ -65,10 +66,12 @@ void register_run(CLI::App& app, Common& common, Action& action) {
                   "Threads for pretraining and for the agents' decisions in a step (the results do not depend on it)")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
+  add_parked_option(*sub, opts->parked);
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
-      const Scenario scenario = load_scenario(opts->scenario, common.search_path());
+      const Scenario as_written = load_scenario(opts->scenario, common.search_path());
+      const Scenario scenario = with_parked_override(as_written, opts->parked);
       const Shield shield(scenario);
       std::optional<TrainedPolicy> policy;
       std::unique_ptr<Controller> controller;
@@ -77,7 +80,9 @@ void register_run(CLI::App& app, Common& common, Action& action) {
       const bool learned = opts->method != "greedy" && opts->method != "random";
       if (learned) {
         if (!opts->policy.empty()) {
-          policy = load_policy(opts->policy, scenario, opts->threads);
+          // A policy belongs to the scenario file as written; --parked only
+          // changes how the shields treat finished agents.
+          policy = load_policy(opts->policy, as_written, opts->threads);
           if ((policy->request.method == "iql") != (opts->method == "iql")) {
             throw Error(errc::policy_mismatch, {opts->policy, "/method", 0, 0},
                         "a policy trained with --method " + policy->request.method + " cannot run --method " +

@@ -121,6 +121,52 @@ grep -q 'compositional' "$tmp/err" || fail "budget message gives no advice"
 run 0 certify "$src"/examples/exp3-crowded-passage.json --quiet -o "$tmp/exp3.cert"
 grep -q '"method": "compositional"' "$tmp/exp3.cert" || fail "exp3 was not certified compositionally"
 run 0 check-cert "$tmp/exp3.cert" "$src"/examples/exp3-crowded-passage.json
+# --parked: static (the default) vs mobile changes what is reachable; the
+# option is recorded, part of the digest, and checked by check-cert
+parked="$src/tests/data/good/goal_beside_parked_agent.json"
+run 0 certify "$parked" --method exhaustive -o "$tmp/ps.cert" --quiet --performance-episodes 0
+run 0 certify "$parked" --method exhaustive --parked mobile -o "$tmp/pm.cert" --quiet --performance-episodes 0
+run 0 certify "$parked" --method exhaustive --parked static -o "$tmp/ps2.cert" --quiet --performance-episodes 0
+"$py" - "$tmp/ps.cert" "$tmp/pm.cert" "$tmp/ps2.cert" <<'PY' || fail "certify --parked: certificate content"
+import json, sys
+s, m, s2 = (json.load(open(f)) for f in sys.argv[1:])
+assert s["semantics"]["options"]["parked"] == "static", s["semantics"]
+assert m["semantics"]["options"]["parked"] == "mobile", m["semantics"]
+assert s["stats"]["states"] == 7 and m["stats"]["states"] == 3, (s["stats"]["states"], m["stats"]["states"])
+assert s["scenario"]["sha256"] != m["scenario"]["sha256"]
+assert s2["scenario"]["sha256"] == s["scenario"]["sha256"]
+PY
+run 0 check-cert "$tmp/ps.cert" "$parked"
+run 0 check-cert "$tmp/pm.cert" "$parked" --parked mobile
+# a mobile certificate is not one for the scenario as written (digest), and an
+# edited option is caught even when the digest is consistent
+run 1 check-cert "$tmp/pm.cert" "$parked" && grep -q 'digest' "$tmp/err" || fail "check-cert: mobile cert for a static scenario"
+"$py" - "$tmp/ps.cert" "$tmp/ps-edited.cert" <<'PY'
+import json, sys
+c = json.load(open(sys.argv[1]))
+c["semantics"]["options"]["parked"] = "mobile"
+json.dump(c, open(sys.argv[2], "w"))
+PY
+run 1 check-cert "$tmp/ps-edited.cert" "$parked" && grep -q 'parked mobile' "$tmp/err" ||
+  fail "check-cert accepted an edited parked option: $(cat "$tmp/err")"
+sed 's/"parked": "static"/"parked": "frozen"/' "$tmp/ps.cert" >"$tmp/ps-junk.cert"
+run 2 check-cert "$tmp/ps-junk.cert" "$parked" && grep -q 'pshield.cert.E001' "$tmp/err" || fail "check-cert: bad parked value"
+run 2 certify "$parked" --parked frozen
+run 0 certify --help && grep -q -- '--parked' "$tmp/out" || fail "certify --help lacks --parked"
+for sub in run export check-cert; do
+  run 0 "$sub" --help && grep -q -- '--parked' "$tmp/out" || fail "$sub --help lacks --parked"
+done
+run 0 export "$parked" --format promela -o "$tmp/ps.pml" --quiet
+run 0 export "$parked" --format promela --parked mobile -o "$tmp/pm.pml" --quiet
+grep -q 'parked once done' "$tmp/ps.pml" || fail "promela export (static) does not model parked neighbours"
+if grep -q 'parked once done' "$tmp/pm.pml"; then fail "promela export (mobile) models parked neighbours"; fi
+run 0 run "$parked" --method random --episodes 1 --json
+"$py" -c 'import json,sys; r=json.load(open(sys.argv[1])); assert r["mean"]["success"] == 1.0, r' "$tmp/out" ||
+  fail "run: the visitor does not reach the goal beside the parked agent: $(head -c 300 "$tmp/out")"
+run 0 run "$parked" --method random --episodes 1 --json --parked mobile
+"$py" -c 'import json,sys; r=json.load(open(sys.argv[1])); assert r["mean"]["success"] < 1.0, r' "$tmp/out" ||
+  fail "run --parked mobile: the goal beside the parked agent should be unreachable: $(head -c 300 "$tmp/out")"
+
 # export: the joint graph of a small instance, and a refusal for a big one
 run 0 export "$bad" --format graphml -o "$tmp/g.graphml" --quiet && grep -q '<graphml' "$tmp/g.graphml" || fail "graphml export"
 run 0 export "$bad" --format dot && grep -q '^digraph' "$tmp/out" || fail "dot export"

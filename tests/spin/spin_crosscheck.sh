@@ -6,6 +6,8 @@
 # plus the init overhead the model's header states. Mutation controls: models
 # with a part of the shield deliberately broken must make SPIN report an
 # error on scenarios that pshield certifies, so that the comparison can fail.
+# Every case runs under both shield.parked options (--parked static, the
+# default, and mobile); on goal_beside_parked_agent the two must differ.
 # Needs spin, gcc and python3.
 # Usage: spin_crosscheck.sh PSHIELD_BINARY SOURCE_DIR
 set -u
@@ -28,15 +30,17 @@ scenarios=(
   "$src/tests/data/good/coin_hazard_passage.json"
   "$src/tests/data/good/diagonal_agents_eight_connected.json"
   "$src/tests/data/good/mixed_motion_pair_collides.json"
+  "$src/tests/data/good/goal_beside_parked_agent.json"
   "$src/examples/exp1-narrow-corridor.json"
 )
 # Joint index spaces beyond this are left out (pan needs about 100 bytes a state).
 max_index_space=20000000
 
-# pshield_check DIR SCENARIO INITIAL: sets ps_verdict, ps_states, ps_space, ps_agents, ps_kind.
+# pshield_check DIR SCENARIO INITIAL [PARKED]: sets ps_verdict, ps_states, ps_space, ps_agents, ps_kind.
 pshield_check() {
-  local dir=$1 scen=$2 init=$3
-  "$bin" certify "$scen" --method exhaustive --initial "$init" -o "$dir/cert.json" --quiet 2>"$dir/certify.err"
+  local dir=$1 scen=$2 init=$3 parked=${4:-static}
+  "$bin" certify "$scen" --method exhaustive --initial "$init" --parked "$parked" --performance-episodes 0 \
+    -o "$dir/cert.json" --quiet 2>"$dir/certify.err"
   local rc=$?
   case $rc in
     0) ps_verdict=certified ;;
@@ -88,13 +92,16 @@ spin_check() {
 
 printf '%-44s %-6s %-10s %10s %-10s %10s\n' scenario W_0 pshield states spin stored
 case_no=0
+declare -A states_of
 for scen in "${scenarios[@]}"; do
-  name=$(basename "$scen" .json)
+ for parked in static mobile; do
+  name="$(basename "$scen" .json) [$parked]"
   for init in given all; do
     case_no=$((case_no + 1))
     dir="$tmp/$case_no"
     mkdir -p "$dir"
-    pshield_check "$dir" "$scen" "$init"
+    pshield_check "$dir" "$scen" "$init" "$parked"
+    states_of["$(basename "$scen" .json) $init $parked"]=$ps_states
     case $ps_verdict in certified | violated) ;; *)
       fail "$name ($init): pshield: $ps_verdict"
       continue
@@ -108,7 +115,8 @@ for scen in "${scenarios[@]}"; do
       echo "skip $name ($init): index space $ps_space"
       continue
     fi
-    if ! "$bin" export "$scen" --format promela --initial "$init" -o "$dir/model.pml" --quiet 2>"$dir/export.err"; then
+    if ! "$bin" export "$scen" --format promela --initial "$init" --parked "$parked" -o "$dir/model.pml" --quiet \
+      2>"$dir/export.err"; then
       fail "$name ($init): export: $(head -c 300 "$dir/export.err")"
       continue
     fi
@@ -130,7 +138,15 @@ for scen in "${scenarios[@]}"; do
       [ "$sp_states" -eq "$want" ] || fail "$name ($init): pan stored $sp_states states, expected $want (pshield: $ps_states)"
     fi
   done
+ done
 done
+# The option must matter where a goal lies beside a parked agent (7 states
+# from the given start under static, 3 under mobile; tests/verify/parked_test).
+s_static=${states_of["goal_beside_parked_agent given static"]:-?}
+s_mobile=${states_of["goal_beside_parked_agent given mobile"]:-?}
+if [ "$s_static" != 7 ] || [ "$s_mobile" != 3 ]; then
+  fail "goal_beside_parked_agent (given): static $s_static states, mobile $s_mobile; expected 7 and 3"
+fi
 
 # Mutation controls: each sed breaks one part of the exported shield; pshield
 # certifies the scenario, and SPIN must now find a violation.
@@ -159,6 +175,10 @@ mutant sensing-disabled "$src/tests/data/good/two_agents_see_each_other.json" \
 mutant reach-without-self "$src/examples/exp1-narrow-corridor.json" \
   's/^#define (REACH[48]\(px, py, qx, qy\)) \(\(\(qx\) == \(px\) && \(qy\) == \(py\)\) \|\| \\$/#define \1 (0 || \\/'
 
+# 3. A parked neighbour forbids nothing, not even its own cell: the visitor
+#    walks into the parked agent.
+mutant parked-forbids-nothing "$src/tests/data/good/goal_beside_parked_agent.json" \
+  's/\(DONE([0-9]+) -> \(tx\[[0-9]+\] == px\[[0-9]+\] && ty\[[0-9]+\] == py\[[0-9]+\]\) :/(DONE\1 -> 0 :/g'
 if [ "$failures" -ne 0 ]; then
   echo "$failures failure(s)"
   exit 1

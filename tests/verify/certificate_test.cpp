@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "pshield/models/scenario_io.hpp"
 #include "test_support.hpp"
 #include "verify_support.hpp"
@@ -90,6 +92,39 @@ TEST(Certificate, TamperingIsDetected) {
   // A certificate for another scenario is stale.
   const Scenario other = good("two_agents_see_each_other.json");
   EXPECT_FALSE(check_certificate(cert, other, "c.json").ok);
+}
+
+TEST(Certificate, RecordsAndChecksTheParkedOption) {
+  const Scenario sc = good("goal_beside_parked_agent.json");
+  const Scenario mob = sc.with_shield(ShieldSpec{Parked::mobile});
+  const auto cs = certificate_for(sc, CertifyOptions::Choice::exhaustive);
+  const auto cm = certificate_for(mob, CertifyOptions::Choice::exhaustive);
+  EXPECT_EQ(cs["semantics"]["options"]["parked"], "static");
+  EXPECT_EQ(cm["semantics"]["options"]["parked"], "mobile");
+  EXPECT_EQ(cs["stats"]["states"], 7);
+  EXPECT_EQ(cm["stats"]["states"], 3);
+  EXPECT_TRUE(check_certificate(cs, sc, "s.json").ok);
+  EXPECT_TRUE(check_certificate(cm, mob, "m.json").ok);
+  // A certificate for the other option is for another scenario (the digest),
+  // and an edited option is caught by itself too.
+  EXPECT_FALSE(check_certificate(cm, sc, "m.json").ok);
+  auto edited = cs;
+  edited["semantics"]["options"]["parked"] = "mobile";
+  const auto check = check_certificate(edited, sc, "e.json");
+  EXPECT_FALSE(check.ok);
+  EXPECT_NE(std::find(check.problems.begin(), check.problems.end(),
+                      "the certificate says parked mobile, the scenario says static"),
+            check.problems.end());
+  auto junk = cs;
+  junk["semantics"]["options"]["parked"] = "frozen";
+  EXPECT_THROW((void)check_certificate(junk, sc, "j.json"), Error);
+  // The compositional part reports the parked configurations.
+  const auto comp = certificate_for(sc, CertifyOptions::Choice::compositional);
+  ASSERT_EQ(comp["compositional"]["pairs"].size(), 1u);
+  EXPECT_GT(comp["compositional"]["pairs"][0]["parked_configurations"].get<std::uint64_t>(), 0u);
+  auto comp_edited = comp;
+  comp_edited["compositional"]["pairs"][0]["parked_configurations"] = 0;
+  EXPECT_FALSE(check_certificate(comp_edited, sc, "c.json").ok);
 }
 
 TEST(Certificate, ResourceSettingsInTheFileAreBounded) {

@@ -3,6 +3,7 @@
 // pshield::Shield and gets one thing wrong. The checkers must catch every one.
 
 #include <string_view>
+#include <vector>
 
 #include "pshield/synth/shield.hpp"
 
@@ -15,6 +16,8 @@ enum class Flaw {
   wrong_metric,               // senses with the other metric (Manhattan <-> Chebyshev)
   off_by_one_range,           // senses dist < rho instead of dist <= rho
   forgets_hazards,            // believes every coin absent
+  enters_parked_cell,         // a parked neighbour forbids nothing, not even its own cell
+  parks_everyone,             // flags every observed neighbour parked, done or not
 };
 
 inline std::string_view to_string(Flaw f) {
@@ -31,6 +34,10 @@ inline std::string_view to_string(Flaw f) {
       return "off_by_one_range";
     case Flaw::forgets_hazards:
       return "forgets_hazards";
+    case Flaw::enters_parked_cell:
+      return "enters_parked_cell";
+    case Flaw::parks_everyone:
+      return "parks_everyone";
   }
   return "?";
 }
@@ -60,7 +67,8 @@ class FlawedShield {
       for (std::size_t j = 0; j < s.positions.size(); ++j) {
         if (j == i || s.on_grid[j] == 0) continue;
         if (metric.distance(g.coord(s.positions[i]), g.coord(s.positions[j])) <= limit) {
-          buf.neighbours.push_back({static_cast<std::uint32_t>(j), s.positions[j]});
+          buf.neighbours.push_back({static_cast<std::uint32_t>(j), s.positions[j],
+                                    sc.parks_done_agents() && agent_done(sc, s, j)});
         }
       }
       o.neighbours = buf.neighbours;
@@ -68,10 +76,20 @@ class FlawedShield {
     if (flaw_ == Flaw::forgets_hazards) {
       std::fill(buf.coin_believed.begin(), buf.coin_believed.end(), std::uint8_t{0});
     }
+    if (flaw_ == Flaw::parks_everyone) {
+      for (Neighbour& n : buf.neighbours) n.parked = true;
+    }
     return o;
   }
 
   ActionMask allowed(const Observation& o) const {
+    if (flaw_ == Flaw::enters_parked_cell) {
+      std::vector<Neighbour> mobile;
+      for (const Neighbour& n : o.neighbours) {
+        if (!n.parked) mobile.push_back(n);
+      }
+      return real_.allowed(Observation{o.agent, o.self, mobile, o.coin_believed});
+    }
     ActionMask mask = real_.allowed(o);
     if (flaw_ != Flaw::ignores_staying_neighbour && flaw_ != Flaw::ignores_swaps &&
         flaw_ != Flaw::assumes_neighbours_stay) {
@@ -87,7 +105,7 @@ class FlawedShield {
       const Cell t = *me.motion.step(sc.grid(), o.self, a);
       bool ok = true;
       for (const Neighbour& n : o.neighbours) {
-        const bool forbidden_by_real = real_.in_assumed_reach(n.agent, n.cell, t);
+        const bool forbidden_by_real = real_.forbids(n, t);
         switch (flaw_) {
           case Flaw::ignores_staying_neighbour:
             ok = ok && (!forbidden_by_real || t == n.cell);

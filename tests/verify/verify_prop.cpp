@@ -83,7 +83,7 @@ RC_GTEST_PROP(VerifyProperties, SensingConditionSuffices, ()) {
     }
   }
   const Scenario sc(base.name(), base.grid(), agents, {base.coins().begin(), base.coins().end()}, base.rewards(),
-                    base.episode(), base.horizons());
+                    base.episode(), base.horizons(), base.shield());
   const Shield shield(sc);
   RC_ASSERT(check_compositional(shield).verdict == Verdict::certified);
   RC_ASSERT(check_exhaustive(shield, opts(Initial::all)).verdict == Verdict::certified);

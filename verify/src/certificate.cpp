@@ -140,6 +140,7 @@ ojson make_certificate(const Shield& shield, const CertifyOptions& options, cons
   c["semantics"] = {{"id", kSemanticsId},
                     {"options",
                      {{"on_done", to_string(sc.episode().on_done)},
+                      {"parked", to_string(sc.shield().parked)},
                       {"assumed_neighbour_model", shield.options().assumed_neighbour_model
                                                       ? std::string(shield.options().assumed_neighbour_model->name())
                                                       : std::string("declared")},
@@ -189,11 +190,13 @@ ojson make_certificate(const Shield& shield, const CertifyOptions& options, cons
     for (const auto& p : r.pairs) {
       ojson j = {{"kinds", {p.first_kind, p.second_kind}},
                  {"configurations", p.configurations},
+                 {"parked_configurations", p.parked_configurations},
                  {"result", p.witness ? "fails" : "holds"}};
       if (p.witness) {
         j["witness"] = {{"cells", {xy(sc.grid(), p.witness->first_cell), xy(sc.grid(), p.witness->second_cell)}},
                         {"actions", {to_string(p.witness->first_action), to_string(p.witness->second_action)}},
-                        {"kind", to_string(p.witness->kind)}};
+                        {"kind", to_string(p.witness->kind)},
+                        {"parked", {p.witness->first_parked, p.witness->second_parked}}};
       }
       pairs.push_back(j);
     }
@@ -258,6 +261,17 @@ CertificateCheck check_certificate(const json& cert, const Scenario& sc, const s
     const auto m = MotionModel::from_name(assumed);
     if (!m) throw Error(errc::cert_malformed, {file, "/semantics/options/assumed_neighbour_model", 0, 0}, assumed);
     shield_options.assumed_neighbour_model = *m;
+  }
+  // The parked option is part of the scenario (and so of its digest); a
+  // certificate that records another value than the scenario has is wrong.
+  const std::string parked =
+      str(field(opts, "parked", file, "/semantics/options"), "/semantics/options/parked");
+  if (!parked_from_string(parked)) {
+    throw Error(errc::cert_malformed, {file, "/semantics/options/parked", 0, 0}, "static or mobile, not " + parked);
+  }
+  if (parked != to_string(sc.shield().parked)) {
+    problem("the certificate says parked " + parked + ", the scenario says " +
+            std::string(to_string(sc.shield().parked)));
   }
   const Shield shield(sc, shield_options);
 

@@ -164,6 +164,10 @@ class PromelaWriter {
     line(0, " * written by pshield " PSHIELD_VERIFY_VERSION " (pshield export --format promela). Semantics pshield/1:");
     line(0, " * shared/design/SEMANTICS.md; clauses are quoted by their headings below.");
     line(0, " * scenario sha256 " + scenario_digest(sc_));
+    line(0, std::string(" * on_done \"") + std::string(to_string(sc_.episode().on_done)) + "\", parked \"" +
+                std::string(to_string(sc_.shield().parked)) + "\"" +
+                (sc_.parks_done_agents() ? ": a done agent is a parked neighbour, it forbids only its own cell."
+                                         : ": every observed agent forbids its whole one-step reach."));
     line(0, " *");
     if (initial_ == Initial::given) {
       line(0, " * W_0: the scenario's start configuration (initial \"given\").");
@@ -433,15 +437,24 @@ class PromelaWriter {
          "/* 2.: ... and t is not in R_j(1 | p_j) of any observed agent j (SEMANTICS.md \"Observation\": j is on the");
     line(in, " * grid and within distance " + str(me.sensing_range) + " of p_" + I + " in agent " + I +
                  "'s own metric; R_j under the model agent " + I + " assumes for j) */");
+    if (sc_.parks_done_agents()) {
+      line(in, "/* docs/semantics.md \"Parked neighbours\" (parked \"static\"): a neighbour j that is done (DONEj)");
+      line(in, " * is parked, it only stays, and forbids only its own cell p_j */");
+    }
     for (std::size_t j = 0; j < n_; ++j) {
       if (j == i) continue;
       const MotionModel m = assumed_model(j);
       std::string observed = metric(me.motion) + "(" + x + ", " + y + ", " + idx("px", j) + ", " + idx("py", j) +
                              ") <= " + str(me.sensing_range);
       if (vanish_) observed = idx("ongrid", j) + " && " + observed;
-      line(in, "safe = safe && !(" + observed + " && " + reach(m) + "(" + idx("px", j) + ", " + idx("py", j) + ", " +
-                   idx("tx", i) + ", " + idx("ty", i) + "));  /* " + agent_label(j) + ", " + std::string(m.name()) +
-                   " */");
+      std::string forbidden = reach(m) + "(" + idx("px", j) + ", " + idx("py", j) + ", " + idx("tx", i) + ", " +
+                              idx("ty", i) + ")";
+      if (sc_.parks_done_agents()) {
+        forbidden = "(DONE" + std::to_string(j) + " -> (" + idx("tx", i) + " == " + idx("px", j) + " && " +
+                    idx("ty", i) + " == " + idx("py", j) + ") : " + forbidden + ")";
+      }
+      line(in, "safe = safe && !(" + observed + " && " + forbidden + ");  /* " + agent_label(j) + ", " +
+                   std::string(m.name()) + (sc_.parks_done_agents() ? ", parked once done" : "") + " */");
     }
     line(in, "if");
     line(in, ":: safe -> " + idx("act", i) + " = " + p);

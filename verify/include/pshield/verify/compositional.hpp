@@ -8,12 +8,16 @@
 //     coins next to it: no allowed move into a wall or a present hazard;
 //   - each pair of agent kinds on every pair of cells close enough to
 //     interact, each seeing only the other and no hazard (the most permissive
-//     observation): no allowed pair of moves meets in a cell or swaps;
+//     observation): no allowed pair of moves meets in a cell or swaps; and,
+//     when finished agents park (on_done "stay", parked "static"), the same
+//     with either agent parked: it only stays, and the other's mask comes
+//     from an observation that flags it parked;
 // on the real map. Agents are grouped into kinds (motion model, sensing
 // range), so the cost grows with kinds, not agents. The pair enumeration
 // moves each agent by its real motion model, so it is exact for the pair
 // whatever model the shield assumes for neighbours. The premises (every agent
-// shielded, the shield monotone at every configuration checked) are checked
+// shielded, the shield monotone at every configuration checked, observe()
+// flagging a neighbour parked exactly when it is done and parks) are checked
 // too; when one fails, or a pair check fails, the verdict is inconclusive and
 // says why.
 
@@ -40,13 +44,19 @@ struct PairWitness {
   Action first_action = Action::stay;
   Action second_action = Action::stay;
   ViolationKind kind = ViolationKind::vertex_conflict;
+  bool first_parked = false;  // the configuration: which agent, if any, is parked
+  bool second_parked = false;
 };
 
 struct PairResult {
   std::size_t first_kind = 0;
   std::size_t second_kind = 0;
-  std::uint64_t configurations = 0;    // ordered cell pairs checked
-  std::optional<PairWitness> witness;  // set when the pair check failed
+  // Configurations checked: each ordered pair of cells once with both agents
+  // mobile and, when finished agents park (on_done "stay", parked "static"),
+  // once with each of the two parked.
+  std::uint64_t configurations = 0;
+  std::uint64_t parked_configurations = 0;  // those of them with one agent parked
+  std::optional<PairWitness> witness;       // set when the pair check failed
 };
 
 struct SingleResult {

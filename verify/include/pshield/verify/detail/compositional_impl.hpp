@@ -123,12 +123,20 @@ CompositionalResult compositional(const S& shield) {
       // agents' part above).
       const std::size_t two[] = {i, j};
       const S pair = shield.restricted_to(two);
+      const Scenario& psc = pair.scenario();
+      // Under on_done "stay" with parked "static" a finished agent only stays
+      // and its observers forbid only its cell (THEOREM.md, Lemma 4b), so
+      // besides (mobile, mobile) the pair premise covers (mobile, parked) and
+      // (parked, mobile). (parked, parked) needs no check: both stay on
+      // distinct cells.
+      const bool parks = psc.parks_done_agents();
       JointState s;
       s.positions.assign(2, 0);
       s.coin_present.assign(sc.coins().size(), 0);
-      PairResult pr{ka, kb, 0, std::nullopt};
+      PairResult pr{ka, kb, 0, 0, std::nullopt};
       std::vector<Action> ai;
       std::vector<Action> aj;
+      constexpr ActionMask kStayOnly = ActionMask{1} << static_cast<int>(Action::stay);
       for (Cell p = 0; p < g.cell_count() && !pr.witness; ++p) {
         if (!g.is_free(p)) continue;
         const Coord cp = g.coord(p);
@@ -137,38 +145,73 @@ CompositionalResult compositional(const S& shield) {
             const Coord cq{cp.x + dx, cp.y + dy};
             if ((dx == 0 && dy == 0) || !g.is_free(cq)) continue;
             const Cell q = g.index(cq);
-            ++pr.configurations;
             s.positions[0] = p;
             s.positions[1] = q;
-            // Neighbours as the shield's observe() senses them; no coin
-            // believed present, whatever the range (the most permissive case).
-            auto permissive = [&](std::size_t who) {
+            s.on_grid.assign(2, 1);
+            // Premise: observe() flags a neighbour parked exactly when it is
+            // done and parking applies (checked with every coin absent and
+            // every coin present, so coin agents are seen both done and not).
+            for (const std::uint8_t present : {std::uint8_t{0}, std::uint8_t{1}}) {
+              std::fill(s.coin_present.begin(), s.coin_present.end(), present);
+              for (std::size_t who = 0; who < 2; ++who) {
+                const Observation o = pair.observe(who, s, buf);
+                for (const Neighbour& n : o.neighbours) {
+                  if (n.parked != (parks && agent_done(psc, s, n.agent))) {
+                    inconclusive("the shield's observation flags agent \"" + psc.agents()[n.agent].name + "\" " +
+                                 (n.parked ? "parked" : "not parked") + " at " + to_string(g.coord(n.cell)) +
+                                 ", but it is " + (n.parked ? "not done" : "done and parks"));
+                  }
+                }
+              }
+            }
+            std::fill(s.coin_present.begin(), s.coin_present.end(), std::uint8_t{0});
+            // Neighbours as the shield's observe() senses them, with the
+            // parked flag set as the configuration says (not derived from
+            // the coins, which are all absent here); no coin believed present,
+            // whatever the range (the most permissive case).
+            auto permissive = [&](std::size_t who, bool other_parked) {
               Observation o = pair.observe(who, s, buf);
               std::fill(buf.coin_believed.begin(), buf.coin_believed.end(), std::uint8_t{0});
+              for (Neighbour& n : buf.neighbours) n.parked = other_parked;
               return pair.allowed(o);
             };
-            s.on_grid.assign(2, 1);
-            const ActionMask mask_i = permissive(0);
-            const ActionMask mask_j = permissive(1);
+            const ActionMask mask_i = permissive(0, false);
+            const ActionMask mask_j = permissive(1, false);
+            const ActionMask parked_i = parks ? permissive(0, true) : mask_i;  // i's mask, j parked
+            const ActionMask parked_j = parks ? permissive(1, true) : mask_j;
             // Monotonicity at this configuration: seeing the other agent may
-            // only remove actions.
+            // only remove actions, and a mobile neighbour removes at least
+            // those a parked one does.
             s.on_grid = {1, 0};
-            const ActionMask alone_i = permissive(0);
+            const ActionMask alone_i = permissive(0, false);
             s.on_grid = {0, 1};
-            const ActionMask alone_j = permissive(1);
-            if ((mask_i & ~alone_i) != 0 || (mask_j & ~alone_j) != 0) {
+            const ActionMask alone_j = permissive(1, false);
+            s.on_grid.assign(2, 1);
+            if ((mask_i & ~alone_i) != 0 || (mask_j & ~alone_j) != 0 || (parked_i & ~alone_i) != 0 ||
+                (parked_j & ~alone_j) != 0 || (mask_i & ~parked_i) != 0 || (mask_j & ~parked_j) != 0) {
               inconclusive("the shield is not monotone: seeing a neighbour allows a move it forbids alone at " +
                            to_string(cp));
             }
-            const auto ti = targets_of(g, mi, p, mask_i, &ai);
-            const auto tj = targets_of(g, mj, q, mask_j, &aj);
-            for (std::size_t x = 0; x < ti.size() && !pr.witness; ++x) {
-              for (std::size_t y = 0; y < tj.size() && !pr.witness; ++y) {
-                if (ti[x] == std::numeric_limits<Cell>::max() || tj[y] == std::numeric_limits<Cell>::max()) continue;
-                if (ti[x] == tj[y]) {
-                  pr.witness = PairWitness{p, q, ai[x], aj[y], ViolationKind::vertex_conflict};
-                } else if (ti[x] == q && tj[y] == p) {
-                  pr.witness = PairWitness{p, q, ai[x], aj[y], ViolationKind::swap};
+            // (mobile, mobile), then (mobile, parked) and (parked, mobile): a
+            // parked agent's only action is stay.
+            const std::pair<ActionMask, ActionMask> configs[] = {
+                {mask_i, mask_j}, {parked_i, kStayOnly}, {kStayOnly, parked_j}};
+            const std::size_t n_configs = parks ? 3 : 1;
+            for (std::size_t c = 0; c < n_configs && !pr.witness; ++c) {
+              ++pr.configurations;
+              if (c > 0) ++pr.parked_configurations;
+              const auto ti = targets_of(g, mi, p, configs[c].first, &ai);
+              const auto tj = targets_of(g, mj, q, configs[c].second, &aj);
+              for (std::size_t x = 0; x < ti.size() && !pr.witness; ++x) {
+                for (std::size_t y = 0; y < tj.size() && !pr.witness; ++y) {
+                  if (ti[x] == std::numeric_limits<Cell>::max() || tj[y] == std::numeric_limits<Cell>::max()) {
+                    continue;
+                  }
+                  if (ti[x] == tj[y]) {
+                    pr.witness = PairWitness{p, q, ai[x], aj[y], ViolationKind::vertex_conflict, c == 2, c == 1};
+                  } else if (ti[x] == q && tj[y] == p) {
+                    pr.witness = PairWitness{p, q, ai[x], aj[y], ViolationKind::swap, c == 2, c == 1};
+                  }
                 }
               }
             }
@@ -182,7 +225,10 @@ CompositionalResult compositional(const S& shield) {
                      to_string(g.coord(pr.witness->first_cell)) + " and " +
                      to_string(g.coord(pr.witness->second_cell)) + " (" +
                      std::string(to_string(pr.witness->first_action)) + ", " +
-                     std::string(to_string(pr.witness->second_action)) + ")");
+                     std::string(to_string(pr.witness->second_action)) + ")" +
+                     (pr.witness->first_parked    ? ", the first parked"
+                      : pr.witness->second_parked ? ", the second parked"
+                                                  : ""));
       }
       res.pairs.push_back(pr);
     }
