@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "flawed_shields.hpp"
 #include "pshield/models/scenario_io.hpp"
 #include "pshield/synth/reach.hpp"
 #include "pshield/synth/winning.hpp"
@@ -293,6 +294,20 @@ TEST(Parked, TheBruteForceSeesAViolationWhenOneIsThere) {
   // The compositional check fails the (mobile, parked) configuration.
   const CompositionalResult c = check_compositional(Shield(blind_sc));
   EXPECT_EQ(c.verdict, Verdict::inconclusive);
+}
+
+TEST(Parked, CompositionalChecksTheParkedFlagOfObserve) {
+  // Here flagging the visitor parked is harmless (parker never moves, so the
+  // exhaustive check certifies), and the pair configurations, whose flags the
+  // check sets itself, would pass: only the premise on observe() sees it.
+  const Scenario sc = good("goal_beside_parked_agent.json");
+  const test::FlawedShield mutant(Shield(sc), test::Flaw::parks_everyone);
+  EXPECT_EQ(check_exhaustive(mutant, opts()).verdict, Verdict::certified);
+  const CompositionalResult r = check_compositional(mutant);
+  EXPECT_EQ(r.verdict, Verdict::inconclusive);
+  EXPECT_NE(r.reason.find("flags agent \"visitor\" parked"), std::string::npos) << r.reason;
+  ASSERT_EQ(r.pairs.size(), 1u);
+  EXPECT_FALSE(r.pairs[0].witness);
 }
 
 TEST(Parked, CompositionalCountsTheParkedConfigurations) {

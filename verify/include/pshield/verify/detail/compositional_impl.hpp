@@ -149,34 +149,38 @@ CompositionalResult compositional(const S& shield) {
             s.positions[1] = q;
             s.on_grid.assign(2, 1);
             // Premise: observe() flags a neighbour parked exactly when it is
-            // done and parking applies (checked with every coin absent and
-            // every coin present, so coin agents are seen both done and not).
-            for (const std::uint8_t present : {std::uint8_t{0}, std::uint8_t{1}}) {
-              std::fill(s.coin_present.begin(), s.coin_present.end(), present);
-              for (std::size_t who = 0; who < 2; ++who) {
-                const Observation o = pair.observe(who, s, buf);
-                for (const Neighbour& n : o.neighbours) {
-                  if (n.parked != (parks && agent_done(psc, s, n.agent))) {
-                    inconclusive("the shield's observation flags agent \"" + psc.agents()[n.agent].name + "\" " +
-                                 (n.parked ? "parked" : "not parked") + " at " + to_string(g.coord(n.cell)) +
-                                 ", but it is " + (n.parked ? "not done" : "done and parks"));
-                  }
+            // done and parking applies. Checked on the observations below
+            // (every coin absent) and, when there are coins, once more with
+            // every coin present, so that coin agents are seen both done and
+            // not done.
+            auto check_flags = [&](const Observation& o) {
+              for (const Neighbour& n : o.neighbours) {
+                if (n.parked != (parks && agent_done(psc, s, n.agent))) {
+                  inconclusive("the shield's observation flags agent \"" + psc.agents()[n.agent].name + "\" " +
+                               (n.parked ? "parked" : "not parked") + " at " + to_string(g.coord(n.cell)) +
+                               ", but it is " + (n.parked ? "not done" : "done and parks"));
                 }
               }
+            };
+            if (!sc.coins().empty()) {
+              std::fill(s.coin_present.begin(), s.coin_present.end(), std::uint8_t{1});
+              check_flags(pair.observe(0, s, buf));
+              check_flags(pair.observe(1, s, buf));
+              std::fill(s.coin_present.begin(), s.coin_present.end(), std::uint8_t{0});
             }
-            std::fill(s.coin_present.begin(), s.coin_present.end(), std::uint8_t{0});
             // Neighbours as the shield's observe() senses them, with the
             // parked flag set as the configuration says (not derived from
             // the coins, which are all absent here); no coin believed present,
             // whatever the range (the most permissive case).
-            auto permissive = [&](std::size_t who, bool other_parked) {
+            auto permissive = [&](std::size_t who, bool other_parked, bool check = false) {
               Observation o = pair.observe(who, s, buf);
+              if (check) check_flags(o);
               std::fill(buf.coin_believed.begin(), buf.coin_believed.end(), std::uint8_t{0});
               for (Neighbour& n : buf.neighbours) n.parked = other_parked;
               return pair.allowed(o);
             };
-            const ActionMask mask_i = permissive(0, false);
-            const ActionMask mask_j = permissive(1, false);
+            const ActionMask mask_i = permissive(0, false, true);
+            const ActionMask mask_j = permissive(1, false, true);
             const ActionMask parked_i = parks ? permissive(0, true) : mask_i;  // i's mask, j parked
             const ActionMask parked_j = parks ? permissive(1, true) : mask_j;
             // Monotonicity at this configuration: seeing the other agent may
