@@ -56,8 +56,7 @@ void register_certify(CLI::App& app, Common& common, Action& action) {
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
-      const Scenario scenario =
-          with_parked_override(load_scenario(opts->scenario, common.search_path()), opts->parked);
+      const Scenario scenario = with_parked_override(load_scenario(opts->scenario, common.search_path()), opts->parked);
       const Shield shield(scenario);
       CertifyOptions options;
       options.method = opts->method == "exhaustive"      ? CertifyOptions::Choice::exhaustive
@@ -142,8 +141,7 @@ void register_check_cert(CLI::App& app, Common& common, Action& action) {
     action = [opts, &common]() -> int {
       // With the same --parked as certify was given (the option is in the
       // scenario digest and in semantics.options.parked).
-      const Scenario scenario =
-          with_parked_override(load_scenario(opts->scenario, common.search_path()), opts->parked);
+      const Scenario scenario = with_parked_override(load_scenario(opts->scenario, common.search_path()), opts->parked);
       const nlohmann::json cert = parse_json_text(read_text_file(opts->cert), opts->cert);
       CertificateCheck check = check_certificate(cert, scenario, opts->cert);
       if (cert.is_object() && cert.contains("performance")) {

@@ -41,8 +41,7 @@ void register_export(CLI::App& app, Common& common, Action& action) {
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
-      const Scenario scenario =
-          with_parked_override(load_scenario(opts->scenario, common.search_path()), opts->parked);
+      const Scenario scenario = with_parked_override(load_scenario(opts->scenario, common.search_path()), opts->parked);
       const Shield shield(scenario);
       const Initial initial = opts->initial == "all" ? Initial::all : Initial::given;
       std::string text;

@@ -10,11 +10,10 @@ Shield Shield::restricted_to(std::span<const std::size_t> agents) const {
   std::vector<AgentSpec> sub;
   sub.reserve(agents.size());
   for (std::size_t i : agents) sub.push_back(scenario_.agents()[i]);
-  return Shield(
-      Scenario(scenario_.name(), scenario_.grid(), std::move(sub), {scenario_.coins().begin(), scenario_.coins().end()},
-               scenario_.rewards(), scenario_.episode(), scenario_.horizons(), scenario_.shield(),
-               scenario_.map_source()),
-      options_);
+  return Shield(Scenario(scenario_.name(), scenario_.grid(), std::move(sub),
+                         {scenario_.coins().begin(), scenario_.coins().end()}, scenario_.rewards(), scenario_.episode(),
+                         scenario_.horizons(), scenario_.shield(), scenario_.map_source()),
+                options_);
 }
 
 Observation Shield::observe(std::size_t i, const JointState& s, ObservationBuffer& buf) const {
@@ -26,8 +25,7 @@ Observation Shield::observe(std::size_t i, const JointState& s, ObservationBuffe
   for (std::size_t j = 0; j < s.positions.size(); ++j) {
     if (j == i || s.on_grid[j] == 0) continue;
     if (me.motion.distance(p, g.coord(s.positions[j])) <= me.sensing_range) {
-      buf.neighbours.push_back(
-          {static_cast<std::uint32_t>(j), s.positions[j], parks && agent_done(scenario_, s, j)});
+      buf.neighbours.push_back({static_cast<std::uint32_t>(j), s.positions[j], parks && agent_done(scenario_, s, j)});
     }
   }
   const auto coins = scenario_.coins();

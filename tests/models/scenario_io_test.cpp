@@ -116,7 +116,8 @@ TEST(ScenarioIo, ParkedOptionReadsWritesAndCounts) {
     (void)parse_scenario(base + R"(, "shield": {"parked": "frozen"}})", "f.json", ".");
     FAIL() << "an unknown parked value must be an error";
   } catch (const Error& e) {
-    EXPECT_STREQ(e.what(), R"(pshield.scenario.E010: f.json: /shield/parked: "frozen" is not one of "static", "mobile")");
+    EXPECT_STREQ(e.what(),
+                 R"(pshield.scenario.E010: f.json: /shield/parked: "frozen" is not one of "static", "mobile")");
   }
 }
 

@@ -67,8 +67,8 @@ class FlawedShield {
       for (std::size_t j = 0; j < s.positions.size(); ++j) {
         if (j == i || s.on_grid[j] == 0) continue;
         if (metric.distance(g.coord(s.positions[i]), g.coord(s.positions[j])) <= limit) {
-          buf.neighbours.push_back({static_cast<std::uint32_t>(j), s.positions[j],
-                                    sc.parks_done_agents() && agent_done(sc, s, j)});
+          buf.neighbours.push_back(
+              {static_cast<std::uint32_t>(j), s.positions[j], sc.parks_done_agents() && agent_done(sc, s, j)});
         }
       }
       o.neighbours = buf.neighbours;

@@ -50,8 +50,10 @@ BruteResult brute_force(const std::vector<std::string>& rows, const std::vector<
                         bool initial_all) {
   const int h = static_cast<int>(rows.size());
   const int w = static_cast<int>(rows[0].size());
-  auto free = [&](Pos p) { return p.first >= 0 && p.first < w && p.second >= 0 && p.second < h &&
-                                  rows[static_cast<std::size_t>(p.second)][static_cast<std::size_t>(p.first)] == '.'; };
+  auto free = [&](Pos p) {
+    return p.first >= 0 && p.first < w && p.second >= 0 && p.second < h &&
+           rows[static_cast<std::size_t>(p.second)][static_cast<std::size_t>(p.first)] == '.';
+  };
   auto dist = [](Pos a, Pos b) { return std::abs(a.first - b.first) + std::abs(a.second - b.second); };
   const std::size_t n = agents.size();
   auto done = [&](const std::vector<Pos>& s, std::size_t i) { return s[i] == Pos{agents[i].gx, agents[i].gy}; };

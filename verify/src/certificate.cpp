@@ -264,8 +264,7 @@ CertificateCheck check_certificate(const json& cert, const Scenario& sc, const s
   }
   // The parked option is part of the scenario (and so of its digest); a
   // certificate that records another value than the scenario has is wrong.
-  const std::string parked =
-      str(field(opts, "parked", file, "/semantics/options"), "/semantics/options/parked");
+  const std::string parked = str(field(opts, "parked", file, "/semantics/options"), "/semantics/options/parked");
   if (!parked_from_string(parked)) {
     throw Error(errc::cert_malformed, {file, "/semantics/options/parked", 0, 0}, "static or mobile, not " + parked);
   }

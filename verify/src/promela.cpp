@@ -447,8 +447,8 @@ class PromelaWriter {
       std::string observed = metric(me.motion) + "(" + x + ", " + y + ", " + idx("px", j) + ", " + idx("py", j) +
                              ") <= " + str(me.sensing_range);
       if (vanish_) observed = idx("ongrid", j) + " && " + observed;
-      std::string forbidden = reach(m) + "(" + idx("px", j) + ", " + idx("py", j) + ", " + idx("tx", i) + ", " +
-                              idx("ty", i) + ")";
+      std::string forbidden =
+          reach(m) + "(" + idx("px", j) + ", " + idx("py", j) + ", " + idx("tx", i) + ", " + idx("ty", i) + ")";
       if (sc_.parks_done_agents()) {
         forbidden = "(DONE" + std::to_string(j) + " -> (" + idx("tx", i) + " == " + idx("px", j) + " && " +
                     idx("ty", i) + " == " + idx("py", j) + ") : " + forbidden + ")";
