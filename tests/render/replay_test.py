@@ -141,7 +141,11 @@ def run(pshield, src, screenshot, browser, tmp):
             raise SystemExit(f"FAIL: pshield {' '.join(args)} exited {r.returncode}: {r.stderr}")
 
     trace_file = os.path.join(tmp, "t.json")
-    sh("run", exp1, "--method", "ours", "--episodes", "1", "--seed", "1", "--trace", trace_file)
+    # The paper's protocol and r_shield: its nominal branch proposes moves the shield then
+    # holds, so its trace has steps with both highlights (the default
+    # protocol proposes only moves the shield allows, so it has none).
+    sh("run", exp1, "--method", "ours", "--protocol", "paper", "--r-shield", "collision",
+       "--episodes", "1", "--seed", "1", "--trace", trace_file)
     trace = json.load(open(trace_file))
     steps = trace["steps"]
     # A step where the shield intervenes, the conflict protocol is active and
