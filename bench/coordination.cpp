@@ -87,7 +87,7 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
   if (method == "dynaq") {
     StaticShieldSettings st;
     st.horizon = sc.horizons().stat;
-    return std::make_unique<DynaQController>(fleet, st);
+    return std::make_unique<DynaQController>(shield, fleet, st);
   }
   std::fprintf(stderr, "unknown method %s\n", method.c_str());
   std::exit(2);

@@ -133,7 +133,7 @@ void register_run(CLI::App& app, Common& common, Action& action) {
       } else if (opts->method == "dynaq") {
         StaticShieldSettings st;
         st.horizon = k_stat;
-        controller = std::make_unique<DynaQController>(*policy->fleet, st);
+        controller = std::make_unique<DynaQController>(shield, *policy->fleet, st);
       } else if (opts->method == "greedy") {
         controller = std::make_unique<GreedyController>();
       } else {

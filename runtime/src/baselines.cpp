@@ -66,34 +66,75 @@ Action MisController::propose(std::size_t agent, const Observation& o) {
   return fleet_.mdps[agent].action(fleet_.tables[agent].q.argmax(s));
 }
 
+std::size_t argmax_random_ties(std::span<const float> values, Rng& rng, float tolerance) {
+  const float best = *std::max_element(values.begin(), values.end());
+  std::size_t ties = 0;
+  for (float v : values) ties += v >= best - tolerance ? 1 : 0;
+  std::size_t pick = ties > 1 ? rng.below(ties) : 0;
+  for (std::size_t a = 0; a < values.size(); ++a) {
+    if (values[a] >= best - tolerance && pick-- == 0) return a;
+  }
+  return 0;
+}
+
+std::uint64_t agent_stream_seed(std::uint64_t seed, std::size_t agent) noexcept {
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (static_cast<std::uint64_t>(agent) + 1);
+  z = (z ^ (z >> 30U)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27U)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31U);
+}
+
 void DynaQController::reset(const Scenario& scenario, std::uint64_t seed) {
   scenario_ = &scenario;
   mis_.reset(scenario, seed);
-  rng_.seed(seed);
+  rngs_.clear();
+  for (std::size_t i = 0; i < scenario.agents().size(); ++i) rngs_.emplace_back(agent_stream_seed(seed, i));
   replans_ = 0;
 }
 
 Action DynaQController::propose(std::size_t agent, const Observation& o) {
   const AgentMdp& mdp = fleet_.mdps[agent];
   const QTable& q = fleet_.tables[agent].q;
+  Rng& rng = rngs_[agent];
   const std::size_t s = mis_.known_state(agent, o);
+  const Grid& g = scenario_->grid();
+  // The shield's own worst case: every cell within one step of a neighbour
+  // that the deployed shield forbids because of it.
   std::vector<Cell> others;
-  for (const Neighbour& n : o.neighbours) others.push_back(n.cell);
+  for (const Neighbour& n : o.neighbours) {
+    const Coord p = g.coord(n.cell);
+    for (std::int64_t dy = -1; dy <= 1; ++dy) {
+      for (std::int64_t dx = -1; dx <= 1; ++dx) {
+        const Coord c{p.x + dx, p.y + dy};
+        if (g.is_free(c) && shield_.forbids(n, g.index(c))) others.push_back(g.index(c));
+      }
+    }
+  }
+  std::sort(others.begin(), others.end());
+  others.erase(std::unique(others.begin(), others.end()), others.end());
   const StaticFrameProblem problem(*scenario_, agent, mdp, q, s, o, others, settings_);
+  std::vector<float> row(mdp.action_count());
+  auto greedy = [&](std::size_t state) {
+    for (std::size_t a = 0; a < row.size(); ++a) row[a] = q.at(state, a);
+    return argmax_random_ties(row, rng);
+  };
   // Is the greedy rollout of Q^tr safe for k steps under the static model?
   Cell c = o.self;
   bool safe = true;
+  const std::size_t first = greedy(s);
+  std::size_t a = first;
   for (int t = 0; t < settings_.horizon && safe; ++t) {
-    const std::size_t a = q.argmax(mdp.state(c, static_cast<std::uint32_t>(s / scenario_->grid().cell_count())));
     const auto out = problem.step(c, a);
     if (!out.terminal && out.next == c) safe = false;  // a static constraint stopped it
     if (out.terminal) break;
     c = out.next;
+    a = q.argmax(mdp.state(c, static_cast<std::uint32_t>(s / g.cell_count())));
   }
-  if (safe) return mdp.action(q.argmax(s));
+  if (safe) return mdp.action(first);
   ++replans_;
-  const FrameQ local = problem.solve_sampled(rng_);
-  return mdp.action(local.argmax(o.self));
+  const FrameQ local = problem.solve_sampled(rng);
+  for (std::size_t b = 0; b < row.size(); ++b) row[b] = local.at(o.self, b);
+  return mdp.action(argmax_random_ties(row, rng));
 }
 
 }  // namespace pshield

@@ -314,6 +314,8 @@ DmpsController::DmpsController(const Shield& shield, const PretrainedFleet& flee
 void DmpsController::reset(const Scenario& scenario, std::uint64_t seed) {
   known_.reset(scenario, seed);
   replans_.assign(scenario.agents().size(), 0);
+  rngs_.clear();
+  for (std::size_t i = 0; i < scenario.agents().size(); ++i) rngs_.emplace_back(agent_stream_seed(seed, i));
 }
 
 std::uint64_t DmpsController::replans() const {
@@ -335,9 +337,15 @@ Action DmpsController::propose(std::size_t agent, const Observation& o) {
   game_settings.horizon = horizon_;
   game_settings.penalty = DynamicGameSettings::Penalty::obstacle;
   const DynamicGame game(shield_, frame, terminal, o, atlases_, game_settings);
-  if (!game.greedy_rollout_violates(true)) return mdp.action(q_tr.argmax(state));
+  std::vector<float> row(mdp.action_count());
+  if (!game.greedy_rollout_violates(true)) {
+    for (std::size_t a = 0; a < row.size(); ++a) row[a] = q_tr.at(state, a);
+    return mdp.action(argmax_random_ties(row, rngs_[agent]));
+  }
   ++replans_[agent];
-  return mdp.action(game.solve_exact().argmax(0, o.self));
+  const TimedQTables q0 = game.solve_exact();
+  for (std::size_t a = 0; a < row.size(); ++a) row[a] = q0.at(0, o.self, a);
+  return mdp.action(argmax_random_ties(row, rngs_[agent]));
 }
 
 }  // namespace pshield

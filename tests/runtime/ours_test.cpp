@@ -421,7 +421,7 @@ RC_GTEST_PROP(MethodsProp, ShieldedMethodsNeverCollide, ()) {
   MisController mis(fleet);
   StaticShieldSettings st;
   st.horizon = sc.horizons().stat;
-  DynaQController dynaq(fleet, st);
+  DynaQController dynaq(shield, fleet, st);
   const auto seed = *rc::gen::arbitrary<std::uint64_t>();
   for (Controller* c : std::initializer_list<Controller*>{&ours, &dmps, &mis, &dynaq}) {
     const std::string name(c->name() == "ours-exact" ? "ours" : c->name());

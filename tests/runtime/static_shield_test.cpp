@@ -108,7 +108,7 @@ TEST(DynaQ, ReplansAroundTheWallWhereMisStaysStuck) {
   const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::exact, {});
   MisController mis(fleet);
   EXPECT_FALSE(run_episode(shield, mis, {.seed = 1, .record_trace = false}).result.steps);
-  DynaQController dynaq(fleet, {});
+  DynaQController dynaq(shield, fleet, {});
   const Episode ep = run_episode(shield, dynaq, {.seed = 1, .record_trace = false});
   ASSERT_TRUE(ep.result.steps);
   EXPECT_LE(*ep.result.steps, 14);  // the detour is 10 steps; sampled re-planning may wander a little

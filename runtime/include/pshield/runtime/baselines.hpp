@@ -31,6 +31,11 @@ enum class PretrainMethod : std::uint8_t { q_learning, exact };
                                              const PretrainSettings& settings, int threads = 1,
                                              const std::function<void(std::size_t, std::size_t)>& progress = {});
 
+// The index of the largest of `values`, ties (within `tolerance`) broken
+// uniformly with `rng`: the baselines' tie-breaking, so that two agents in a
+// mirror-symmetric meeting do not mirror each other for ever.
+[[nodiscard]] std::size_t argmax_random_ties(std::span<const float> values, Rng& rng, float tolerance = 1e-4F);
+
 class MisController final : public Controller {
  public:
   explicit MisController(const PretrainedFleet& fleet) : fleet_(fleet) {}
@@ -50,12 +55,16 @@ class MisController final : public Controller {
 
 // The Dyna-Q shield (Jin, Krasowski, Vanneaux 2025): follow argmax Q_i^tr
 // while its greedy rollout is safe for k steps on the real map (walls,
-// believed hazards, and the observed agents' cells treated as static
-// obstacles); otherwise re-plan on the local frame R_{i,k} with sampled
-// model-based Q-learning (StaticFrameProblem::solve_sampled) and act on it.
+// believed hazards, and every cell the deployed shield forbids because of an
+// observed agent, Shield::forbids: a mobile neighbour's one-step reach, a
+// parked one's cell), treated as static obstacles; otherwise re-plan on the
+// local frame R_{i,k} with sampled model-based Q-learning
+// (StaticFrameProblem::solve_sampled) and act on it. Ties between equally
+// valued moves are broken by the agent's own seeded generator.
 class DynaQController final : public Controller {
  public:
-  DynaQController(const PretrainedFleet& fleet, StaticShieldSettings settings) : fleet_(fleet), settings_(settings) {}
+  DynaQController(const Shield& shield, const PretrainedFleet& fleet, StaticShieldSettings settings)
+      : shield_(shield), fleet_(fleet), settings_(settings) {}
   [[nodiscard]] std::string_view name() const override { return "dynaq"; }
   void reset(const Scenario& scenario, std::uint64_t seed) override;
   [[nodiscard]] Action propose(std::size_t agent, const Observation& observation) override;
@@ -63,12 +72,17 @@ class DynaQController final : public Controller {
   [[nodiscard]] std::uint64_t replans() const noexcept { return replans_; }
 
  private:
+  const Shield& shield_;
   const PretrainedFleet& fleet_;
   StaticShieldSettings settings_;
   MisController mis_{fleet_};
   const Scenario* scenario_ = nullptr;
-  Rng rng_;
+  std::vector<Rng> rngs_;  // per agent
   std::uint64_t replans_ = 0;
 };
+
+// One independent stream per agent from the episode's seed (splitmix64 of
+// seed and agent).
+[[nodiscard]] std::uint64_t agent_stream_seed(std::uint64_t seed, std::size_t agent) noexcept;
 
 }  // namespace pshield

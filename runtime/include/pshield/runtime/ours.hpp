@@ -135,6 +135,9 @@ class OursController final : public Controller {
 // of Q^tr meets a static or a worst-case dynamic constraint within k moves,
 // solve the finite-horizon game over k moves in which both are paid alike
 // (obstacle reward), with max Q^tr as terminal value, exactly, and act on it.
+// Ties between equally valued moves (Q^tr's and the game's) are broken by the
+// agent's own seeded generator, so mirror-symmetric meetings do not stay
+// mirrored.
 class DmpsController final : public Controller {
  public:
   DmpsController(const Shield& shield, const PretrainedFleet& fleet, int horizon = 7);
@@ -152,6 +155,7 @@ class DmpsController final : public Controller {
   std::vector<const ReachAtlas*> atlases_;
   MisController known_{fleet_};
   std::vector<std::uint64_t> replans_;
+  std::vector<Rng> rngs_;  // per agent: ties between equally valued moves
 };
 
 }  // namespace pshield
