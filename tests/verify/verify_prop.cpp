@@ -89,6 +89,68 @@ RC_GTEST_PROP(VerifyProperties, SensingConditionSuffices, ()) {
   RC_ASSERT(check_exhaustive(shield, opts(Initial::all)).verdict == Verdict::certified);
 }
 
+// The shield's masks against a reference written from docs/semantics.md
+// alone, in any state of a random scenario: with parked "mobile" every
+// observed agent forbids its whole one-step reach (the rule before the option
+// existed); with "static" a done agent under on_done "stay" forbids only its
+// own cell.
+RC_GTEST_PROP(VerifyProperties, ShieldMasksFollowTheParkedRule, ()) {
+  auto limits = small();
+  limits.allow_vanish = *rc::gen::inRange(0, 4) == 0;
+  const Scenario sc = test::random_scenario(limits);
+  const Grid& g = sc.grid();
+  std::vector<Cell> free;
+  for (Cell c = 0; c < g.cell_count(); ++c) {
+    if (g.is_free(c)) free.push_back(c);
+  }
+  const bool parks = sc.episode().on_done == OnDone::stay && sc.shield().parked == Parked::static_;
+  const Shield shield(sc);
+  ObservationBuffer buf;
+  bool saw_parked = false;
+  for (int round = 0; round < 30; ++round) {  // several states per scenario
+    JointState s = initial_state(sc);
+    for (std::size_t i = 0; i < s.positions.size(); ++i) {
+      // Often on its goal, so that done (parked) neighbours are common.
+      const auto* goal = std::get_if<GoalTask>(&sc.agents()[i].task);
+      s.positions[i] = goal && *rc::gen::arbitrary<bool>() ? goal->goal : *rc::gen::elementOf(free);
+    }
+    for (auto& c : s.coin_present) c = *rc::gen::inRange<std::uint8_t>(0, 2);
+    if (sc.episode().on_done == OnDone::vanish) {
+      for (auto& b : s.on_grid) b = *rc::gen::inRange<std::uint8_t>(0, 2);
+    }
+    for (std::size_t i = 0; i < sc.agents().size(); ++i) {
+      if (s.on_grid[i] == 0) continue;
+      const AgentSpec& me = sc.agents()[i];
+      const Coord p = g.coord(s.positions[i]);
+      ActionMask want = ActionMask{1} << static_cast<int>(Action::stay);
+      for (Action a : me.motion.moves()) {
+        const auto t = me.motion.step(g, s.positions[i], a);
+        if (!t) continue;
+        bool ok = true;
+        if (const auto c = sc.coin_at(*t); c && coin_is_hazard_for(sc, i, *c)) {
+          const bool seen = me.motion.distance(p, g.coord(*t)) <= me.sensing_range;
+          ok = seen ? s.coin_present[*c] == 0 : false;
+        }
+        for (std::size_t j = 0; j < sc.agents().size() && ok; ++j) {
+          if (j == i || s.on_grid[j] == 0 || me.motion.distance(p, g.coord(s.positions[j])) > me.sensing_range) {
+            continue;
+          }
+          const MotionModel mj = sc.agents()[j].motion;
+          bool forbidden = *t == s.positions[j];
+          saw_parked = saw_parked || (parks && agent_done(sc, s, j));
+          if (!(parks && agent_done(sc, s, j))) {
+            for (Action b : mj.moves()) forbidden = forbidden || mj.step(g, s.positions[j], b) == *t;
+          }
+          ok = !forbidden;
+        }
+        if (ok) want = static_cast<ActionMask>(want | (ActionMask{1} << static_cast<int>(a)));
+      }
+      RC_ASSERT(shield.allowed(shield.observe(i, s, buf)) == want);
+    }
+  }
+  RC_TAG(parks ? (saw_parked ? "a parked neighbour seen" : "parking, none seen") : "no parking");
+}
+
 // Certificates round-trip: what certify writes, check_certificate accepts.
 RC_GTEST_PROP(VerifyProperties, CertificatesRoundTrip, ()) {
   const Scenario sc = test::random_scenario(small());
