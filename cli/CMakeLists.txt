@@ -1,5 +1,5 @@
 configure_file(pshield_version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/pshield_version.hpp @ONLY)
-add_executable(pshield main.cpp validate.cpp show.cpp scen_gen.cpp certify.cpp export.cpp run.cpp train.cpp policy.cpp performance.cpp render.cpp rasterize.cpp)
+add_executable(pshield main.cpp validate.cpp show.cpp scen_gen.cpp certify.cpp export.cpp run.cpp controllers.cpp optimal.cpp train.cpp policy.cpp performance.cpp render.cpp rasterize.cpp)
 target_include_directories(pshield PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(pshield PRIVATE pshield::models pshield::synth pshield::runtime pshield::verify pshield::render pshield::floorplan
                                       CLI11::CLI11 pshield_warnings)

@@ -16,6 +16,7 @@ namespace pshield::cli {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitViolated = 1;  // a check failed (later: a violated certificate)
 inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitLimit = 3;  // a search limit was hit (pshield optimal)
 
 using Action = std::function<int()>;
 
@@ -43,6 +44,7 @@ void register_run(CLI::App& app, Common& common, Action& action);
 void register_train(CLI::App& app, Common& common, Action& action);
 void register_rasterize(CLI::App& app, Common& common, Action& action);
 void register_render(CLI::App& app, Common& common, Action& action);
+void register_optimal(CLI::App& app, Common& common, Action& action);
 
 // True when stdout is a terminal that takes ANSI colour (and NO_COLOR is unset).
 [[nodiscard]] bool stdout_wants_colour();

@@ -3,13 +3,12 @@
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
+#include "controllers.hpp"
 #include "performance.hpp"
 #include "policy.hpp"
 #include "progress.hpp"
 #include "pshield/models/error.hpp"
 #include "pshield/models/scenario_io.hpp"
-#include "pshield/runtime/baselines.hpp"
-#include "pshield/runtime/ours.hpp"
 
 namespace pshield::cli {
 
@@ -74,7 +73,7 @@ void register_run(CLI::App& app, Common& common, Action& action) {
       std::unique_ptr<Controller> controller;
       const int k_stat = opts->k_stat > 0 ? opts->k_stat : scenario.horizons().stat;
       const int k_dyna = opts->k_dyna >= 0 ? opts->k_dyna : scenario.horizons().dyna;
-      const bool learned = opts->method != "greedy" && opts->method != "random";
+      const bool learned = method_is_learned(opts->method);
       if (learned) {
         if (!opts->policy.empty()) {
           policy = load_policy(opts->policy, scenario, opts->threads);
@@ -97,28 +96,8 @@ void register_run(CLI::App& app, Common& common, Action& action) {
         }
       }
       const double t_pre = policy ? policy->seconds() : 0.0;
-      if (opts->method == "iql") {
-        controller = std::make_unique<IqlController>(shield, *policy->iql);
-      } else if (opts->method == "mis") {
-        controller = std::make_unique<MisController>(*policy->fleet);
-      } else if (opts->method == "ours") {
-        OursSettings os;
-        os.stat.horizon = k_stat;
-        os.dyna.horizon = k_dyna;
-        os.exact = opts->exact;
-        os.protocol = !opts->no_protocol;
-        controller = std::make_unique<OursController>(shield, *policy->fleet, os);
-      } else if (opts->method == "dmps") {
-        controller = std::make_unique<DmpsController>(shield, *policy->fleet, k_stat);
-      } else if (opts->method == "dynaq") {
-        StaticShieldSettings st;
-        st.horizon = k_stat;
-        controller = std::make_unique<DynaQController>(*policy->fleet, st);
-      } else if (opts->method == "greedy") {
-        controller = std::make_unique<GreedyController>();
-      } else {
-        controller = std::make_unique<RandomController>();
-      }
+      controller = make_controller(opts->method, shield, policy ? &*policy : nullptr,
+                                   {.k_stat = k_stat, .k_dyna = k_dyna, .exact = opts->exact, .protocol = !opts->no_protocol});
       nlohmann::ordered_json episodes = nlohmann::ordered_json::array();
       double sum_return = 0;
       double sum_success = 0;

@@ -3,6 +3,7 @@ add_library(pshield_verify
   src/certificate.cpp
   src/compositional.cpp
   src/exhaustive.cpp
+  src/optimal.cpp
   src/promela.cpp)
 add_library(pshield::verify ALIAS pshield_verify)
 target_include_directories(pshield_verify PUBLIC include PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
