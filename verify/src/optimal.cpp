@@ -6,7 +6,6 @@
 #include <limits>
 #include <queue>
 #include <stdexcept>
-#include <unordered_map>
 
 #include "pshield/verify/exhaustive.hpp"
 
@@ -34,6 +33,55 @@ struct Node {
 };
 
 struct LimitHit {};
+
+// Joint state index -> node: open addressing with linear probing, far
+// faster here than std::unordered_map (the search is mostly lookups).
+class NodeIndex {
+ public:
+  static constexpr std::uint64_t kEmpty = UINT64_MAX;  // never a state index (the space is < 1.8e19)
+
+  void clear() {
+    keys_.assign(16, kEmpty);
+    values_.assign(16, 0);
+    size_ = 0;
+  }
+  [[nodiscard]] std::optional<std::uint32_t> find(std::uint64_t key) const {
+    for (std::size_t at = slot(key);; at = (at + 1) & (keys_.size() - 1)) {
+      if (keys_[at] == key) return values_[at];
+      if (keys_[at] == kEmpty) return std::nullopt;
+    }
+  }
+  void insert(std::uint64_t key, std::uint32_t value) {
+    if (2 * (size_ + 1) > keys_.size()) grow();
+    std::size_t at = slot(key);
+    while (keys_[at] != kEmpty) at = (at + 1) & (keys_.size() - 1);
+    keys_[at] = key;
+    values_[at] = value;
+    ++size_;
+  }
+
+ private:
+  [[nodiscard]] std::size_t slot(std::uint64_t key) const {
+    std::uint64_t z = key + 0x9e3779b97f4a7c15ULL;  // splitmix64
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return static_cast<std::size_t>(z ^ (z >> 31)) & (keys_.size() - 1);
+  }
+  void grow() {
+    std::vector<std::uint64_t> keys(keys_.size() * 2, kEmpty);
+    std::vector<std::uint32_t> values(keys.size(), 0);
+    keys.swap(keys_);
+    values.swap(values_);
+    size_ = 0;
+    for (std::size_t k = 0; k < keys.size(); ++k) {
+      if (keys[k] != kEmpty) insert(keys[k], values[k]);
+    }
+  }
+
+  std::vector<std::uint64_t> keys_ = std::vector<std::uint64_t>(16, kEmpty);
+  std::vector<std::uint32_t> values_ = std::vector<std::uint32_t>(16, 0);
+  std::size_t size_ = 0;
+};
 
 class Search {
  public:
@@ -225,11 +273,13 @@ class Search {
   void choices_of(const JointState& s) {
     const Grid& g = sc_.grid();
     choices_.resize(n_);
+    active_now_.assign(n_, 0);
     for (std::size_t i = 0; i < n_; ++i) {
       auto& out = choices_[i];
       out.clear();
       out.push_back({Choice::Kind::move, s.positions[i], Action::stay});
       if (!active(s, i)) continue;
+      active_now_[i] = 1;
       const AgentSpec& a = sc_.agents()[i];
       const ActionMask mask = allowed_(i, s);
       for (Action m : a.motion.moves()) {
@@ -279,7 +329,7 @@ class Search {
         next_ = s;
         double reward = 0;
         for (std::size_t i = 0; i < n_; ++i) {
-          if (!active(s, i)) continue;
+          if (active_now_[i] == 0) continue;
           const Cell t = choices_[i][pick_[i]].target;
           next_.positions[i] = t;
           reward += r.step;
@@ -349,7 +399,7 @@ class Search {
   // lower bound (consistent, so the first finished state popped is optimal).
   std::optional<JointPlan> fastest() {
     reset_nodes();
-    std::unordered_map<std::uint64_t, std::uint32_t> index;
+    NodeIndex index;
     struct Entry {
       std::int32_t f, g;
       std::uint32_t node;
@@ -359,7 +409,7 @@ class Search {
     const std::vector<Action> none(n_, Action::stay);
     if (makespan_bound(s0_) == kUnreachable) return std::nullopt;
     const std::uint64_t k0 = codec_.encode(s0_);
-    index.emplace(k0, add_node(k0, kNoParent, 0, 0, none));
+    index.insert(k0, add_node(k0, kNoParent, 0, 0, none));
     open.push({makespan_bound(s0_), 0, 0});
     std::vector<std::uint8_t> closed;
     JointState s;
@@ -374,18 +424,18 @@ class Search {
       const std::int32_t g = e.g + 1;
       successors(s, [&](const JointState& next, double, std::span<const Action> acts) {
         const std::uint64_t key = codec_.encode(next);
-        if (auto it = index.find(key); it != index.end()) {
-          if (nodes_[it->second].steps <= g || (it->second < closed.size() && closed[it->second] != 0)) return;
-          nodes_[it->second].steps = g;
-          nodes_[it->second].parent = e.node;
-          std::copy(acts.begin(), acts.end(), actions_of_.begin() + static_cast<std::ptrdiff_t>(it->second * n_));
-          open.push({g + makespan_bound(next), g, it->second});
+        if (const auto it = index.find(key)) {
+          if (nodes_[*it].steps <= g || (*it < closed.size() && closed[*it] != 0)) return;
+          nodes_[*it].steps = g;
+          nodes_[*it].parent = e.node;
+          std::copy(acts.begin(), acts.end(), actions_of_.begin() + static_cast<std::ptrdiff_t>(*it * n_));
+          open.push({g + makespan_bound(next), g, *it});
           return;
         }
         const std::int32_t h = makespan_bound(next);
         if (h == kUnreachable) return;
         const std::uint32_t v = add_node(key, e.node, g, 0, acts);
-        index.emplace(key, v);
+        index.insert(key, v);
         open.push({g + h, g, v});
       });
     }
@@ -405,7 +455,7 @@ class Search {
   // keeps an agent active for all max_steps steps.
   std::optional<JointPlan> best_finishing() {
     reset_nodes();
-    std::unordered_map<std::uint64_t, std::uint32_t> index;
+    NodeIndex index;
     struct Entry {
       double f;
       std::int32_t steps;
@@ -415,7 +465,7 @@ class Search {
     std::priority_queue<Entry> open;
     const std::vector<Action> none(n_, Action::stay);
     const std::uint64_t k0 = codec_.encode(s0_);
-    index.emplace(k0, add_node(k0, kNoParent, 0, 0, none));
+    index.insert(k0, add_node(k0, kNoParent, 0, 0, none));
     open.push({cost_bound(s0_), 0, 0});
     std::vector<std::uint8_t> closed;
     JointState s;
@@ -437,21 +487,21 @@ class Search {
         const double cost = from.value + std::max(0.0, potential(next) - phi - reward);
         const std::int32_t steps = from.steps + 1;
         const std::uint64_t key = codec_.encode(next);
-        if (auto it = index.find(key); it != index.end()) {
-          Node& old = nodes_[it->second];
+        if (const auto it = index.find(key)) {
+          Node& old = nodes_[*it];
           if (old.value < cost || (old.value == cost && old.steps <= steps)) return;
-          if (it->second < closed.size() && closed[it->second] != 0) return;
+          if (*it < closed.size() && closed[*it] != 0) return;
           old.value = cost;
           old.steps = steps;
           old.parent = e.node;
-          std::copy(acts.begin(), acts.end(), actions_of_.begin() + static_cast<std::ptrdiff_t>(it->second * n_));
-          open.push({cost + cost_bound(next), steps, it->second});
+          std::copy(acts.begin(), acts.end(), actions_of_.begin() + static_cast<std::ptrdiff_t>(*it * n_));
+          open.push({cost + cost_bound(next), steps, *it});
           return;
         }
         const double h = cost_bound(next);
         if (std::isinf(h)) return;
         const std::uint32_t v = add_node(key, e.node, steps, cost, acts);
-        index.emplace(key, v);
+        index.insert(key, v);
         open.push({cost + h, steps, v});
       });
     }
@@ -472,7 +522,7 @@ class Search {
     const int max_steps = sc_.episode().max_steps;
     const std::vector<Action> none(n_, Action::stay);
     std::vector<std::uint32_t> layer{add_node(codec_.encode(s0_), kNoParent, 0, 0, none)};
-    std::unordered_map<std::uint64_t, std::uint32_t> next_index;
+    NodeIndex next_index;
     std::optional<std::uint32_t> best;
     auto better = [&](std::uint32_t a, std::optional<std::uint32_t> b) {
       return !b || nodes_[a].value > nodes_[*b].value ||
@@ -492,16 +542,16 @@ class Search {
         successors(s, [&](const JointState& next, double reward, std::span<const Action> acts) {
           const std::uint64_t key = codec_.encode(next);
           const double v = value + reward;
-          if (auto it = next_index.find(key); it != next_index.end()) {
-            Node& old = nodes_[it->second];
+          if (const auto it = next_index.find(key)) {
+            Node& old = nodes_[*it];
             if (old.value >= v) return;
             old.value = v;
             old.parent = u;
-            std::copy(acts.begin(), acts.end(), actions_of_.begin() + static_cast<std::ptrdiff_t>(it->second * n_));
+            std::copy(acts.begin(), acts.end(), actions_of_.begin() + static_cast<std::ptrdiff_t>(*it * n_));
             return;
           }
           const std::uint32_t w = add_node(key, u, t + 1, v, acts);
-          next_index.emplace(key, w);
+          next_index.insert(key, w);
           next_layer.push_back(w);
         });
       }
@@ -527,6 +577,7 @@ class Search {
   // successors() scratch
   std::vector<std::vector<Choice>> choices_;
   std::vector<std::size_t> pick_;
+  std::vector<std::uint8_t> active_now_;
   std::vector<Action> actions_;
   JointState next_;
 };
