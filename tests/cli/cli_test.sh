@@ -29,7 +29,7 @@ run() {
 # --version and --help everywhere
 run 0 --version && grep -q '^pshield [0-9]\+\.[0-9]\+\.[0-9]\+$' "$tmp/out" || fail "--version output: $(cat "$tmp/out")"
 run 0 --help && grep -q 'validate' "$tmp/out" || fail "--help lists no subcommands"
-for sub in validate show scen-gen certify check-cert export run train render rasterize; do
+for sub in validate show scen-gen certify check-cert export run train render rasterize optimal; do
   run 0 "$sub" --help && grep -qi 'usage' "$tmp/out" || fail "$sub --help prints no usage"
 done
 run 2 no-such-command
@@ -235,6 +235,31 @@ if command -v script >/dev/null; then
 fi
 run 0 train "$src"/examples/exp3-crowded-passage.json -o "$tmp/pp.json" --method iql --episodes 3000
 ! grep -q $'\r' "$tmp/err" || fail "train draws progress into a pipe"
+
+# optimal: the best any policy reaches under the shield; 3 when --max-states is hit, 2 on bad input
+run 0 optimal "$src"/examples/exp1-narrow-corridor.json --json
+"$py" - "$tmp/out" <<'PY' || fail "optimal --json figures"
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["status"] == "solved" and r["makespan"] == 13, r
+assert r["best_return"] == 177.0 and r["best_return_steps"] == 13 and r["best_return_finished"], r
+assert len(r["plans"]["fastest"]["actions"]) == 13 and r["plans"]["fastest"]["finished"], r["plans"]
+PY
+run 0 optimal "$src"/examples/exp1-narrow-corridor.json && grep -q 'best makespan *13 steps' "$tmp/out" ||
+  fail "optimal summary: $(cat "$tmp/out")"
+run 0 optimal "$src"/examples/exp1-narrow-corridor.json --quiet && [ ! -s "$tmp/out" ] || fail "optimal --quiet prints"
+run 3 optimal "$src"/examples/exp1-narrow-corridor.json --max-states 10 && grep -q 'pshield.verify.E001' "$tmp/err" ||
+  fail "optimal limit: $(cat "$tmp/err")"
+run 2 optimal "$src"/tests/data/bad/agent_on_wall.json && grep -q 'pshield.scenario.E012' "$tmp/err" || fail "optimal bad input"
+run 2 optimal "$src"/examples/exp1-narrow-corridor.json --compare ours,nonsense
+run 0 optimal "$src"/examples/exp1-narrow-corridor.json --compare ours,greedy --episodes 2 --json
+"$py" - "$tmp/out" <<'PY' || fail "optimal --compare --json"
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert [m["method"] for m in r["compare"]] == ["ours", "greedy"], r["compare"]
+for m in r["compare"]:
+    assert m["episodes"] == 2 and m["return_gap"] >= -1e-9, m  # nobody beats the optimum
+PY
 
 # every certificate written above matches the certificate schema
 "$py" "$src/tests/schema/check_certificates.py" "$src" "$tmp/exp1.cert" "$tmp/bad.cert" "$tmp/exp3.cert" "$tmp/w.cert" ||
