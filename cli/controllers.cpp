@@ -7,7 +7,9 @@
 
 namespace pshield::cli {
 
-bool method_is_learned(const std::string& method) { return method != "greedy" && method != "random"; }
+bool method_is_learned(const std::string& method) {
+  return method != "greedy" && method != "random";
+}
 
 std::unique_ptr<Controller> make_controller(const std::string& method, const Shield& shield,
                                             const TrainedPolicy* policy, const MethodSettings& settings) {

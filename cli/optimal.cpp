@@ -177,8 +177,8 @@ void register_optimal(CLI::App& app, Common& common, Action& action) {
         std::cout << j.dump(2) << '\n';
       } else if (!common.quiet) {
         std::ostringstream out;
-        out << scenario.name() << ": the optimum under the shield (" << scenario.agents().size() << " agents, max_steps "
-            << grouped(static_cast<std::uint64_t>(max_steps)) << ")\n";
+        out << scenario.name() << ": the optimum under the shield (" << scenario.agents().size()
+            << " agents, max_steps " << grouped(static_cast<std::uint64_t>(max_steps)) << ")\n";
         if (solved) {
           if (opt.fastest) {
             out << "  best makespan    " << grouped(static_cast<std::uint64_t>(opt.fastest->steps())) << " steps"
@@ -199,7 +199,11 @@ void register_optimal(CLI::App& app, Common& common, Action& action) {
                         "mean steps", "mean return", "steps gap", "return gap");
           out << '\n' << line;
           const std::string best_steps = opt.fastest ? fixed(opt.fastest->steps()) : "-";
-          std::snprintf(line, sizeof line, "  %-9s %9s %8s %10s %11s %10s %11s\n", "optimum", "", "1.00",
+          const JointState& last = opt.best_return->states.back();
+          double done = 0;
+          for (std::size_t i = 0; i < scenario.agents().size(); ++i) done += agent_done(scenario, last, i) ? 1 : 0;
+          const std::string best_success = fixed(done / static_cast<double>(scenario.agents().size()), 2);
+          std::snprintf(line, sizeof line, "  %-9s %9s %8s %10s %11s %10s %11s\n", "optimum", "", best_success.c_str(),
                         best_steps.c_str(), fixed(opt.best_return->total_return).c_str(), "", "");
           out << line;
           for (const auto& f : figures) {

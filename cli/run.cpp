@@ -96,8 +96,9 @@ void register_run(CLI::App& app, Common& common, Action& action) {
         }
       }
       const double t_pre = policy ? policy->seconds() : 0.0;
-      controller = make_controller(opts->method, shield, policy ? &*policy : nullptr,
-                                   {.k_stat = k_stat, .k_dyna = k_dyna, .exact = opts->exact, .protocol = !opts->no_protocol});
+      controller =
+          make_controller(opts->method, shield, policy ? &*policy : nullptr,
+                          {.k_stat = k_stat, .k_dyna = k_dyna, .exact = opts->exact, .protocol = !opts->no_protocol});
       nlohmann::ordered_json episodes = nlohmann::ordered_json::array();
       double sum_return = 0;
       double sum_success = 0;

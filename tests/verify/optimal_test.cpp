@@ -17,7 +17,8 @@ Scenario inline_scenario(const std::string& body) {
 
 ActionMask all_moves(const Scenario& sc, std::size_t i) {
   ActionMask m = 1;
-  for (Action a : sc.agents()[i].motion.moves()) m = static_cast<ActionMask>(m | (ActionMask{1} << static_cast<int>(a)));
+  for (Action a : sc.agents()[i].motion.moves())
+    m = static_cast<ActionMask>(m | (ActionMask{1} << static_cast<int>(a)));
   return m;
 }
 
@@ -60,7 +61,9 @@ std::vector<std::vector<Action>> joint_actions(const Shield& shield, const Joint
 }
 
 using Key = std::tuple<std::vector<Cell>, std::vector<std::uint8_t>, std::vector<std::uint8_t>>;
-Key key(const JointState& s) { return {s.positions, s.coin_present, s.on_grid}; }
+Key key(const JointState& s) {
+  return {s.positions, s.coin_present, s.on_grid};
+}
 
 // Independent brute force: breadth-first over JointStates by T, every joint
 // action enumerated; the level at which all agents are first done.
@@ -260,8 +263,8 @@ TEST(Optimal, LimitIsReportedNotACrash) {
 Scenario with_max_steps(const Scenario& sc, int max_steps) {
   EpisodeSettings ep = sc.episode();
   ep.max_steps = std::min(ep.max_steps, max_steps);
-  return Scenario(sc.name(), sc.grid(), {sc.agents().begin(), sc.agents().end()}, {sc.coins().begin(), sc.coins().end()},
-                  sc.rewards(), ep, sc.horizons(), sc.map_source());
+  return Scenario(sc.name(), sc.grid(), {sc.agents().begin(), sc.agents().end()},
+                  {sc.coins().begin(), sc.coins().end()}, sc.rewards(), ep, sc.horizons(), sc.map_source());
 }
 
 RC_GTEST_PROP(OptimalProp, MatchesBruteForceOnTinyScenarios, ()) {

@@ -335,7 +335,8 @@ class Search {
           reward += r.step;
           if (const auto* g = std::get_if<GoalTask>(&sc_.agents()[i].task)) {
             if (t == g->goal) reward += r.goal;
-          } else if (const auto c = sc_.coin_at(t); c && next_.coin_present[*c] != 0 && !coin_is_hazard_for(sc_, i, *c)) {
+          } else if (const auto c = sc_.coin_at(t);
+                     c && next_.coin_present[*c] != 0 && !coin_is_hazard_for(sc_, i, *c)) {
             next_.coin_present[*c] = 0;
             reward += r.coin;
           }
@@ -567,7 +568,7 @@ class Search {
   std::size_t n_;
   JointState s0_;
   bool nonnegative_costs_ = true;
-  std::vector<std::vector<Cell>> targets_;  // per agent: its goal cell, or its coins' indices
+  std::vector<std::vector<Cell>> targets_;                    // per agent: its goal cell, or its coins' indices
   std::vector<std::vector<std::vector<std::int32_t>>> dist_;  // per agent and target: BFS distances
   std::vector<std::vector<std::vector<std::int32_t>>> tour_;  // per agent: tours(i)
   std::vector<std::vector<std::size_t>> group_;               // per coin agent: the agents of its colour
