@@ -54,7 +54,7 @@ void register_optimal(CLI::App& app, Common& common, Action& action) {
       "shielded graph, optionally beside each method's episodes (exit 0 solved, 2 bad input, 3 --max-states hit)");
   sub->add_option("scenario", opts->scenario, "Scenario file (.json)")->required();
   sub->add_flag("--json", opts->json, "Print one JSON object (with the optimal plans) instead of a summary");
-  sub->add_option("--max-states", opts->max_states, "Budget on search nodes (about 60 bytes each)")
+  sub->add_option("--max-states", opts->max_states, "Budget on search nodes (about 100 bytes each)")
       ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 32))
       ->capture_default_str();
   sub->add_option("--compare", opts->compare,

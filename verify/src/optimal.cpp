@@ -133,7 +133,7 @@ class Search {
     } catch (const LimitHit&) {
       res.status = OptimalStatus::limit_hit;
       res.limit_reason = "more than " + std::to_string(opt_.max_states) +
-                         " search nodes (--max-states); raise it (about 60 bytes each) or use a smaller scenario";
+                         " search nodes (--max-states); raise it (about 100 bytes each) or use a smaller scenario";
     }
     res.states_explored = explored_;
     res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

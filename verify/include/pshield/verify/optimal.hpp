@@ -34,9 +34,9 @@ namespace pshield {
 
 struct OptimalOptions {
   // Budget on search nodes (joint states, or (state, time) pairs in the
-  // layered programme), each about 40 bytes plus a byte per agent. Beyond it
+  // layered programme), about 100 bytes each with the search queue. Beyond it
   // the search stops and reports limit_hit.
-  std::uint64_t max_states = 20'000'000;
+  std::uint64_t max_states = 10'000'000;
 };
 
 struct JointPlan {
