@@ -18,10 +18,16 @@ inline std::string grouped(std::uint64_t v) {
   return out;
 }
 
+// Fixed decimals, thousands grouped: "-1,047.6".
 inline std::string fixed(double v, int decimals = 1) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
+  std::string s = buf;
+  const std::size_t sign = s[0] == '-' ? 1 : 0;
+  std::size_t end = s.find('.');
+  if (end == std::string::npos) end = s.size();
+  for (std::size_t k = end; k > sign + 3; k -= 3) s.insert(k - 3, ",");
+  return s;
 }
 
 // Seconds with three significant digits ("0.0123 s", "4.56 s", "123 s").
