@@ -251,6 +251,37 @@ TEST(Optimal, CoinsArePartOfTheState) {
   expect_valid_plan(shield, *r.best_return);
 }
 
+// Two collectors of one colour share its coins: each takes the nearer one. A
+// bound that made each agent tour every coin of its colour would overshoot.
+TEST(Optimal, CollectorsOfOneColourShareTheWork) {
+  const Shield shield(inline_scenario(R"("map": {"rows": ["......."]},
+      "agents": [{"name": "a", "start": [2, 0], "coins": "red"}, {"name": "b", "start": [4, 0], "coins": "red"}],
+      "coins": [{"at": [0, 0], "color": "red"}, {"at": [6, 0], "color": "red"}])"));
+  const OptimalResult r = solve_optimal(shield);
+  ASSERT_TRUE(r.fastest && r.best_return);
+  EXPECT_EQ(r.fastest->steps(), 2);
+  EXPECT_DOUBLE_EQ(r.best_return->total_return, 200.0 - 4.0);
+  EXPECT_EQ(r.fastest->steps(), brute_makespan(shield));
+  EXPECT_DOUBLE_EQ(r.best_return->total_return, brute_best_return(shield));
+}
+
+// A positive step reward makes costs negative: the layered programme decides
+// (here: wander, collecting the step reward, and reach the goal on the last
+// step: 6 + 2, where the fastest plan earns 3 + 2).
+TEST(Optimal, PositiveStepRewardIsSolvedByLayers) {
+  const Shield shield(inline_scenario(R"("map": {"rows": ["...."]}, "rewards": {"step": 1, "goal": 2},
+      "episode": {"max_steps": 6}, "agents": [{"name": "a", "start": [0, 0], "goal": [3, 0]}])"));
+  const OptimalResult r = solve_optimal(shield);
+  ASSERT_TRUE(r.fastest && r.best_return);
+  EXPECT_EQ(r.fastest->steps(), 3);
+  EXPECT_DOUBLE_EQ(r.fastest->total_return, 5.0);
+  EXPECT_TRUE(r.best_return->finished);
+  EXPECT_EQ(r.best_return->steps(), 6);
+  EXPECT_DOUBLE_EQ(r.best_return->total_return, 8.0);
+  EXPECT_DOUBLE_EQ(r.best_return->total_return, brute_best_return(shield));
+  expect_valid_plan(shield, *r.best_return);
+}
+
 TEST(Optimal, LimitIsReportedNotACrash) {
   const Shield shield(inline_scenario(kCorridorWithBay));
   const OptimalResult r = solve_optimal(shield, {.max_states = 3});
