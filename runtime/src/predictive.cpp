@@ -77,6 +77,7 @@ DynamicGame::DynamicGame(const Shield& shield, const StaticFrameProblem& frame, 
       const MotionModel m = shield.options().assumed_neighbour_model.value_or(sc.agents()[j].motion);
       for (Cell p : set.factors()[n]) {
         out.push_back({p, n, p});
+        if (observation.neighbours[n].parked) continue;  // a parked neighbour forbids its cell only
         for (Action b : m.moves()) {
           if (const auto t = m.step(g, p, b)) out.push_back({*t, n, p});
         }
@@ -102,7 +103,8 @@ bool DynamicGame::shielded_fast(int k, Cell c, std::size_t a, Cell target) const
   for (; it != threats.end() && it->target == target; ++it) {
     if (it->from == c) continue;  // a neighbour on the agent's own cell is no state of the world
     if (me.motion.distance(g.coord(c), g.coord(it->from)) > me.sensing_range) continue;  // unseen there
-    const Neighbour one[] = {{observation_.neighbours[it->neighbour].agent, it->from}};
+    Neighbour one[] = {observation_.neighbours[it->neighbour]};                          // keeps its parked flag
+    one[0].cell = it->from;
     const Observation o{static_cast<std::uint32_t>(agent_), c, one, observation_.coin_believed};
     if (!shield_.is_safe(o, move)) return true;
   }
@@ -125,7 +127,8 @@ bool DynamicGame::shielded_reference(int k, Cell c, std::size_t a) const {
     for (Cell p : factors[n]) {
       if (p == c) continue;
       if (me.motion.distance(g.coord(c), g.coord(p)) > me.sensing_range) continue;
-      const Neighbour one[] = {{observation_.neighbours[n].agent, p}};
+      Neighbour one[] = {observation_.neighbours[n]};  // keeps its parked flag
+      one[0].cell = p;
       const Observation o{static_cast<std::uint32_t>(agent_), c, one, observation_.coin_believed};
       if (!shield_.is_safe(o, move)) return true;
     }
