@@ -44,7 +44,7 @@ void register_optimal(CLI::App& app, Common& common, Action& action) {
     std::vector<std::string> compare;
     int episodes = 20;
     std::uint64_t seed = 1;
-    std::string pretrain = "q-learning";
+    std::string pretrain = "auto";
     int threads = 1;
   };
   auto opts = std::make_shared<Options>();
@@ -67,8 +67,9 @@ void register_optimal(CLI::App& app, Common& common, Action& action) {
       ->capture_default_str();
   sub->add_option("--seed", opts->seed, "Training seed and seed of episode 0 (episode k uses seed + k), as in run")
       ->capture_default_str();
-  sub->add_option("--pretrain", opts->pretrain, "How Q^tr is learned for the compared methods: q-learning or exact")
-      ->check(CLI::IsMember({"q-learning", "exact"}))
+  sub->add_option("--pretrain", opts->pretrain,
+                  "How Q^tr is learned for the compared methods: auto, q-learning or exact, as in run")
+      ->check(CLI::IsMember({"auto", "q-learning", "exact"}))
       ->capture_default_str();
   sub->add_option("--threads", opts->threads, "Threads for pretraining (the results do not depend on it)")
       ->check(CLI::Range(1, 256))

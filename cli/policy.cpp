@@ -106,12 +106,23 @@ TrainedPolicy train_policy(const Scenario& scenario, const PolicyRequest& reques
     });
     return out;
   }
+  // --pretrain auto: the paper's tabular Q-learning on the empty map for the
+  // paper's small maps, exact dynamic programming with the walls on large
+  // ones (docs/algorithms.md, "Pretraining"). The policy records the choice.
+  if (out.request.pretrain == "auto") {
+    const bool small = scenario.grid().cell_count() < kAutoPretrainCells;
+    out.request.pretrain = small ? "q-learning" : "exact";
+    if (!small) out.request.with_obstacles = true;
+  }
   PretrainSettings s;
-  s.seed = request.seed;
-  s.with_obstacles = request.with_obstacles;
-  if (request.episodes > 0) s.episodes = request.episodes;
-  out.fleet = pretrain_fleet(scenario, request.pretrain == "exact" ? PretrainMethod::exact : PretrainMethod::q_learning,
-                             s, request.threads);
+  s.seed = out.request.seed;
+  s.with_obstacles = out.request.with_obstacles;
+  if (out.request.episodes > 0) s.episodes = out.request.episodes;
+  out.fleet =
+      pretrain_fleet(scenario, out.request.pretrain == "exact" ? PretrainMethod::exact : PretrainMethod::q_learning, s,
+                     out.request.threads, [&](std::size_t d, std::size_t n) {
+                       if (progress) progress(d, n, "agents");
+                     });
   return out;
 }
 

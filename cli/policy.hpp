@@ -20,9 +20,13 @@
 
 namespace pshield::cli {
 
+// --pretrain auto trains by Q-learning below this many cells, exactly (with the
+// walls) from it on: the paper's maps have 81 and 169 cells, MovingAI's 1024 and more.
+inline constexpr std::size_t kAutoPretrainCells = 1024;
+
 struct PolicyRequest {
-  std::string method = "ours";          // ours | iql
-  std::string pretrain = "q-learning";  // ours: q-learning | exact
+  std::string method = "ours";    // ours | iql
+  std::string pretrain = "auto";  // ours: auto | q-learning | exact (auto is resolved by train_policy)
   bool with_obstacles = false;
   int episodes = 0;  // 0: the method's default
   std::uint64_t seed = 1;

@@ -18,7 +18,7 @@ void register_run(CLI::App& app, Common& common, Action& action) {
     std::string method = "ours";
     std::string protocol = "priority";
     std::string r_shield = "paper";
-    std::string pretrain = "q-learning";
+    std::string pretrain = "auto";
     bool with_obstacles = false;
     int episodes = 10;
     std::uint64_t seed = 1;
@@ -44,9 +44,11 @@ void register_run(CLI::App& app, Common& common, Action& action) {
       ->check(CLI::IsMember({"ours", "mis", "dynaq", "dmps", "iql", "greedy", "random"}))
       ->capture_default_str();
   sub->add_option("--policy", opts->policy, "A pshield-policy/1 from pshield train (default: train first)");
-  sub->add_option("--pretrain", opts->pretrain,
-                  "Without --policy, how Q^tr is learned: q-learning or exact (dynamic programming)")
-      ->check(CLI::IsMember({"q-learning", "exact"}))
+  sub->add_option(
+         "--pretrain", opts->pretrain,
+         "Without --policy, how Q^tr is learned: auto (q-learning on maps of fewer than 1024 cells, exact with "
+         "the walls on maps of 1024 cells or more), q-learning or exact (dynamic programming)")
+      ->check(CLI::IsMember({"auto", "q-learning", "exact"}))
       ->capture_default_str();
   sub->add_flag("--with-obstacles", opts->with_obstacles, "Pretrain on the real map instead of an empty one");
   sub->add_option("--episodes", opts->episodes, "Number of episodes")

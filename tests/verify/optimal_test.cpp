@@ -204,7 +204,10 @@ TEST(Optimal, HeadOnInACorridorWithABay) {
 // b rests on its goal next to a's goal: a sees it, and its shield never lets
 // a enter a cell b could reach. No plan finishes; the best episode is to run
 // out the clock.
+// b rests on its goal from the start; with parked "mobile" the shield treats
+// it as able to move, so a may never enter [3, 0], the cell beside it.
 const char* const kGoalNeverEntered = R"("map": {"rows": ["....."]}, "episode": {"max_steps": 10},
+    "shield": {"parked": "mobile"},
     "agents": [{"name": "a", "start": [0, 0], "goal": [3, 0]}, {"name": "b", "start": [4, 0], "goal": [4, 0]}])";
 
 TEST(Optimal, GoalThatTheShieldNeverLetsInIsUnreachable) {
@@ -218,6 +221,16 @@ TEST(Optimal, GoalThatTheShieldNeverLetsInIsUnreachable) {
   EXPECT_EQ(r.best_return->steps(), 10);
   EXPECT_DOUBLE_EQ(r.best_return->total_return, -10.0);
   expect_valid_plan(shield, *r.best_return);
+
+  // Under the default parked "static" b forbids only its own cell: a gets in.
+  std::string body = kGoalNeverEntered;
+  body.replace(body.find(R"("parked": "mobile")"), 18, R"("parked": "static")");
+  const Shield parked(inline_scenario(body));
+  const OptimalResult rp = solve_optimal(parked);
+  ASSERT_EQ(rp.status, OptimalStatus::solved);
+  ASSERT_TRUE(rp.fastest);
+  EXPECT_EQ(rp.fastest->steps(), 3);
+  EXPECT_DOUBLE_EQ(rp.best_return->total_return, 97.0);
 
   const OptimalResult mutant = ignoring_shield(sc);
   ASSERT_TRUE(mutant.fastest);
