@@ -7,7 +7,7 @@
 // arguments print the same table.
 //
 // Usage: pshield_coordination [--cases paper,headon,random] [--methods ours,mis,dynaq,dmps]
-//                             [--episodes 20] [--inits 45] [--seed 1] [--protocol priority|paper]
+//                             [--episodes 20] [--inits 45] [--ranges 2] [--seed 1] [--protocol priority|paper]
 //                             [--r-shield paper|collision] [--exact-pretrain]
 
 #include <algorithm>
@@ -46,6 +46,7 @@ struct Config {
   std::vector<std::string> methods{"ours", "mis", "dynaq", "dmps"};
   int episodes = 20;
   int inits = 45;
+  std::vector<int> ranges{2};  // sensing ranges of the random sets
   std::uint64_t seed = 1;
   bool exact_pretrain = false;
   std::string dump;  // write the scenarios of unfinished episodes here
@@ -190,7 +191,7 @@ int bfs_distance(const Grid& g, Cell from, Cell to) {
 
 // A random size x size instance: obstacles of the given density, agents with
 // distinct starts and goals, every start connected to its goal; seeded.
-std::optional<Instance> random_instance(int size, double density, std::size_t n, std::uint64_t seed) {
+std::optional<Instance> random_instance(int size, double density, std::size_t n, std::uint64_t seed, int range) {
   Rng rng(seed);
   for (int attempt = 0; attempt < 1000; ++attempt) {
     std::vector<std::uint8_t> blocked(static_cast<std::size_t>(size * size), 0);
@@ -207,6 +208,7 @@ std::optional<Instance> random_instance(int size, double density, std::size_t n,
     bool ok = true;
     for (std::size_t i = 0; i < n && ok; ++i) {
       agents[i].name = "a" + std::to_string(i);
+      agents[i].sensing_range = range;
       agents[i].start = free[i];
       agents[i].task = GoalTask{free[n + i]};
       const int d = bfs_distance(grid, free[i], free[n + i]);
@@ -255,6 +257,9 @@ int main(int argc, char** argv) {
     } else if (a == "--r-shield") {
       cfg.penalty =
           value() == "collision" ? DynamicGameSettings::Penalty::collision : DynamicGameSettings::Penalty::paper;
+    } else if (a == "--ranges") {
+      cfg.ranges.clear();
+      for (const std::string& r : split(value())) cfg.ranges.push_back(std::stoi(r));
     } else if (a == "--dump") {
       cfg.dump = value();
     } else if (a == "--exact-pretrain") {
@@ -262,7 +267,8 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: pshield_coordination [--cases paper,headon,random] [--methods ours,...] "
-                   "[--episodes N] [--inits N] [--seed S] [--protocol priority|paper] [--r-shield paper|collision] "
+                   "[--episodes N] [--inits N] [--ranges 2,4,6] [--seed S] [--protocol priority|paper] [--r-shield "
+                   "paper|collision] "
                    "[--exact-pretrain]\n");
       return 2;
     }
@@ -283,25 +289,31 @@ int main(int argc, char** argv) {
     } else if (c == "headon") {
       for (int range : {2, 4, 6}) sets.emplace_back("headon 7x2 range " + std::to_string(range), seeded(headon(range)));
     } else if (c == "random") {
-      for (std::size_t n = 2; n <= 8; n += 2) {
-        std::vector<Instance> v;
-        for (int i = 0; i < cfg.inits; ++i) {
-          if (auto inst = random_instance(10, 0.0, n, cfg.seed * 1000003 + static_cast<std::uint64_t>(i))) {
-            v.push_back(*inst);
+      // The same instances at every sensing range (the seed fixes the map,
+      // starts and goals; only the range differs).
+      for (int range : cfg.ranges) {
+        const std::string at = cfg.ranges.size() > 1 ? ", range " + std::to_string(range) : "";
+        for (std::size_t n = 2; n <= 8; n += 2) {
+          std::vector<Instance> v;
+          for (int i = 0; i < cfg.inits; ++i) {
+            if (auto inst = random_instance(10, 0.0, n, cfg.seed * 1000003 + static_cast<std::uint64_t>(i), range)) {
+              v.push_back(*inst);
+            }
           }
+          sets.emplace_back("random 10x10 free, " + std::to_string(n) + " agents" + at, std::move(v));
         }
-        sets.emplace_back("random 10x10 free, " + std::to_string(n) + " agents", std::move(v));
-      }
-      for (double density : {0.1, 0.2, 0.3}) {
-        std::vector<Instance> v;
-        for (int i = 0; i < cfg.inits; ++i) {
-          if (auto inst = random_instance(10, density, 4, cfg.seed * 1000003 + static_cast<std::uint64_t>(i))) {
-            v.push_back(*inst);
+        for (double density : {0.1, 0.2, 0.3}) {
+          std::vector<Instance> v;
+          for (int i = 0; i < cfg.inits; ++i) {
+            if (auto inst =
+                    random_instance(10, density, 4, cfg.seed * 1000003 + static_cast<std::uint64_t>(i), range)) {
+              v.push_back(*inst);
+            }
           }
+          char label[96];
+          std::snprintf(label, sizeof label, "random 10x10 density %.1f, 4 agents%s", density, at.c_str());
+          sets.emplace_back(label, std::move(v));
         }
-        char label[64];
-        std::snprintf(label, sizeof label, "random 10x10 density %.1f, 4 agents", density);
-        sets.emplace_back(label, std::move(v));
       }
     } else {
       std::fprintf(stderr, "unknown case %s\n", c.c_str());
