@@ -49,6 +49,7 @@ struct Config {
   std::vector<int> ranges{2};  // sensing ranges of the random sets
   std::uint64_t seed = 1;
   bool exact_pretrain = false;
+  double decay = 0.7;
   std::string dump;  // write the scenarios of unfinished episodes here
   ProtocolKind protocol = ProtocolKind::priority;
   DynamicGameSettings::Penalty penalty = DynamicGameSettings::Penalty::paper;
@@ -80,6 +81,7 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
     os.stat.horizon = sc.horizons().stat;
     os.dyna.horizon = sc.horizons().dyna;
     os.protocol_kind = cfg.protocol;
+    os.response.penalty_decay = cfg.decay;
     os.dyna.penalty = cfg.penalty;
     return std::make_unique<OursController>(shield, fleet, os);
   }
@@ -257,6 +259,8 @@ int main(int argc, char** argv) {
     } else if (a == "--r-shield") {
       cfg.penalty =
           value() == "collision" ? DynamicGameSettings::Penalty::collision : DynamicGameSettings::Penalty::paper;
+    } else if (a == "--decay") {
+      cfg.decay = std::stod(value());
     } else if (a == "--ranges") {
       cfg.ranges.clear();
       for (const std::string& r : split(value())) cfg.ranges.push_back(std::stoi(r));

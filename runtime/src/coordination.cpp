@@ -1,6 +1,7 @@
 #include "pshield/runtime/coordination.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <optional>
 #include <vector>
@@ -144,7 +145,7 @@ struct Planner {
       const auto s = model.mover_step(k, self, cells, headings[k], buf);
       next_cells[model.mover_neighbour(k)] = s.next;
       next_headings[k] = s.heading;
-      if (s.blocked_by_agent) penalty += settings.block_penalty;
+      if (s.blocked_by_agent) penalty += settings.block_penalty * std::pow(settings.penalty_decay, t);
     }
     const Observation mine = model.mine(t, self, cells, buf);
     for (std::size_t a = 0; a < actions.size(); ++a) {

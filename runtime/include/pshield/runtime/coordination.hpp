@@ -43,6 +43,7 @@ struct ResponseSettings {
   int horizon = 4;                // steps planned
   double block_penalty = 5.0;     // per step a mover is refused because of the agent
   double reversal_penalty = 2.0;  // for stepping straight back to the cell just left
+  double penalty_decay = 0.7;     // block_penalty x decay^t at plan step t (later predictions are less sure)
   double gamma = 0.99;
 };
 
