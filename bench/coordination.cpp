@@ -50,7 +50,10 @@ struct Config {
   std::uint64_t seed = 1;
   bool exact_pretrain = false;
   double decay = 0.7;
-  std::string dump;  // write the scenarios of unfinished episodes here
+  int horizon = 0;    // best response horizon (0: the default)
+  double block = -1;  // block penalty (< 0: the default)
+  int epoch = 0;      // epoch length (0: the default)
+  std::string dump;   // write the scenarios of unfinished episodes here
   ProtocolKind protocol = ProtocolKind::priority;
   DynamicGameSettings::Penalty penalty = DynamicGameSettings::Penalty::paper;
 };
@@ -82,6 +85,9 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
     os.dyna.horizon = sc.horizons().dyna;
     os.protocol_kind = cfg.protocol;
     os.response.penalty_decay = cfg.decay;
+    if (cfg.horizon > 0) os.response.horizon = cfg.horizon;
+    if (cfg.block >= 0) os.response.block_penalty = cfg.block;
+    if (cfg.epoch > 0) os.epoch_steps = cfg.epoch;
     os.dyna.penalty = cfg.penalty;
     return std::make_unique<OursController>(shield, fleet, os);
   }
@@ -259,6 +265,12 @@ int main(int argc, char** argv) {
     } else if (a == "--r-shield") {
       cfg.penalty =
           value() == "collision" ? DynamicGameSettings::Penalty::collision : DynamicGameSettings::Penalty::paper;
+    } else if (a == "--horizon") {
+      cfg.horizon = std::stoi(value());
+    } else if (a == "--block") {
+      cfg.block = std::stod(value());
+    } else if (a == "--epoch") {
+      cfg.epoch = std::stoi(value());
     } else if (a == "--decay") {
       cfg.decay = std::stod(value());
     } else if (a == "--ranges") {
