@@ -128,6 +128,29 @@ TEST(Protocol, EveryAgentFinishesThePaperScenarios) {
   }
 }
 
+// The baselines as the paper runs them: with seeded tie-breaking DMPS gets
+// through exp1's door (its first-best choice mirrored the other agent for
+// ever), MIS never does.
+TEST(Baselines, DmpsFinishesExpOneAndMisNever) {
+  const Scenario sc = load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / "exp1-narrow-corridor.json", {});
+  const Shield shield(sc);
+  int dmps_finished = 0;
+  int mis_finished = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    PretrainSettings pre;
+    pre.seed = seed;
+    const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::q_learning, pre);
+    DmpsController dmps(shield, fleet, sc.horizons().stat);
+    const Episode d = run_episode(shield, dmps, {.seed = seed});
+    EXPECT_EQ(d.result.collisions, 0u);
+    if (d.result.steps) ++dmps_finished;
+    MisController mis(fleet);
+    if (run_episode(shield, mis, {.seed = seed}).result.steps) ++mis_finished;
+  }
+  EXPECT_GE(dmps_finished, 18);
+  EXPECT_EQ(mis_finished, 0);
+}
+
 TEST(Coordination, RanksAreAFunctionOfNameAndEpochOnly) {
   EXPECT_EQ(priority_rank("red", 3), priority_rank("red", 3));
   EXPECT_NE(priority_rank("red", 3), priority_rank("green", 3));
