@@ -1,6 +1,7 @@
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "command.hpp"
 #include "controllers.hpp"
@@ -11,6 +12,24 @@
 #include "pshield/models/scenario_io.hpp"
 
 namespace pshield::cli {
+
+namespace {
+// A name for the terminal: control characters shown as \xNN.
+std::string printable(const std::string& name) {
+  std::string out;
+  for (const char ch : name) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c < 0x20 || c == 0x7F) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02X", c);
+      out += buf;
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+}  // namespace
 
 void register_run(CLI::App& app, Common& common, Action& action) {
   struct Options {
@@ -131,6 +150,7 @@ void register_run(CLI::App& app, Common& common, Action& action) {
       double sum_steps = 0;
       int finished = 0;
       std::uint64_t collisions = 0;
+      std::string stuck;  // the first unfinished episode, for people
       ProgressLine progress(common.quiet || opts->json);
       for (int e = 0; e < opts->episodes; ++e) {
         progress.update("run", static_cast<std::uint64_t>(e), static_cast<std::uint64_t>(opts->episodes), "episodes");
@@ -152,6 +172,22 @@ void register_run(CLI::App& app, Common& common, Action& action) {
         sum_success += success;
         sum_dep += r.decision_seconds;
         collisions += r.collisions;
+        if (!r.steps && stuck.empty()) {
+          // The first unfinished episode: who never arrived, and where.
+          const Grid& g = scenario.grid();
+          std::size_t count = 0;
+          for (std::size_t i = 0; i < r.success.size(); ++i) {
+            if (r.success[i]) continue;
+            if (++count <= 5) {
+              stuck += (count > 1 ? ", " : "") + printable(scenario.agents()[i].name) + " at " +
+                       to_string(g.coord(r.final_cells[i]));
+            }
+          }
+          if (count > 5) stuck += " and " + std::to_string(count - 5) + " more";
+          stuck = "seed " + std::to_string(opts->seed + static_cast<std::uint64_t>(e)) + ": " + std::to_string(count) +
+                  (count == 1 ? " agent" : " agents") + " never reached " + (count == 1 ? "its goal" : "their goals") +
+                  " within max_steps " + std::to_string(scenario.episode().max_steps) + ": " + stuck;
+        }
         if (r.steps) {
           sum_steps += *r.steps;
           ++finished;
@@ -189,6 +225,9 @@ void register_run(CLI::App& app, Common& common, Action& action) {
                     mean["return"].get<double>(),
                     mean["steps"].is_null() ? "inf" : std::to_string(mean["steps"].get<double>()).c_str(),
                     mean["success"].get<double>(), mean["collisions"].get<double>(), t_pre, sum_dep / n);
+        if (!stuck.empty())
+          std::printf("  %d of %d episodes unfinished; first, %s\n", opts->episodes - finished, opts->episodes,
+                      stuck.c_str());
       }
       return kExitOk;
     };

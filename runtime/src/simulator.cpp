@@ -186,6 +186,7 @@ Episode run_episode(const Shield& shield, Controller& controller, const EpisodeO
   if (all_done()) res.steps = t;
   res.success.resize(n);
   for (std::size_t i = 0; i < n; ++i) res.success[i] = agent_done(sc, s, i);
+  res.final_cells = s.positions;
   if (options.record_trace) {
     nlohmann::ordered_json final_pos = nlohmann::ordered_json::array();
     for (Cell c : s.positions) final_pos.push_back(xy(g, c));

@@ -174,6 +174,15 @@ run 2 export "$src"/examples/exp2-symmetric.json --format dot --max-states 100 &
 run 0 export "$bad" --format promela -o "$tmp/m.pml" --quiet && grep -q 'assert' "$tmp/m.pml" || fail "promela export"
 run 2 export "$bad" --format xml
 
+# run: ours by default; a stuck run says who never arrived and where
+run 0 run "$src"/examples/exp1-narrow-corridor.json --episodes 1 --json
+grep -q '"method": "ours"' "$tmp/out" || fail "run: the default method is not ours"
+run 0 run "$src"/examples/exp2-symmetric.json --method mis --episodes 2
+grep -q '2 of 2 episodes unfinished; first, seed 1: 4 agents never reached their goals within max_steps 200: west at \[5, 6\]' "$tmp/out" ||
+  fail "run: a stuck run does not say who never arrived: $(tail -2 "$tmp/out")"
+run 0 run "$src"/examples/exp1-narrow-corridor.json --episodes 2
+grep -q 'unfinished' "$tmp/out" && fail "run: a finished run reports unfinished episodes"
+
 # run: a summary per episode and the means; --json is one object; same seed, same trace
 run 0 run "$src"/examples/exp1-narrow-corridor.json --method mis --episodes 2 --json
 "$py" - "$tmp/out" <<'PY' || fail "run --json"

@@ -74,6 +74,7 @@ struct EpisodeResult {
   double total_return = 0;
   std::optional<int> steps;         // until all done; none when max_steps was reached
   std::vector<bool> success;        // per agent
+  std::vector<Cell> final_cells;    // per agent: where it stood at the end
   std::uint64_t collisions = 0;     // vertex conflicts and swaps attempted
   std::uint64_t unsafe_moves = 0;   // attempted moves into walls or hazards
   std::uint64_t interventions = 0;  // proposals the shield replaced by stay
