@@ -36,6 +36,16 @@ std::optional<Parked> parked_from_string(std::string_view s) noexcept {
   return std::nullopt;
 }
 
+std::string_view to_string(Rule r) noexcept {
+  return r == Rule::precedence ? "precedence" : "paper";
+}
+
+std::optional<Rule> rule_from_string(std::string_view s) noexcept {
+  if (s == "paper") return Rule::paper;
+  if (s == "precedence") return Rule::precedence;
+  return std::nullopt;
+}
+
 Scenario::Scenario(std::string name, Grid grid, std::vector<AgentSpec> agents, std::vector<Coin> coins, Rewards rewards,
                    EpisodeSettings episode, Horizons horizons, ShieldSpec shield, MapSource map_source,
                    const Locator& locate)

@@ -427,13 +427,15 @@ Scenario parse_scenario(std::string_view text, const std::string& file, const st
   Horizons horizons;
   ShieldSpec shield;
   if (const json* sh = Reader::optional(doc, "shield")) {
-    r.expect_object(*sh, "/shield", {"k_stat", "k_dyna", "parked"});
+    r.expect_object(*sh, "/shield", {"k_stat", "k_dyna", "parked", "rule"});
     if (const json* k = Reader::optional(*sh, "k_stat"))
       horizons.stat = static_cast<int>(r.integer(*k, "/shield/k_stat", 1, Horizons::kMax));
     if (const json* k = Reader::optional(*sh, "k_dyna"))
       horizons.dyna = static_cast<int>(r.integer(*k, "/shield/k_dyna", 1, Horizons::kMax));
     if (const json* p = Reader::optional(*sh, "parked"))
       shield.parked = *parked_from_string(r.choice(*p, "/shield/parked", {"static", "mobile"}));
+    if (const json* p = Reader::optional(*sh, "rule"))
+      shield.rule = *rule_from_string(r.choice(*p, "/shield/rule", {"paper", "precedence"}));
   }
 
   // Semantic errors come out of the Scenario constructor with pointers; name
@@ -496,7 +498,8 @@ nlohmann::ordered_json scenario_to_json(const Scenario& s, MapStyle style) {
                     {"collision", r.collision}, {"obstacle", r.obstacle}, {"wrong_coin", r.wrong_coin}};
   out["episode"] = {{"max_steps", s.episode().max_steps}, {"on_done", to_string(s.episode().on_done)}};
   out["shield"] = {
-      {"k_stat", s.horizons().stat}, {"k_dyna", s.horizons().dyna}, {"parked", to_string(s.shield().parked)}};
+      {"k_stat", s.horizons().stat}, {"k_dyna", s.horizons().dyna}, {"parked", to_string(s.shield().parked)},
+                   {"rule", to_string(s.shield().rule)}};
   return out;
 }
 

@@ -4,6 +4,18 @@
 
 namespace pshield {
 
+int direction_rank(Delta d) noexcept {
+  if (d.dy == 0 && d.dx == 1) return 8;   // E, right
+  if (d.dx == 0 && d.dy == 1) return 7;   // S, down
+  if (d.dy == 0 && d.dx == -1) return 6;  // W, left
+  if (d.dx == 0 && d.dy == -1) return 5;  // N, up
+  if (d.dx == 1 && d.dy == 1) return 4;   // SE, down_right
+  if (d.dx == -1 && d.dy == 1) return 3;  // SW, down_left
+  if (d.dx == -1 && d.dy == -1) return 2; // NW, up_left
+  if (d.dx == 1 && d.dy == -1) return 1;  // NE, up_right
+  return 0;
+}
+
 Shield::Shield(Scenario scenario, ShieldOptions options) : scenario_(std::move(scenario)), options_(options) {}
 
 Shield Shield::restricted_to(std::span<const std::size_t> agents) const {
@@ -45,6 +57,21 @@ bool Shield::in_assumed_reach(std::size_t neighbour, Cell p, Cell target) const 
   return std::any_of(m.moves().begin(), m.moves().end(), [&](Action b) { return m.step(g, p, b) == target; });
 }
 
+bool Shield::forbids(const Neighbour& n, Cell self, Cell target) const {
+  if (target == n.cell) return true;
+  if (n.parked) return false;
+  if (!in_assumed_reach(n.agent, n.cell, target)) return false;
+  if (scenario_.shield().rule == Rule::paper) return true;
+  // Rule precedence: both could enter target; the higher direction wins.
+  const Grid& g = scenario_.grid();
+  const Coord t = g.coord(target);
+  const Coord q = g.coord(n.cell);
+  const Coord p = g.coord(self);
+  const Delta theirs{static_cast<int>(t.x - q.x), static_cast<int>(t.y - q.y)};
+  const Delta mine{static_cast<int>(t.x - p.x), static_cast<int>(t.y - p.y)};
+  return direction_rank(theirs) > direction_rank(mine);
+}
+
 bool Shield::is_safe(const Observation& o, Action a) const {
   if (a == Action::stay) return true;
   const AgentSpec& me = scenario_.agents()[o.agent];
@@ -57,7 +84,7 @@ bool Shield::is_safe(const Observation& o, Action a) const {
     return false;
   }
   for (const Neighbour& n : o.neighbours) {
-    if (forbids(n, *target)) return false;
+    if (forbids(n, o.self, *target)) return false;
   }
   return true;
 }

@@ -105,7 +105,7 @@ class FlawedShield {
       const Cell t = *me.motion.step(sc.grid(), o.self, a);
       bool ok = true;
       for (const Neighbour& n : o.neighbours) {
-        const bool forbidden_by_real = real_.forbids(n, t);
+        const bool forbidden_by_real = real_.forbids(n, o.self, t);
         switch (flaw_) {
           case Flaw::ignores_staying_neighbour:
             ok = ok && (!forbidden_by_real || t == n.cell);

@@ -90,9 +90,18 @@ enum class Parked : std::uint8_t { static_, mobile };
 [[nodiscard]] std::string_view to_string(Parked p) noexcept;
 [[nodiscard]] std::optional<Parked> parked_from_string(std::string_view s) noexcept;
 
+// Which monitor rule the shields use (docs/semantics.md, "The precedence
+// rule"). paper: a mobile neighbour forbids its whole one-step reach.
+// precedence: it forbids its own cell, and a cell both could enter only when
+// its move into that cell has the higher direction rank.
+enum class Rule : std::uint8_t { paper, precedence };
+[[nodiscard]] std::string_view to_string(Rule r) noexcept;
+[[nodiscard]] std::optional<Rule> rule_from_string(std::string_view s) noexcept;
+
 // The shield settings of a scenario besides the horizons ("/shield").
 struct ShieldSpec {
   Parked parked = Parked::static_;
+  Rule rule = Rule::paper;
   friend bool operator==(const ShieldSpec&, const ShieldSpec&) = default;
 };
 

@@ -51,6 +51,17 @@ struct ShieldOptions {
   std::optional<MotionModel> assumed_neighbour_model;
 };
 
+// The fixed total order on the eight displacement vectors that the precedence
+// rule (docs/semantics.md, "The precedence rule") uses to decide which of two
+// agents may enter a cell both could enter: every orthogonal direction
+// outranks every diagonal one,
+//   E (right) 8 > S (down) 7 > W (left) 6 > N (up) 5 >
+//   SE (down_right) 4 > SW (down_left) 3 > NW (up_left) 2 > NE (up_right) 1,
+// and anything that is not a unit step (stay) has rank 0. Every agent
+// computes it from its own observation: its own direction t - p_i and the
+// neighbour's would-be direction t - p_j.
+[[nodiscard]] int direction_rank(Delta d) noexcept;
+
 // Bit a (static_cast<int>(Action)) is set when the action is allowed.
 using ActionMask = std::uint16_t;
 
@@ -64,8 +75,10 @@ class Shield {
   // o_i(s), written into buf; the result views buf. \pre agent i is on the grid.
   [[nodiscard]] Observation observe(std::size_t i, const JointState& s, ObservationBuffer& buf) const;
 
-  // varphi_i(o, a). A parked neighbour forbids only its own cell, any other
-  // neighbour every cell of its assumed one-step reach.
+  // varphi_i(o, a). A parked neighbour forbids only its own cell; any other
+  // neighbour, under rule paper, every cell of its assumed one-step reach,
+  // under rule precedence its own cell and the cells of its assumed reach
+  // that it would enter with a higher direction rank than agent i's move.
   [[nodiscard]] bool is_safe(const Observation& o, Action a) const;
   // phi_i(o, a): a when safe, stay otherwise.
   [[nodiscard]] Action filter(const Observation& o, Action proposal) const {
@@ -83,10 +96,11 @@ class Shield {
   // R_j(1 | p) as agent i assumes it for a mobile neighbour j: p and every
   // cell j can move to in one step.
   [[nodiscard]] bool in_assumed_reach(std::size_t neighbour, Cell p, Cell target) const;
-  // The cells a neighbour forbids: {p} when parked, else in_assumed_reach.
-  [[nodiscard]] bool forbids(const Neighbour& n, Cell target) const {
-    return n.parked ? target == n.cell : in_assumed_reach(n.agent, n.cell, target);
-  }
+  // Whether neighbour n forbids agent i, standing on self, to move to target:
+  // {p_j} when parked; else under rule paper in_assumed_reach, under rule
+  // precedence p_j, and a cell t != p_j of the assumed reach when
+  // direction_rank(t - p_j) > direction_rank(t - self).
+  [[nodiscard]] bool forbids(const Neighbour& n, Cell self, Cell target) const;
 
  private:
   Scenario scenario_;
