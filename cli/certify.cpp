@@ -25,6 +25,7 @@ void register_certify(CLI::App& app, Common& common, Action& action) {
     bool json = false;
     std::uint64_t performance_seed = 1;
     std::string parked;
+    std::string rule;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand("certify",
@@ -53,10 +54,12 @@ void register_certify(CLI::App& app, Common& common, Action& action) {
   sub->add_option("--performance-seed", opts->performance_seed, "Seed of the first evidence episode")
       ->capture_default_str();
   add_parked_option(*sub, opts->parked);
+  add_rule_option(*sub, opts->rule);
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
-      const Scenario scenario = with_parked_override(load_scenario(opts->scenario, common.search_path()), opts->parked);
+      const Scenario scenario = with_rule_override(
+          with_parked_override(load_scenario(opts->scenario, common.search_path()), opts->parked), opts->rule);
       const Shield shield(scenario);
       CertifyOptions options;
       options.method = opts->method == "exhaustive"      ? CertifyOptions::Choice::exhaustive
@@ -127,6 +130,7 @@ void register_check_cert(CLI::App& app, Common& common, Action& action) {
     std::string scenario;
     bool json = false;
     std::string parked;
+    std::string rule;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand("check-cert",
@@ -136,12 +140,14 @@ void register_check_cert(CLI::App& app, Common& common, Action& action) {
   sub->add_option("scenario", opts->scenario, "Scenario file (.json)")->required();
   sub->add_flag("--json", opts->json, "Print one JSON object: ok and the problems found");
   add_parked_option(*sub, opts->parked);
+  add_rule_option(*sub, opts->rule);
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
-      // With the same --parked as certify was given (the option is in the
-      // scenario digest and in semantics.options.parked).
-      const Scenario scenario = with_parked_override(load_scenario(opts->scenario, common.search_path()), opts->parked);
+      // With the same --parked and --rule as certify was given (the options
+      // are in the scenario digest and in semantics.options).
+      const Scenario scenario = with_rule_override(
+          with_parked_override(load_scenario(opts->scenario, common.search_path()), opts->parked), opts->rule);
       const nlohmann::json cert = parse_json_text(read_text_file(opts->cert), opts->cert);
       CertificateCheck check = check_certificate(cert, scenario, opts->cert);
       if (cert.is_object() && cert.contains("performance")) {

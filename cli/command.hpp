@@ -35,6 +35,11 @@ void add_common_options(CLI::App& sub, Common& common);
 void add_parked_option(CLI::App& sub, std::string& parked);
 [[nodiscard]] Scenario with_parked_override(const Scenario& scenario, const std::string& parked);
 
+// --rule paper|precedence: overrides the scenario's shield.rule (empty: keep
+// it). Like --parked, it is part of the scenario and of its digest.
+void add_rule_option(CLI::App& sub, std::string& rule);
+[[nodiscard]] Scenario with_rule_override(const Scenario& scenario, const std::string& rule);
+
 // Writes text to the file, or to stdout when the path is empty; throws
 // pshield.io.E001 when the file cannot be written.
 void write_output(const std::string& path, const std::string& text);

@@ -19,6 +19,7 @@ void register_export(CLI::App& app, Common& common, Action& action) {
     std::string initial = "given";
     std::size_t max_states = 20000;
     std::string parked;
+    std::string rule;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand("export",
@@ -38,10 +39,12 @@ void register_export(CLI::App& app, Common& common, Action& action) {
       ->check(CLI::IsMember({"given", "all"}))
       ->capture_default_str();
   add_parked_option(*sub, opts->parked);
+  add_rule_option(*sub, opts->rule);
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
-      const Scenario scenario = with_parked_override(load_scenario(opts->scenario, common.search_path()), opts->parked);
+      const Scenario scenario = with_rule_override(
+          with_parked_override(load_scenario(opts->scenario, common.search_path()), opts->parked), opts->rule);
       const Shield shield(scenario);
       const Initial initial = opts->initial == "all" ? Initial::all : Initial::given;
       std::string text;

@@ -36,6 +36,22 @@ Scenario with_parked_override(const Scenario& scenario, const std::string& parke
   return scenario.with_shield(spec);
 }
 
+void add_rule_option(CLI::App& sub, std::string& rule) {
+  sub.add_option("--rule", rule,
+                 "The shields' monitor rule for neighbours at work: paper (a neighbour forbids its whole one-step "
+                 "reach) or precedence (its cell, and a cell both could enter only when its move there has the higher "
+                 "direction rank; needs sensing range >= 2); overrides the scenario's shield.rule, and so changes the "
+                 "scenario digest")
+      ->check(CLI::IsMember({"paper", "precedence"}));
+}
+
+Scenario with_rule_override(const Scenario& scenario, const std::string& rule) {
+  if (rule.empty()) return scenario;
+  ShieldSpec spec = scenario.shield();
+  spec.rule = *rule_from_string(rule);
+  return scenario.with_shield(spec);
+}
+
 void write_output(const std::string& path, const std::string& text) {
   if (path.empty()) {
     std::cout << text;

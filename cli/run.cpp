@@ -32,6 +32,7 @@ void register_run(CLI::App& app, Common& common, Action& action) {
     int k_dyna = -1;
     int threads = 1;
     std::string parked;
+    std::string rule;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand(
@@ -79,11 +80,12 @@ void register_run(CLI::App& app, Common& common, Action& action) {
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
   add_parked_option(*sub, opts->parked);
+  add_rule_option(*sub, opts->rule);
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
       const Scenario as_written = load_scenario(opts->scenario, common.search_path());
-      const Scenario scenario = with_parked_override(as_written, opts->parked);
+      const Scenario scenario = with_rule_override(with_parked_override(as_written, opts->parked), opts->rule);
       const Shield shield(scenario);
       std::optional<TrainedPolicy> policy;
       std::unique_ptr<Controller> controller;
@@ -92,8 +94,8 @@ void register_run(CLI::App& app, Common& common, Action& action) {
       const bool learned = opts->method != "greedy" && opts->method != "random";
       if (learned) {
         if (!opts->policy.empty()) {
-          // A policy belongs to the scenario file as written; --parked only
-          // changes how the shields treat finished agents.
+          // A policy belongs to the scenario file as written; --parked and
+          // --rule only change what the shields forbid.
           policy = load_policy(opts->policy, as_written, opts->threads);
           if ((policy->request.method == "iql") != (opts->method == "iql")) {
             throw Error(errc::policy_mismatch, {opts->policy, "/method", 0, 0},

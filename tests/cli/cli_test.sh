@@ -167,6 +167,48 @@ run 0 run "$parked" --method random --episodes 1 --json --parked mobile
 "$py" -c 'import json,sys; r=json.load(open(sys.argv[1])); assert r["mean"]["success"] < 1.0, r' "$tmp/out" ||
   fail "run --parked mobile: the goal beside the parked agent should be unreachable: $(head -c 300 "$tmp/out")"
 
+# --rule: precedence (the bay corridor's own) vs paper; recorded, in the
+# digest, checked by check-cert, and written into the Promela model
+bay="$src/tests/data/good/bay_corridor_precedence.json"
+run 0 certify "$bay" --method exhaustive -o "$tmp/rp.cert" --quiet --performance-episodes 0
+run 0 certify "$bay" --method exhaustive --rule paper -o "$tmp/rq.cert" --quiet --performance-episodes 0
+run 0 certify "$bay" --method exhaustive --rule precedence -o "$tmp/rp2.cert" --quiet --performance-episodes 0
+"$py" - "$tmp/rp.cert" "$tmp/rq.cert" "$tmp/rp2.cert" <<'PY' || fail "certify --rule: certificate content"
+import json, sys
+p, q, p2 = (json.load(open(f)) for f in sys.argv[1:])
+assert p["semantics"]["options"]["rule"] == "precedence", p["semantics"]
+assert q["semantics"]["options"]["rule"] == "paper", q["semantics"]
+assert p["verdict"] == "certified" and q["verdict"] == "certified"
+assert p["stats"]["states"] > q["stats"]["states"], (p["stats"]["states"], q["stats"]["states"])
+assert p["scenario"]["sha256"] != q["scenario"]["sha256"]
+assert p2["scenario"]["sha256"] == p["scenario"]["sha256"]
+PY
+run 0 check-cert "$tmp/rp.cert" "$bay"
+run 0 check-cert "$tmp/rq.cert" "$bay" --rule paper
+run 1 check-cert "$tmp/rq.cert" "$bay" && grep -q 'digest' "$tmp/err" || fail "check-cert: paper cert for a precedence scenario"
+"$py" - "$tmp/rp.cert" "$tmp/rp-edited.cert" <<'PY'
+import json, sys
+c = json.load(open(sys.argv[1]))
+c["semantics"]["options"]["rule"] = "paper"
+json.dump(c, open(sys.argv[2], "w"))
+PY
+run 1 check-cert "$tmp/rp-edited.cert" "$bay" && grep -q 'rule paper' "$tmp/err" ||
+  fail "check-cert accepted an edited rule option: $(cat "$tmp/err")"
+sed 's/"rule": "precedence"/"rule": "polite"/' "$tmp/rp.cert" >"$tmp/rp-junk.cert"
+run 2 check-cert "$tmp/rp-junk.cert" "$bay" && grep -q 'pshield.cert.E001' "$tmp/err" || fail "check-cert: bad rule value"
+run 2 certify "$bay" --rule polite
+for sub in certify run export check-cert; do
+  run 0 "$sub" --help && grep -q -- '--rule' "$tmp/out" || fail "$sub --help lacks --rule"
+done
+run 0 export "$bay" --format promela -o "$tmp/rp.pml" --quiet
+run 0 export "$bay" --format promela --rule paper -o "$tmp/rq.pml" --quiet
+grep -q 'RANK(' "$tmp/rp.pml" || fail "promela export (precedence) does not model the rank"
+if grep -q 'RANK(' "$tmp/rq.pml"; then fail "promela export (paper) models the rank"; fi
+run 0 run "$bay" --method random --episodes 1 --json
+run 0 run "$bay" --method random --episodes 1 --json --rule paper
+"$py" -c 'import json,sys; r=json.load(open(sys.argv[1])); assert r["mean"]["success"] < 1.0, r' "$tmp/out" ||
+  fail "run --rule paper: the bay corridor should not be passable: $(head -c 300 "$tmp/out")"
+
 # export: the joint graph of a small instance, and a refusal for a big one
 run 0 export "$bad" --format graphml -o "$tmp/g.graphml" --quiet && grep -q '<graphml' "$tmp/g.graphml" || fail "graphml export"
 run 0 export "$bad" --format dot && grep -q '^digraph' "$tmp/out" || fail "dot export"

@@ -7,7 +7,9 @@
 # with a part of the shield deliberately broken must make SPIN report an
 # error on scenarios that pshield certifies, so that the comparison can fail.
 # Every case runs under both shield.parked options (--parked static, the
-# default, and mobile); on goal_beside_parked_agent the two must differ.
+# default, and mobile); on goal_beside_parked_agent the two must differ. The
+# precedence scenarios run under both shield.rule options too (--rule paper
+# and precedence); on bay_corridor_precedence the two must differ.
 # Needs spin, gcc and python3.
 # Usage: spin_crosscheck.sh PSHIELD_BINARY SOURCE_DIR
 set -u
@@ -33,13 +35,21 @@ scenarios=(
   "$src/tests/data/good/goal_beside_parked_agent.json"
   "$src/examples/exp1-narrow-corridor.json"
 )
+# Run under --rule paper and --rule precedence (the others keep their rule).
+precedence_scenarios=(
+  "$src/tests/data/good/two_agents_precedence.json"
+  "$src/tests/data/good/bay_corridor_precedence.json"
+  "$src/tests/data/good/diagonal_agents_eight_connected.json"
+  "$src/tests/data/good/mixed_motion_pair_collides.json"
+)
 # Joint index spaces beyond this are left out (pan needs about 100 bytes a state).
 max_index_space=20000000
 
-# pshield_check DIR SCENARIO INITIAL [PARKED]: sets ps_verdict, ps_states, ps_space, ps_agents, ps_kind.
+# pshield_check DIR SCENARIO INITIAL [PARKED [RULE...]]: sets ps_verdict, ps_states, ps_space, ps_agents, ps_kind.
 pshield_check() {
   local dir=$1 scen=$2 init=$3 parked=${4:-static}
-  "$bin" certify "$scen" --method exhaustive --initial "$init" --parked "$parked" --performance-episodes 0 \
+  shift 4 2>/dev/null || shift $#
+  "$bin" certify "$scen" --method exhaustive --initial "$init" --parked "$parked" "$@" --performance-episodes 0 \
     -o "$dir/cert.json" --quiet 2>"$dir/certify.err"
   local rc=$?
   case $rc in
@@ -93,15 +103,22 @@ spin_check() {
 printf '%-44s %-6s %-10s %10s %-10s %10s\n' scenario W_0 pshield states spin stored
 case_no=0
 declare -A states_of
-for scen in "${scenarios[@]}"; do
- for parked in static mobile; do
-  name="$(basename "$scen" .json) [$parked]"
+cases=()
+for scen in "${scenarios[@]}"; do cases+=("$scen|static|" "$scen|mobile|"); done
+for scen in "${precedence_scenarios[@]}"; do
+  for rule in paper precedence; do cases+=("$scen|static|$rule" "$scen|mobile|$rule"); done
+done
+for entry in "${cases[@]}"; do
+  IFS='|' read -r scen parked rule <<<"$entry"
+  rule_args=()
+  [ -n "$rule" ] && rule_args=(--rule "$rule")
+  name="$(basename "$scen" .json) [$parked${rule:+ $rule}]"
   for init in given all; do
     case_no=$((case_no + 1))
     dir="$tmp/$case_no"
     mkdir -p "$dir"
-    pshield_check "$dir" "$scen" "$init" "$parked"
-    states_of["$(basename "$scen" .json) $init $parked"]=$ps_states
+    pshield_check "$dir" "$scen" "$init" "$parked" "${rule_args[@]}"
+    states_of["$(basename "$scen" .json) $init $parked${rule:+ $rule}"]=$ps_states
     case $ps_verdict in certified | violated) ;; *)
       fail "$name ($init): pshield: $ps_verdict"
       continue
@@ -115,7 +132,8 @@ for scen in "${scenarios[@]}"; do
       echo "skip $name ($init): index space $ps_space"
       continue
     fi
-    if ! "$bin" export "$scen" --format promela --initial "$init" --parked "$parked" -o "$dir/model.pml" --quiet \
+    if ! "$bin" export "$scen" --format promela --initial "$init" --parked "$parked" "${rule_args[@]}" \
+      -o "$dir/model.pml" --quiet \
       2>"$dir/export.err"; then
       fail "$name ($init): export: $(head -c 300 "$dir/export.err")"
       continue
@@ -138,7 +156,6 @@ for scen in "${scenarios[@]}"; do
       [ "$sp_states" -eq "$want" ] || fail "$name ($init): pan stored $sp_states states, expected $want (pshield: $ps_states)"
     fi
   done
- done
 done
 # The option must matter where a goal lies beside a parked agent (7 states
 # from the given start under static, 3 under mobile; tests/verify/parked_test).
@@ -146,6 +163,14 @@ s_static=${states_of["goal_beside_parked_agent given static"]:-?}
 s_mobile=${states_of["goal_beside_parked_agent given mobile"]:-?}
 if [ "$s_static" != 7 ] || [ "$s_mobile" != 3 ]; then
   fail "goal_beside_parked_agent (given): static $s_static states, mobile $s_mobile; expected 7 and 3"
+fi
+
+# The rule must matter in the bay corridor: "through" passes the bay only
+# under precedence, so more states are reachable (tests/verify/precedence_test).
+s_prec=${states_of["bay_corridor_precedence given static precedence"]:-?}
+s_paper=${states_of["bay_corridor_precedence given static paper"]:-?}
+if ! [[ $s_prec =~ ^[0-9]+$ && $s_paper =~ ^[0-9]+$ ]] || [ "$s_prec" -le "$s_paper" ]; then
+  fail "bay_corridor_precedence (given): precedence $s_prec states, paper $s_paper; expected more under precedence"
 fi
 
 # Mutation controls: each sed breaks one part of the exported shield; pshield
@@ -179,6 +204,15 @@ mutant reach-without-self "$src/examples/exp1-narrow-corridor.json" \
 #    walks into the parked agent.
 mutant parked-forbids-nothing "$src/tests/data/good/goal_beside_parked_agent.json" \
   's/\(DONE([0-9]+) -> \(tx\[[0-9]+\] == px\[[0-9]+\] && ty\[[0-9]+\] == py\[[0-9]+\]\) :/(DONE\1 -> 0 :/g'
+# 4. Precedence, the rank comparison inverted for the first agent only (its
+#    block comes first in the model): it enters a shared cell when it ranks
+#    lower, and meets the other there.
+mutant precedence-rank-inverted-first "$src/tests/data/good/two_agents_precedence.json" \
+  '0,/> RANK\(DX\(prop\[0\]\)/s//< RANK(DX(prop[0])/'
+# 5. Precedence without the neighbour's own cell: a neighbour that stays is
+#    not in the way.
+mutant precedence-enters-cell "$src/tests/data/good/two_agents_precedence.json" \
+  's/\(\(\(tx\[([0-9]+)\] == px\[[0-9]+\] && ty\[[0-9]+\] == py\[[0-9]+\]\) \|\| /((0 || /g'
 if [ "$failures" -ne 0 ]; then
   echo "$failures failure(s)"
   exit 1

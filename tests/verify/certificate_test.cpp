@@ -127,6 +127,37 @@ TEST(Certificate, RecordsAndChecksTheParkedOption) {
   EXPECT_FALSE(check_certificate(comp_edited, sc, "c.json").ok);
 }
 
+TEST(Certificate, RecordsAndChecksTheRuleOption) {
+  const Scenario prec = good("bay_corridor_precedence.json");
+  ShieldSpec spec = prec.shield();
+  spec.rule = Rule::paper;
+  const Scenario paper = prec.with_shield(spec);
+  const auto cp = certificate_for(prec, CertifyOptions::Choice::exhaustive);
+  const auto cq = certificate_for(paper, CertifyOptions::Choice::exhaustive);
+  EXPECT_EQ(cp["semantics"]["options"]["rule"], "precedence");
+  EXPECT_EQ(cq["semantics"]["options"]["rule"], "paper");
+  EXPECT_EQ(cp["verdict"], "certified");
+  EXPECT_EQ(cq["verdict"], "certified");
+  EXPECT_GT(cp["stats"]["states"].get<std::uint64_t>(), cq["stats"]["states"].get<std::uint64_t>());
+  EXPECT_TRUE(check_certificate(cp, prec, "p.json").ok);
+  EXPECT_TRUE(check_certificate(cq, paper, "q.json").ok);
+  EXPECT_FALSE(check_certificate(cq, prec, "q.json").ok);  // another digest
+  auto edited = cp;
+  edited["semantics"]["options"]["rule"] = "paper";
+  const auto check = check_certificate(edited, prec, "e.json");
+  EXPECT_FALSE(check.ok);
+  EXPECT_NE(std::find(check.problems.begin(), check.problems.end(),
+                      "the certificate says rule paper, the scenario says precedence"),
+            check.problems.end());
+  auto junk = cp;
+  junk["semantics"]["options"]["rule"] = "polite";
+  EXPECT_THROW((void)check_certificate(junk, prec, "j.json"), Error);
+  auto missing = cp;
+  missing["semantics"]["options"].erase("rule");
+  EXPECT_THROW((void)check_certificate(missing, prec, "m.json"), Error);
+  EXPECT_TRUE(check_certificate(certificate_for(prec, CertifyOptions::Choice::compositional), prec, "c.json").ok);
+}
+
 TEST(Certificate, ResourceSettingsInTheFileAreBounded) {
   const Scenario sc = good("two_agents_see_each_other.json");
   auto cert = certificate_for(sc, CertifyOptions::Choice::exhaustive);

@@ -18,6 +18,10 @@ enum class Flaw {
   forgets_hazards,            // believes every coin absent
   enters_parked_cell,         // a parked neighbour forbids nothing, not even its own cell
   parks_everyone,             // flags every observed neighbour parked, done or not
+  // Rule precedence (docs/semantics.md, "The precedence rule"):
+  precedence_inverted_first,  // agent 0 compares the ranks the wrong way round
+  precedence_enters_cell,     // a mobile neighbour's own cell is not forbidden
+  precedence_equal_ranks,     // all directions rank equal and a tie lets the mover go: both enter
 };
 
 inline std::string_view to_string(Flaw f) {
@@ -38,6 +42,12 @@ inline std::string_view to_string(Flaw f) {
       return "enters_parked_cell";
     case Flaw::parks_everyone:
       return "parks_everyone";
+    case Flaw::precedence_inverted_first:
+      return "precedence_inverted_first";
+    case Flaw::precedence_enters_cell:
+      return "precedence_enters_cell";
+    case Flaw::precedence_equal_ranks:
+      return "precedence_equal_ranks";
   }
   return "?";
 }
@@ -83,6 +93,10 @@ class FlawedShield {
   }
 
   ActionMask allowed(const Observation& o) const {
+    if (flaw_ == Flaw::precedence_inverted_first || flaw_ == Flaw::precedence_enters_cell ||
+        flaw_ == Flaw::precedence_equal_ranks) {
+      return flawed_precedence(o);
+    }
     if (flaw_ == Flaw::enters_parked_cell) {
       std::vector<Neighbour> mobile;
       for (const Neighbour& n : o.neighbours) {
@@ -124,6 +138,39 @@ class FlawedShield {
   }
 
  private:
+  // The precedence monitor written out again with one thing wrong.
+  ActionMask flawed_precedence(const Observation& o) const {
+    const Scenario& sc = scenario();
+    const Grid& g = sc.grid();
+    const AgentSpec& me = sc.agents()[o.agent];
+    const Observation alone{o.agent, o.self, {}, o.coin_believed};
+    const ActionMask free_moves = real_.allowed(alone);  // walls and hazards as the real shield has them
+    ActionMask mask = ActionMask{1} << static_cast<int>(Action::stay);
+    for (Action a : me.motion.moves()) {
+      const ActionMask bit = ActionMask{1} << static_cast<int>(a);
+      if ((free_moves & bit) == 0) continue;
+      const Cell t = *me.motion.step(g, o.self, a);
+      bool ok = true;
+      for (const Neighbour& n : o.neighbours) {
+        if (t == n.cell) {
+          ok = ok && flaw_ == Flaw::precedence_enters_cell && !n.parked;
+          continue;
+        }
+        if (n.parked || !real_.in_assumed_reach(n.agent, n.cell, t)) continue;
+        const Coord ct = g.coord(t);
+        const Coord cq = g.coord(n.cell);
+        const int theirs = direction_rank({static_cast<int>(ct.x - cq.x), static_cast<int>(ct.y - cq.y)});
+        const int mine = direction_rank(delta(a));
+        bool forbidden = theirs > mine;
+        if (flaw_ == Flaw::precedence_inverted_first && o.agent == 0) forbidden = theirs < mine;
+        if (flaw_ == Flaw::precedence_equal_ranks) forbidden = false;  // "not lower" for both: both go
+        ok = ok && !forbidden;
+      }
+      if (ok) mask = static_cast<ActionMask>(mask | bit);
+    }
+    return mask;
+  }
+
   Shield real_;
   Flaw flaw_;
 };

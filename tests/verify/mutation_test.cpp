@@ -77,7 +77,10 @@ INSTANTIATE_TEST_SUITE_P(
                       MutantCase{test::Flaw::off_by_one_range, "two_agents_see_each_other.json"},
                       MutantCase{test::Flaw::forgets_hazards, "coin_hazard_passage.json"},
                       MutantCase{test::Flaw::enters_parked_cell, "goal_beside_parked_agent.json"},
-                      MutantCase{test::Flaw::parks_everyone, "two_agents_see_each_other.json"}),
+                      MutantCase{test::Flaw::parks_everyone, "two_agents_see_each_other.json"},
+                      MutantCase{test::Flaw::precedence_inverted_first, "two_agents_precedence.json"},
+                      MutantCase{test::Flaw::precedence_enters_cell, "two_agents_precedence.json"},
+                      MutantCase{test::Flaw::precedence_equal_ranks, "two_agents_precedence.json"}),
     [](const auto& param_info) { return std::string(to_string(param_info.param.flaw)); });
 
 }  // namespace

@@ -141,6 +141,7 @@ ojson make_certificate(const Shield& shield, const CertifyOptions& options, cons
                     {"options",
                      {{"on_done", to_string(sc.episode().on_done)},
                       {"parked", to_string(sc.shield().parked)},
+                      {"rule", to_string(sc.shield().rule)},
                       {"assumed_neighbour_model", shield.options().assumed_neighbour_model
                                                       ? std::string(shield.options().assumed_neighbour_model->name())
                                                       : std::string("declared")},
@@ -271,6 +272,14 @@ CertificateCheck check_certificate(const json& cert, const Scenario& sc, const s
   if (parked != to_string(sc.shield().parked)) {
     problem("the certificate says parked " + parked + ", the scenario says " +
             std::string(to_string(sc.shield().parked)));
+  }
+  // So is the monitor rule (paper or precedence).
+  const std::string rule = str(field(opts, "rule", file, "/semantics/options"), "/semantics/options/rule");
+  if (!rule_from_string(rule)) {
+    throw Error(errc::cert_malformed, {file, "/semantics/options/rule", 0, 0}, "paper or precedence, not " + rule);
+  }
+  if (rule != to_string(sc.shield().rule)) {
+    problem("the certificate says rule " + rule + ", the scenario says " + std::string(to_string(sc.shield().rule)));
   }
   const Shield shield(sc, shield_options);
 

@@ -127,6 +127,8 @@ class PromelaWriter {
     return shield_.options().assumed_neighbour_model.value_or(sc_.agents()[j].motion);
   }
 
+  [[nodiscard]] bool precedence() const { return sc_.shield().rule == Rule::precedence; }
+
   [[nodiscard]] std::vector<std::size_t> hazard_coins(std::size_t i) const {
     std::vector<std::size_t> out;
     for (std::size_t k = 0; k < sc_.coins().size(); ++k) {
@@ -168,6 +170,12 @@ class PromelaWriter {
                 std::string(to_string(sc_.shield().parked)) + "\"" +
                 (sc_.parks_done_agents() ? ": a done agent is a parked neighbour, it forbids only its own cell."
                                          : ": every observed agent forbids its whole one-step reach."));
+    if (precedence()) {
+      line(0, " * rule \"precedence\" (docs/semantics.md \"The precedence rule\"): an observed agent at work forbids its");
+      line(0, " * own cell, and a cell of its one-step reach only when its move into it has the higher RANK.");
+    } else {
+      line(0, " * rule \"paper\": an observed agent at work forbids its whole one-step reach.");
+    }
     line(0, " *");
     if (initial_ == Initial::given) {
       line(0, " * W_0: the scenario's start configuration (initial \"given\").");
@@ -209,7 +217,19 @@ class PromelaWriter {
   }
 
   // The actions, metrics, legal moves and one-step reach: the same for every scenario.
-  void action_section() { out_ += kPrelude; }
+  void action_section() {
+    out_ += kPrelude;
+    if (precedence()) {
+      // pshield::direction_rank (synth/shield.hpp).
+      out_ +=
+          "/* ---- docs/semantics.md \"The precedence rule\": the direction rank, E > S > W > N > SE > SW > NW > NE;\n"
+          " * 0 for stay (pshield::direction_rank). ---- */\n"
+          "#define RANK(dx, dy) (((dx) == 1 && (dy) == 0) -> 8 : (((dx) == 0 && (dy) == 1) -> 7 : \\\n"
+          "                     (((dx) == -1 && (dy) == 0) -> 6 : (((dx) == 0 && (dy) == -1) -> 5 : \\\n"
+          "                     (((dx) == 1 && (dy) == 1) -> 4 : (((dx) == -1 && (dy) == 1) -> 3 : \\\n"
+          "                     (((dx) == -1 && (dy) == -1) -> 2 : (((dx) == 1 && (dy) == -1) -> 1 : 0))))))))\n\n";
+    }
+  }
 
   void state_section() {
     const std::string N = str(static_cast<std::int64_t>(n_));
@@ -437,6 +457,10 @@ class PromelaWriter {
          "/* 2.: ... and t is not in R_j(1 | p_j) of any observed agent j (semantics.md \"Observation\": j is on the");
     line(in, " * grid and within distance " + str(me.sensing_range) + " of p_" + I + " in agent " + I +
                  "'s own metric; R_j under the model agent " + I + " assumes for j) */");
+    if (precedence()) {
+      line(in, "/* docs/semantics.md \"The precedence rule\": a neighbour j at work forbids p_j, and a cell t of");
+      line(in, " * R_j(1 | p_j) only when RANK(t - p_j) > RANK(t - p_i) (orthogonal before diagonal) */");
+    }
     if (sc_.parks_done_agents()) {
       line(in, "/* docs/semantics.md \"Parked neighbours\" (parked \"static\"): a neighbour j that is done (DONEj)");
       line(in, " * is parked, it only stays, and forbids only its own cell p_j */");
@@ -449,6 +473,13 @@ class PromelaWriter {
       if (vanish_) observed = idx("ongrid", j) + " && " + observed;
       std::string forbidden =
           reach(m) + "(" + idx("px", j) + ", " + idx("py", j) + ", " + idx("tx", i) + ", " + idx("ty", i) + ")";
+      if (precedence()) {
+        // docs/semantics.md "The precedence rule": p_j, or t in R_j(1 | p_j)
+        // entered by j with a higher rank than agent i's own move.
+        forbidden = "((" + idx("tx", i) + " == " + idx("px", j) + " && " + idx("ty", i) + " == " + idx("py", j) +
+                    ") || (" + forbidden + " && RANK(" + idx("tx", i) + " - " + idx("px", j) + ", " + idx("ty", i) +
+                    " - " + idx("py", j) + ") > RANK(DX(" + p + "), DY(" + p + "))))";
+      }
       if (sc_.parks_done_agents()) {
         forbidden = "(DONE" + std::to_string(j) + " -> (" + idx("tx", i) + " == " + idx("px", j) + " && " +
                     idx("ty", i) + " == " + idx("py", j) + ") : " + forbidden + ")";
