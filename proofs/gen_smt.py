@@ -159,6 +159,41 @@ def monitor_parked(a, parked, mobile=(), hazards=False):
     return f"(define-fun monitor{a.n} ((u Int) (v Int)) Bool\n  (or (and (= u 0) (= v 0))\n   (and {body})))\n"
 
 
+# The direction rank of the precedence rule (docs/semantics.md, "The
+# precedence rule"; pshield::direction_rank): E > S > W > N > SE > SW > NW > NE,
+# 0 for anything else. RANK_VARIANTS holds the negative controls' wrong ranks.
+RANK = """(define-fun rank ((u Int) (v Int)) Int
+  (ite (and (= u 1) (= v 0)) 8 (ite (and (= u 0) (= v 1)) 7 (ite (and (= u (- 1)) (= v 0)) 6
+  (ite (and (= u 0) (= v (- 1))) 5 (ite (and (= u 1) (= v 1)) 4 (ite (and (= u (- 1)) (= v 1)) 3
+  (ite (and (= u (- 1)) (= v (- 1))) 2 (ite (and (= u 1) (= v (- 1))) 1 0)))))))))
+"""
+RANK_VARIANTS = {
+    # every direction ranks equal: a tie lets both agents go
+    "equal": "(define-fun rank_alt ((u Int) (v Int)) Int 0)\n",
+    # the order reversed (what one agent computes in l5_negative_prec_inverted)
+    "inverted": "(define-fun rank_alt ((u Int) (v Int)) Int (ite (= (rank u v) 0) 0 (- 9 (rank u v))))\n",
+    # NW first, then the order of rank: a diagonal above the orthogonals
+    "diagonal_first": "(define-fun rank_alt ((u Int) (v Int)) Int\n"
+                      "  (ite (and (= u (- 1)) (= v (- 1))) 9 (rank u v)))\n",
+}
+
+
+def monitor_precedence(a, others, hazards=False, rank="rank"):
+    """varphi_a under rule precedence: an observed mobile neighbour b forbids
+    its own cell, and a cell t of R_b(1 | p_b) only when
+    rank(t - p_b) > rank(t - p_a) = rank(u, v)."""
+    parts = [f"(legal{a.n} u v)"]
+    if hazards:
+        parts.append(f"(not (hb{a.n} u v))")
+    for b in others:
+        t = f"(+ {a.x} u) (+ {a.y} v)"
+        parts.append(
+            f"(=> sees_{a.n}{b.n} (not (or (and (= (+ {a.x} u) {b.x}) (= (+ {a.y} v) {b.y}))\n"
+            f"      (and (reach{b.n} {t}) (> ({rank} (- (+ {a.x} u) {b.x}) (- (+ {a.y} v) {b.y})) ({rank} u v))))))")
+    body = "\n    ".join(parts)
+    return f"(define-fun monitor{a.n} ((u Int) (v Int)) Bool\n  (or (and (= u 0) (= v 0))\n   (and {body})))\n"
+
+
 def tx(a):
     return f"(+ {a.x} {a.u})"
 
@@ -203,14 +238,22 @@ def goal_block(expr):
     return f"; BEGIN NEGATED LEMMA\n(assert {expr})\n; END NEGATED LEMMA\n"
 
 
-def pair_file(header, a, b, condition, goal, negative):
+def pair_file(header, a, b, condition, goal, negative, rule="paper", ranks=("rank", "rank"), variant=None):
     text = comment(header) + PRELUDE
+    if rule == "precedence":
+        text += RANK
+        if variant:
+            text += RANK_VARIANTS[variant]
     text += declare_agent(a) + declare_agent(b)
     text += consistency(a, b)
     text += f"(assert (not (and (= {a.x} {b.x}) (= {a.y} {b.y})))) ; distinct cells\n"
     text += sees(a, b) + sees(b, a)
-    text += "; the pair premise: each agent observes only the other, no hazard believed present\n"
-    text += monitor(a, [b]) + monitor(b, [a])
+    if rule == "precedence":
+        text += "; the pair premise under rule precedence: each agent observes only the other, no hazard\n"
+        text += monitor_precedence(a, [b], rank=ranks[0]) + monitor_precedence(b, [a], rank=ranks[1])
+    else:
+        text += "; the pair premise: each agent observes only the other, no hazard believed present\n"
+        text += monitor(a, [b]) + monitor(b, [a])
     text += f"(assert (monitor{a.n} {a.u} {a.v}))\n(assert (monitor{b.n} {b.u} {b.v}))\n"
     text += f"(assert {condition}) ; CONDITION\n"
     text += goal_block(goal)
@@ -321,6 +364,85 @@ def build_pairs():
                 "step is not a swap."],
                "sat"),
         i, j, f"(and (= {i.r} 0) (= {j.r} 0))", crossing, True)
+    return files
+
+
+def cond_p(a, b):
+    """The sensing condition P(a, b) of Lemma 5p: both ranges at least 2."""
+    return f"(and (>= {a.r} 2) (>= {b.r} 2))"
+
+
+def build_precedence():
+    files = {}
+    crossing_note = "(Lemma 7p: so are diagonal crossings, with max(ri, rj) >= 1.)"
+    for (mi, mj), label in ((("4", "4"), "4conn"), (("8", "8"), "8conn"), (("4", "8"), "mixed")):
+        i, j = Agent("i", mi), Agent("j", mj)
+        models = f"both {mi}-connected" if mi == mj else "a 4-connected i with an 8-connected j"
+        for kind, goal in (("vertex", vertex(i, j)), ("swap", swap(i, j))):
+            stem = f"l5_prec_{label}_{kind}"
+            files[stem] = pair_file(
+                header(stem, f"THEOREM.md Lemma 5p (precedence rule, sensing condition), {models}",
+                       ["Claim: under rule precedence (a mobile neighbour forbids its own cell, and a",
+                        "cell both could enter only when its own move there has the higher rank),",
+                        "two shielded agents, each observing only the other and believing no hazard",
+                        f"present, with ri >= 2 and rj >= 2, never make a {kind}" +
+                        (" conflict." if kind == "vertex" else "."),
+                        "This is half of the pair premise of Lemma 4 under the precedence rule."],
+                       "unsat"),
+                i, j, cond_p(i, j), goal, False, rule="precedence")
+        for tag, cond, why in (
+            ("rho21", f"(and (= {i.r} 2) (= {j.r} 1))",
+             "j, two cells away and lower-ranked, does not see i; i sees j and outranks it"),
+            ("rho12", f"(and (= {i.r} 1) (= {j.r} 2))", "the same with the roles exchanged"),
+        ):
+            stem = f"l5_negative_prec_{label}_{tag}"
+            files[stem] = pair_file(
+                header(stem, f"negative control for l5_prec_{label}_vertex, THEOREM.md Proposition 6p",
+                       [f"The query of l5_prec_{label}_vertex with the condition replaced by {cond}:",
+                        f"a vertex conflict exists ({why}). The paper rule is safe at these",
+                        "ranges (Lemma 5); the precedence rule needs both ranges >= 2."],
+                       "sat"),
+                i, j, cond, vertex(i, j), True, rule="precedence")
+    i, j = Agent("i", "sym"), Agent("j", "sym")
+    files["l5_prec_general"] = pair_file(
+        header("l5_prec_general", "THEOREM.md Lemma 5p (precedence rule), all model pairs at once",
+               ["Claim: under rule precedence, two shielded agents, each 4- or 8-connected",
+                "(Booleans ei, ej), each observing only the other, never make a vertex",
+                "conflict or a swap when ri >= 2 and rj >= 2."],
+               "unsat"),
+        i, j, cond_p(i, j), f"(or {vertex(i, j)} {swap(i, j)})", False, rule="precedence")
+    files["l7_prec_crossing"] = pair_file(
+        header("l7_prec_crossing", "THEOREM.md Lemma 7p (diagonal crossing under rule precedence)",
+               ["Claim: under rule precedence two shielded agents, each 4- or 8-connected, each",
+                "observing only the other, never meet at time 1/2 of a step (a swap or a",
+                "diagonal crossing) when max(ri, rj) >= 1: the competing move into each",
+                "target is orthogonal, and orthogonal directions outrank diagonal ones."],
+               "unsat"),
+        i, j, f"(>= (maxv {i.r} {j.r}) 1)", midpoint(i, j), False, rule="precedence")
+    for variant, what in (
+        ("equal", ["Both agents rank every direction equal (a tie lets the mover go): two agents",
+                   "that see each other both enter the cell between them, under ri, rj >= 2."]),
+        ("inverted", ["Agent j computes the order reversed (the two agents disagree on the rank):",
+                      "each thinks it outranks the other and both enter the cell, under ri, rj >= 2."]),
+    ):
+        stem = f"l5_negative_prec_{variant}_ranks"
+        files[stem] = pair_file(
+            header(stem, "negative control for l5_prec_general, THEOREM.md Lemma 5p",
+                   [f"The query of l5_prec_general with the rank changed: {what[0]}", *what[1:],
+                    "A vertex conflict exists: the rank must be one total order that both use."],
+                   "sat"),
+            i, j, cond_p(i, j), vertex(i, j), True, rule="precedence",
+            ranks=("rank_alt", "rank_alt") if variant == "equal" else ("rank", "rank_alt"), variant=variant)
+    i, j = Agent("i", "4"), Agent("j", "8")
+    files["l5_negative_prec_mixed_diagonal_first"] = pair_file(
+        header("l5_negative_prec_mixed_diagonal_first", "negative control for l5_prec_mixed_vertex, Lemma 5p",
+               ["The query of l5_prec_mixed_vertex with an order in which a diagonal (NW) outranks",
+                "the orthogonals, ri = rj = 2: the 4-connected i, lower-ranked than j's diagonal",
+                "move and 3 Manhattan steps away (pi = (0,0), pj = (2,1), target (1,0)), does not",
+                "see j. Orthogonal before diagonal is what makes ri >= 2 enough for i."],
+               "sat"),
+        i, j, f"(and (= {i.r} 2) (= {j.r} 2))", vertex(i, j), True, rule="precedence",
+        ranks=("rank_alt", "rank_alt"), variant="diagonal_first")
     return files
 
 
@@ -558,6 +680,7 @@ def build_all():
     files.update(build_pairs())
     files.update(build_parked())
     files["l4_step_three_agents_parked"] = build_step3_parked()
+    files.update(build_precedence())
     return files
 
 
