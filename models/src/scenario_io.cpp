@@ -497,8 +497,9 @@ nlohmann::ordered_json scenario_to_json(const Scenario& s, MapStyle style) {
   out["rewards"] = {{"goal", r.goal},           {"coin", r.coin},         {"step", r.step},
                     {"collision", r.collision}, {"obstacle", r.obstacle}, {"wrong_coin", r.wrong_coin}};
   out["episode"] = {{"max_steps", s.episode().max_steps}, {"on_done", to_string(s.episode().on_done)}};
-  out["shield"] = {
-      {"k_stat", s.horizons().stat}, {"k_dyna", s.horizons().dyna}, {"parked", to_string(s.shield().parked)},
+  out["shield"] = {{"k_stat", s.horizons().stat},
+                   {"k_dyna", s.horizons().dyna},
+                   {"parked", to_string(s.shield().parked)},
                    {"rule", to_string(s.shield().rule)}};
   return out;
 }

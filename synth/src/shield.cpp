@@ -5,14 +5,14 @@
 namespace pshield {
 
 int direction_rank(Delta d) noexcept {
-  if (d.dy == 0 && d.dx == 1) return 8;   // E, right
-  if (d.dx == 0 && d.dy == 1) return 7;   // S, down
-  if (d.dy == 0 && d.dx == -1) return 6;  // W, left
-  if (d.dx == 0 && d.dy == -1) return 5;  // N, up
-  if (d.dx == 1 && d.dy == 1) return 4;   // SE, down_right
-  if (d.dx == -1 && d.dy == 1) return 3;  // SW, down_left
-  if (d.dx == -1 && d.dy == -1) return 2; // NW, up_left
-  if (d.dx == 1 && d.dy == -1) return 1;  // NE, up_right
+  if (d.dy == 0 && d.dx == 1) return 8;    // E, right
+  if (d.dx == 0 && d.dy == 1) return 7;    // S, down
+  if (d.dy == 0 && d.dx == -1) return 6;   // W, left
+  if (d.dx == 0 && d.dy == -1) return 5;   // N, up
+  if (d.dx == 1 && d.dy == 1) return 4;    // SE, down_right
+  if (d.dx == -1 && d.dy == 1) return 3;   // SW, down_left
+  if (d.dx == -1 && d.dy == -1) return 2;  // NW, up_left
+  if (d.dx == 1 && d.dy == -1) return 1;   // NE, up_right
   return 0;
 }
 

@@ -62,8 +62,7 @@ int rank4(Pos d) {
   return 0;
 }
 
-BruteResult brute_force(const std::vector<std::string>& rows, const std::vector<BruteAgent>& agents,
-                        bool precedence) {
+BruteResult brute_force(const std::vector<std::string>& rows, const std::vector<BruteAgent>& agents, bool precedence) {
   const int h = static_cast<int>(rows.size());
   const int w = static_cast<int>(rows[0].size());
   auto free = [&](Pos p) {

@@ -171,7 +171,8 @@ class PromelaWriter {
                 (sc_.parks_done_agents() ? ": a done agent is a parked neighbour, it forbids only its own cell."
                                          : ": every observed agent forbids its whole one-step reach."));
     if (precedence()) {
-      line(0, " * rule \"precedence\" (docs/semantics.md \"The precedence rule\"): an observed agent at work forbids its");
+      line(0,
+           " * rule \"precedence\" (docs/semantics.md \"The precedence rule\"): an observed agent at work forbids its");
       line(0, " * own cell, and a cell of its one-step reach only when its move into it has the higher RANK.");
     } else {
       line(0, " * rule \"paper\": an observed agent at work forbids its whole one-step reach.");
