@@ -212,7 +212,7 @@ mutant precedence-rank-inverted-first "$src/tests/data/good/two_agents_precedenc
 # 5. Precedence without the neighbour's own cell: a neighbour that stays is
 #    not in the way.
 mutant precedence-enters-cell "$src/tests/data/good/two_agents_precedence.json" \
-  's/\(\(\(tx\[([0-9]+)\] == px\[[0-9]+\] && ty\[[0-9]+\] == py\[[0-9]+\]\) \|\| /((0 || /g'
+  's/\(\(tx\[[0-9]+\] == px\[[0-9]+\] && ty\[[0-9]+\] == py\[[0-9]+\]\) \|\| /(0 || /g'
 if [ "$failures" -ne 0 ]; then
   echo "$failures failure(s)"
   exit 1
