@@ -19,7 +19,9 @@
 // shielded, the shield monotone at every configuration checked, observe()
 // flagging a neighbour parked exactly when it is done and parks) are checked
 // too; when one fails, or a pair check fails, the verdict is inconclusive and
-// says why.
+// says why. The allowed moves come from the shield itself, so the check
+// covers either shield.rule ("paper" or "precedence") as deployed; the rule
+// only changes which sensing ranges pass (THEOREM.md, Lemmas 5 and 5p).
 
 #include <cstdint>
 #include <optional>
