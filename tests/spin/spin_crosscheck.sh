@@ -9,7 +9,9 @@
 # Every case runs under both shield.parked options (--parked static, the
 # default, and mobile); on goal_beside_parked_agent the two must differ. The
 # precedence scenarios run under both shield.rule options too (--rule paper
-# and precedence); on bay_corridor_precedence the two must differ.
+# and precedence); on bay_corridor_precedence the two must differ, and
+# diagonal_agents_eight_connected (ranges 1 and 2) is certified under paper
+# but violated under precedence, which needs range 2 for both agents.
 # Needs spin, gcc and python3.
 # Usage: spin_crosscheck.sh PSHIELD_BINARY SOURCE_DIR
 set -u

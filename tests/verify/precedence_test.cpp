@@ -286,6 +286,18 @@ TEST(Precedence, RangeOneForOneAgentIsACounterexample) {
   EXPECT_EQ(check_compositional(Shield(sc)).verdict, Verdict::certified);
 }
 
+TEST(Precedence, TheShippedRangeOneScenariosFailUnderPrecedence) {
+  // diagonal_agents_eight_connected has ranges (1, 2): fine for the paper
+  // rule (S), not for precedence (P); the SPIN cross-check agrees.
+  const Scenario diag = good("diagonal_agents_eight_connected.json");
+  EXPECT_EQ(check_exhaustive(Shield(diag), opts()).verdict, Verdict::certified);
+  EXPECT_EQ(check_exhaustive(Shield(with(diag, Rule::precedence)), opts()).verdict, Verdict::violated);
+  EXPECT_NE(check_compositional(Shield(with(diag, Rule::precedence))).verdict, Verdict::certified);
+  // With range 2 for both it is certified under precedence as well.
+  EXPECT_EQ(check_exhaustive(Shield(with(with_ranges(diag, 2, 2), Rule::precedence)), opts(Initial::all)).verdict,
+            Verdict::certified);
+}
+
 TEST(Precedence, EightConnectedAndMixedPairsWithRangeTwo) {
   // rho >= 2 for both agents suffices for every pair of motion models
   // (THEOREM.md, Lemma 5p), checked here on an open room from every start.
