@@ -33,7 +33,7 @@ Scenario with(const Scenario& sc, Parked p) {
 }
 
 // ---- An independent brute force: 4-connected goal agents, no coins,
-// on_done "stay", straight from SEMANTICS.md and docs/semantics.md. ----
+// on_done "stay", straight from docs/semantics.md. ----
 struct BruteAgent {
   int sx, sy, gx, gy, rho;
 };
