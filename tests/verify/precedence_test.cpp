@@ -218,6 +218,28 @@ TEST(Precedence, MasksBesideTheBayAndOneCellBehind) {
   EXPECT_FALSE(allows(prec, s, 1, Action::left));
 }
 
+TEST(Precedence, TheTwoArgumentForbidsIsTheConservativeWorstCase) {
+  const Scenario sc = good("bay_corridor_precedence.json");
+  const Grid& g = sc.grid();
+  for (const Rule rule : {Rule::paper, Rule::precedence}) {
+    const Shield sh(with(sc, rule));
+    for (Cell q = 0; q < g.cell_count(); ++q) {
+      if (!g.is_free(q)) continue;
+      for (const bool parked : {false, true}) {
+        const Neighbour n{1, q, parked};
+        for (Cell self = 0; self < g.cell_count(); ++self) {
+          if (!g.is_free(self) || self == q) continue;
+          for (Cell t = 0; t < g.cell_count(); ++t) {
+            if (!g.is_free(t)) continue;
+            if (sh.forbids(n, self, t)) EXPECT_TRUE(sh.forbids(n, t));
+            if (rule == Rule::paper) EXPECT_EQ(sh.forbids(n, self, t), sh.forbids(n, t));
+          }
+        }
+      }
+    }
+  }
+}
+
 TEST(Precedence, TheBayLetsOneAgentPassOnlyUnderPrecedence) {
   const Scenario sc = good("bay_corridor_precedence.json");
   const Shield prec(sc);

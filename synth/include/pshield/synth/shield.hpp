@@ -101,6 +101,13 @@ class Shield {
   // precedence p_j, and a cell t != p_j of the assumed reach when
   // direction_rank(t - p_j) > direction_rank(t - self).
   [[nodiscard]] bool forbids(const Neighbour& n, Cell self, Cell target) const;
+  // The cells a neighbour can forbid to anyone, whatever the rule and the
+  // mover's cell: {p_j} when parked, else in_assumed_reach (exactly what it
+  // forbids under rule paper). forbids(n, self, t) implies forbids(n, t), so
+  // this is the conservative worst case for callers that do not know self.
+  [[nodiscard]] bool forbids(const Neighbour& n, Cell target) const {
+    return n.parked ? target == n.cell : in_assumed_reach(n.agent, n.cell, target);
+  }
 
  private:
   Scenario scenario_;
