@@ -46,10 +46,10 @@ pshield_test_binary(pshield_floorplan_tests pshield::floorplan
 pshield_test_binary(pshield_verify_tests pshield::verify
   verify/certificate_test.cpp
   verify/compositional_test.cpp
+  verify/precedence_test.cpp
   verify/exhaustive_test.cpp
   verify/mutation_test.cpp
   verify/parked_test.cpp
-  verify/precedence_test.cpp
   verify/verify_prop.cpp
   verify/winning_graph_test.cpp)
 pshield_test_binary(pshield_render_tests pshield::render
