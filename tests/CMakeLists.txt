@@ -46,6 +46,7 @@ pshield_test_binary(pshield_floorplan_tests pshield::floorplan
 pshield_test_binary(pshield_verify_tests pshield::verify
   verify/certificate_test.cpp
   verify/compositional_test.cpp
+  verify/precedence_test.cpp
   verify/exhaustive_test.cpp
   verify/mutation_test.cpp
   verify/parked_test.cpp
