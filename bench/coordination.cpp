@@ -49,6 +49,7 @@ struct Config {
   std::vector<int> ranges{2};  // sensing ranges of the random sets
   std::uint64_t seed = 1;
   bool exact_pretrain = false;
+  Rule rule = Rule::paper;
   double decay = 0.7;
   int horizon = 0;    // best response horizon (0: the default)
   double block = -1;  // block penalty (< 0: the default)
@@ -102,10 +103,19 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
   std::exit(2);
 }
 
+// The scenario under another shield rule.
+Scenario with_rule(const Scenario& sc, Rule rule) {
+  ShieldSpec spec = sc.shield();
+  spec.rule = rule;
+  return Scenario(sc.name(), sc.grid(), {sc.agents().begin(), sc.agents().end()},
+                  {sc.coins().begin(), sc.coins().end()}, sc.rewards(), sc.episode(), sc.horizons(), spec,
+                  sc.map_source());
+}
+
 Tally run_set(const std::vector<Instance>& set, const std::string& method, const Config& cfg) {
   Tally t;
   for (const Instance& inst : set) {
-    const Shield shield(*inst.scenario);
+    const Shield shield(with_rule(*inst.scenario, cfg.rule));
     PretrainSettings ps;
     ps.seed = inst.seed;
     const PretrainedFleet fleet =
@@ -265,6 +275,8 @@ int main(int argc, char** argv) {
     } else if (a == "--r-shield") {
       cfg.penalty =
           value() == "collision" ? DynamicGameSettings::Penalty::collision : DynamicGameSettings::Penalty::paper;
+    } else if (a == "--rule") {
+      cfg.rule = value() == "precedence" ? Rule::precedence : Rule::paper;
     } else if (a == "--horizon") {
       cfg.horizon = std::stoi(value());
     } else if (a == "--block") {
