@@ -26,7 +26,8 @@ void register_train(CLI::App& app, Common& common, Action& action) {
       ->check(CLI::IsMember({"ours", "iql"}))
       ->capture_default_str();
   sub->add_option("--pretrain", opts->request.pretrain,
-                  "ours: auto (q-learning on maps of fewer than 1024 cells, exact with the walls on maps of 1024 cells or more), "
+                  "ours: auto (q-learning on maps of fewer than 1024 cells, exact with the walls on maps of 1024 cells "
+                  "or more), "
                   "q-learning (tabular, alpha 0.1, gamma 0.99) or exact (dynamic programming on the known model; "
                   "recomputed on load, so the file stays small)")
       ->check(CLI::IsMember({"auto", "q-learning", "exact"}))

@@ -308,7 +308,8 @@ Scenario with_max_steps(const Scenario& sc, int max_steps) {
   EpisodeSettings ep = sc.episode();
   ep.max_steps = std::min(ep.max_steps, max_steps);
   return Scenario(sc.name(), sc.grid(), {sc.agents().begin(), sc.agents().end()},
-                  {sc.coins().begin(), sc.coins().end()}, sc.rewards(), ep, sc.horizons(), sc.shield(), sc.map_source());
+                  {sc.coins().begin(), sc.coins().end()}, sc.rewards(), ep, sc.horizons(), sc.shield(),
+                  sc.map_source());
 }
 
 RC_GTEST_PROP(OptimalProp, MatchesBruteForceOnTinyScenarios, ()) {

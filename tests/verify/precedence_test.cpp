@@ -231,8 +231,12 @@ TEST(Precedence, TheTwoArgumentForbidsIsTheConservativeWorstCase) {
           if (!g.is_free(self) || self == q) continue;
           for (Cell t = 0; t < g.cell_count(); ++t) {
             if (!g.is_free(t)) continue;
-            if (sh.forbids(n, self, t)) EXPECT_TRUE(sh.forbids(n, t));
-            if (rule == Rule::paper) EXPECT_EQ(sh.forbids(n, self, t), sh.forbids(n, t));
+            if (sh.forbids(n, self, t)) {
+              EXPECT_TRUE(sh.forbids(n, t));
+            }
+            if (rule == Rule::paper) {
+              EXPECT_EQ(sh.forbids(n, self, t), sh.forbids(n, t));
+            }
           }
         }
       }
