@@ -22,12 +22,18 @@ inline std::string grouped(std::uint64_t v) {
 inline std::string fixed(double v, int decimals = 1) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  std::string s = buf;
+  const std::string s = buf;
   const std::size_t sign = s[0] == '-' ? 1 : 0;
   std::size_t end = s.find('.');
   if (end == std::string::npos) end = s.size();
-  for (std::size_t k = end; k > sign + 3; k -= 3) s.insert(k - 3, ",");
-  return s;
+  // Built by appending (an insert here trips GCC 12's -Wstringop-overflow at -O3).
+  std::string out = s.substr(0, sign);
+  for (std::size_t k = sign; k < end; ++k) {
+    if (k > sign && (end - k) % 3 == 0) out += ',';
+    out += s[k];
+  }
+  out += s.substr(end);
+  return out;
 }
 
 // Seconds with three significant digits ("0.0123 s", "4.56 s", "123 s").
