@@ -190,23 +190,6 @@ std::shared_ptr<const Scenario> headon(int range) {
                                           std::vector<Coin>{}, Rewards{}, EpisodeSettings{}, h);
 }
 
-int bfs_distance(const Grid& g, Cell from, Cell to) {
-  std::vector<int> d(g.cell_count(), -1);
-  std::vector<Cell> q{from};
-  d[from] = 0;
-  const MotionModel m;
-  for (std::size_t k = 0; k < q.size(); ++k) {
-    for (Action a : m.moves()) {
-      const auto t = m.step(g, q[k], a);
-      if (t && d[*t] < 0) {
-        d[*t] = d[q[k]] + 1;
-        q.push_back(*t);
-      }
-    }
-  }
-  return d[to];
-}
-
 // A random size x size instance: obstacles of the given density, agents with
 // distinct starts and goals, every start connected to its goal; seeded.
 std::optional<Instance> random_instance(int size, double density, std::size_t n, std::uint64_t seed, int range) {
@@ -229,7 +212,7 @@ std::optional<Instance> random_instance(int size, double density, std::size_t n,
       agents[i].sensing_range = range;
       agents[i].start = free[i];
       agents[i].task = GoalTask{free[n + i]};
-      const int d = bfs_distance(grid, free[i], free[n + i]);
+      const int d = bfs_distances(grid, MotionModel(), free[i])[free[n + i]];
       ok = d > 0;
       lb = std::max(lb, d);
     }

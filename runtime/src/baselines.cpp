@@ -77,18 +77,11 @@ std::size_t argmax_random_ties(std::span<const float> values, Rng& rng, float to
   return 0;
 }
 
-std::uint64_t agent_stream_seed(std::uint64_t seed, std::size_t agent) noexcept {
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (static_cast<std::uint64_t>(agent) + 1);
-  z = (z ^ (z >> 30U)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27U)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31U);
-}
-
 void DynaQController::reset(const Scenario& scenario, std::uint64_t seed) {
   scenario_ = &scenario;
   mis_.reset(scenario, seed);
   rngs_.clear();
-  for (std::size_t i = 0; i < scenario.agents().size(); ++i) rngs_.emplace_back(agent_stream_seed(seed, i));
+  for (std::size_t i = 0; i < scenario.agents().size(); ++i) rngs_.emplace_back(stream_seed(seed, i));
   replans_ = 0;
 }
 

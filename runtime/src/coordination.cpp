@@ -14,10 +14,7 @@ std::uint64_t priority_rank(std::string_view name, std::uint64_t epoch) noexcept
     h ^= static_cast<unsigned char>(ch);
     h *= 0x100000001B3ULL;
   }
-  std::uint64_t z = h + 0x9E3779B97F4A7C15ULL * (epoch + 1);
-  z = (z ^ (z >> 30U)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27U)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31U);
+  return stream_seed(h, epoch);
 }
 
 namespace {

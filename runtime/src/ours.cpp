@@ -36,14 +36,6 @@ void build_atlases(const Scenario& sc, int horizon, std::vector<std::unique_ptr<
   }
 }
 
-std::uint64_t agent_seed(std::uint64_t seed, std::size_t agent) {
-  // splitmix64 of (seed, agent): one independent stream per agent.
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (static_cast<std::uint64_t>(agent) + 1);
-  z = (z ^ (z >> 30U)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27U)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31U);
-}
-
 }  // namespace
 
 OursController::OursController(const Shield& shield, const PretrainedFleet& fleet, OursSettings settings)
@@ -56,7 +48,7 @@ void OursController::reset(const Scenario& scenario, std::uint64_t seed) {
   salt_ = seed;
   agents_.clear();
   agents_.resize(scenario.agents().size());
-  for (std::size_t i = 0; i < agents_.size(); ++i) agents_[i].rng.seed(agent_seed(seed, i));
+  for (std::size_t i = 0; i < agents_.size(); ++i) agents_[i].rng.seed(stream_seed(seed, i));
 }
 
 OursStats OursController::stats() const {
@@ -315,7 +307,7 @@ void DmpsController::reset(const Scenario& scenario, std::uint64_t seed) {
   known_.reset(scenario, seed);
   replans_.assign(scenario.agents().size(), 0);
   rngs_.clear();
-  for (std::size_t i = 0; i < scenario.agents().size(); ++i) rngs_.emplace_back(agent_stream_seed(seed, i));
+  for (std::size_t i = 0; i < scenario.agents().size(); ++i) rngs_.emplace_back(stream_seed(seed, i));
 }
 
 std::uint64_t DmpsController::replans() const {

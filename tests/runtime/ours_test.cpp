@@ -21,6 +21,21 @@ Scenario parse(const std::string& text) {
   return parse_scenario(text, "t.json", ".");
 }
 
+// Q^tr by Q-learning with the given seed, as the benchmarks pretrain.
+PretrainedFleet q_learned(const Scenario& sc, std::uint64_t seed) {
+  PretrainSettings pre;
+  pre.seed = seed;
+  return pretrain_fleet(sc, PretrainMethod::q_learning, pre);
+}
+
+// Ours at the scenario's horizons (k_stat, k_dyna).
+OursSettings at_horizons(const Scenario& sc) {
+  OursSettings os;
+  os.stat.horizon = sc.horizons().stat;
+  os.dyna.horizon = sc.horizons().dyna;
+  return os;
+}
+
 // A one-cell corridor with a passing bay two cells deep under its middle.
 // The shield forbids entering any cell a neighbour can reach in one step, so
 // a bay one cell deep lets nobody pass: the yielding agent must get two
@@ -43,12 +58,8 @@ BayRuns run_bay(ProtocolKind kind, DynamicGameSettings::Penalty penalty) {
   const Shield shield(sc);
   BayRuns out;
   for (std::uint64_t seed = 1; seed <= 100; ++seed) {
-    PretrainSettings pre;
-    pre.seed = seed;
-    const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::q_learning, pre);
-    OursSettings os;
-    os.stat.horizon = sc.horizons().stat;
-    os.dyna.horizon = sc.horizons().dyna;
+    const PretrainedFleet fleet = q_learned(sc, seed);
+    OursSettings os = at_horizons(sc);
     os.protocol_kind = kind;
     os.dyna.penalty = penalty;
     OursController ours(shield, fleet, os);
@@ -92,9 +103,7 @@ TEST(Protocol, TwoLaneHeadOnFinishesAtEverySensingRange) {
     int reached = 0;
     int steps = 0;
     for (std::uint64_t seed = 1; seed <= 20; ++seed) {
-      PretrainSettings pre;
-      pre.seed = seed;
-      const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::q_learning, pre);
+      const PretrainedFleet fleet = q_learned(sc, seed);
       OursController ours(shield, fleet, {});
       const Episode e = run_episode(shield, ours, {.seed = seed});
       EXPECT_EQ(e.result.collisions, 0u);
@@ -114,13 +123,8 @@ TEST(Protocol, EveryAgentFinishesThePaperScenarios) {
     const Scenario sc = load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / name, {});
     const Shield shield(sc);
     for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-      PretrainSettings pre;
-      pre.seed = seed;
-      const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::q_learning, pre);
-      OursSettings os;
-      os.stat.horizon = sc.horizons().stat;
-      os.dyna.horizon = sc.horizons().dyna;
-      OursController ours(shield, fleet, os);
+      const PretrainedFleet fleet = q_learned(sc, seed);
+      OursController ours(shield, fleet, at_horizons(sc));
       const Episode e = run_episode(shield, ours, {.seed = seed});
       EXPECT_TRUE(e.result.steps) << name << " seed " << seed;
       EXPECT_EQ(e.result.collisions, 0u);
@@ -137,9 +141,7 @@ TEST(Baselines, DmpsFinishesExpOneAndMisNever) {
   int dmps_finished = 0;
   int mis_finished = 0;
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
-    PretrainSettings pre;
-    pre.seed = seed;
-    const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::q_learning, pre);
+    const PretrainedFleet fleet = q_learned(sc, seed);
     DmpsController dmps(shield, fleet, sc.horizons().stat);
     const Episode d = run_episode(shield, dmps, {.seed = seed});
     EXPECT_EQ(d.result.collisions, 0u);

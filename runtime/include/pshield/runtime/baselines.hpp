@@ -81,8 +81,4 @@ class DynaQController final : public Controller {
   std::uint64_t replans_ = 0;
 };
 
-// One independent stream per agent from the episode's seed (splitmix64 of
-// seed and agent).
-[[nodiscard]] std::uint64_t agent_stream_seed(std::uint64_t seed, std::size_t agent) noexcept;
-
 }  // namespace pshield

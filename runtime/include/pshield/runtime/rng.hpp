@@ -11,6 +11,15 @@
 
 namespace pshield {
 
+// splitmix64 of (seed, k): the seed of the k-th independent stream derived
+// from one seed (per agent, per epoch).
+[[nodiscard]] constexpr std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t k) noexcept {
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (k + 1);
+  z = (z ^ (z >> 30U)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27U)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31U);
+}
+
 class Rng {
  public:
   using result_type = std::uint64_t;
