@@ -8,7 +8,8 @@
 //
 // Usage: pshield_coordination [--cases paper,headon,random] [--methods ours,mis,dynaq,dmps]
 //                             [--episodes 20] [--inits 45] [--ranges 2] [--seed 1] [--protocol priority|paper]
-//                             [--r-shield paper|collision] [--exact-pretrain]
+//                             [--r-shield paper|collision] [--rule paper|precedence]
+//                             [--actions paper|with_stay] [--exact-pretrain]
 
 #include <algorithm>
 #include <cstdio>
@@ -50,6 +51,7 @@ struct Config {
   std::uint64_t seed = 1;
   bool exact_pretrain = false;
   Rule rule = Rule::paper;
+  ActionSet actions = ActionSet::paper;
   double decay = 0.7;
   int horizon = 0;    // best response horizon (0: the default)
   double block = -1;  // block penalty (< 0: the default)
@@ -103,23 +105,22 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
   std::exit(2);
 }
 
-// The scenario under another shield rule.
-Scenario with_rule(const Scenario& sc, Rule rule) {
+// The scenario under the configured shield rule and action set.
+Scenario configured(const Scenario& sc, const Config& cfg) {
   ShieldSpec spec = sc.shield();
-  spec.rule = rule;
-  return Scenario(sc.name(), sc.grid(), {sc.agents().begin(), sc.agents().end()},
-                  {sc.coins().begin(), sc.coins().end()}, sc.rewards(), sc.episode(), sc.horizons(), spec,
-                  sc.map_source());
+  spec.rule = cfg.rule;
+  return sc.with_shield(spec).with_actions(cfg.actions);
 }
 
 Tally run_set(const std::vector<Instance>& set, const std::string& method, const Config& cfg) {
   Tally t;
   for (const Instance& inst : set) {
-    const Shield shield(with_rule(*inst.scenario, cfg.rule));
+    const Scenario sc = configured(*inst.scenario, cfg);
+    const Shield shield(sc);
     PretrainSettings ps;
     ps.seed = inst.seed;
     const PretrainedFleet fleet =
-        pretrain_fleet(*inst.scenario, cfg.exact_pretrain ? PretrainMethod::exact : PretrainMethod::q_learning, ps, 1);
+        pretrain_fleet(sc, cfg.exact_pretrain ? PretrainMethod::exact : PretrainMethod::q_learning, ps, 1);
     auto controller = make_controller(method, shield, fleet, cfg);
     const Episode ep = run_episode(shield, *controller, {.seed = inst.seed});
     const EpisodeResult& r = ep.result;
@@ -258,6 +259,8 @@ int main(int argc, char** argv) {
     } else if (a == "--r-shield") {
       cfg.penalty =
           value() == "collision" ? DynamicGameSettings::Penalty::collision : DynamicGameSettings::Penalty::paper;
+    } else if (a == "--actions") {
+      cfg.actions = value() == "with_stay" ? ActionSet::with_stay : ActionSet::paper;
     } else if (a == "--rule") {
       cfg.rule = value() == "precedence" ? Rule::precedence : Rule::paper;
     } else if (a == "--horizon") {
@@ -279,8 +282,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr,
                    "usage: pshield_coordination [--cases paper,headon,random] [--methods ours,...] "
                    "[--episodes N] [--inits N] [--ranges 2,4,6] [--seed S] [--protocol priority|paper] [--r-shield "
-                   "paper|collision] "
-                   "[--exact-pretrain]\n");
+                   "paper|collision] [--rule paper|precedence] [--actions paper|with_stay] [--exact-pretrain]\n");
       return 2;
     }
   }

@@ -41,6 +41,12 @@ void add_parked_option(CLI::App& sub, std::string& parked);
 void add_rule_option(CLI::App& sub, std::string& rule);
 [[nodiscard]] Scenario with_rule_override(const Scenario& scenario, const std::string& rule);
 
+// --actions paper|with_stay: overrides the scenario's episode.actions (empty:
+// keep it). It changes the policies' tables, not the shield; it is part of
+// the scenario and of its digest, so a policy is trained and run under one.
+void add_actions_option(CLI::App& sub, std::string& actions);
+[[nodiscard]] Scenario with_actions_override(const Scenario& scenario, const std::string& actions);
+
 // Writes text to the file, or to stdout when the path is empty; throws
 // pshield.io.E001 when the file cannot be written.
 void write_output(const std::string& path, const std::string& text);

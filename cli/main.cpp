@@ -52,6 +52,19 @@ Scenario with_rule_override(const Scenario& scenario, const std::string& rule) {
   return scenario.with_shield(spec);
 }
 
+void add_actions_option(CLI::App& sub, std::string& actions) {
+  sub.add_option("--actions", actions,
+                 "The actions policies choose among: paper (the motion model's moves; an agent stays only when its "
+                 "shield makes it) or with_stay (the moves and stay); overrides the scenario's episode.actions, and "
+                 "so changes the scenario digest (the shield is the same under both)")
+      ->check(CLI::IsMember({"paper", "with_stay"}));
+}
+
+Scenario with_actions_override(const Scenario& scenario, const std::string& actions) {
+  if (actions.empty()) return scenario;
+  return scenario.with_actions(*action_set_from_string(actions));
+}
+
 void write_output(const std::string& path, const std::string& text) {
   if (path.empty()) {
     std::cout << text;

@@ -46,6 +46,9 @@ void register_optimal(CLI::App& app, Common& common, Action& action) {
     std::uint64_t seed = 1;
     std::string pretrain = "auto";
     int threads = 1;
+    std::string parked;
+    std::string rule;
+    std::string actions;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand(
@@ -74,10 +77,16 @@ void register_optimal(CLI::App& app, Common& common, Action& action) {
   sub->add_option("--threads", opts->threads, "Threads for pretraining (the results do not depend on it)")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
+  add_parked_option(*sub, opts->parked);
+  add_rule_option(*sub, opts->rule);
+  add_actions_option(*sub, opts->actions);
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
-      const Scenario scenario = load_scenario(opts->scenario, common.search_path());
+      const Scenario scenario = with_actions_override(
+          with_rule_override(with_parked_override(load_scenario(opts->scenario, common.search_path()), opts->parked),
+                             opts->rule),
+          opts->actions);
       const Shield shield(scenario);
       const bool quiet = common.quiet || opts->json;
       OptimalResult opt;

@@ -258,7 +258,7 @@ TrainedPolicy load_policy(const std::string& file, const Scenario& scenario, int
     const std::string ptr = "/agents/" + std::to_string(i) + "/observations";
     const nlohmann::json& obs = need(agents[i], "observations", file, "/agents/" + std::to_string(i));
     if (!obs.is_array()) malformed(file, ptr, "is a list of [key, values] pairs");
-    const std::size_t moves = scenario.agents()[i].motion.moves().size();
+    const std::size_t moves = scenario.policy_actions(i).size();
     auto& table = iql.tables.emplace_back();
     for (std::size_t k = 0; k < obs.size(); ++k) {
       const std::string at = ptr + "/" + std::to_string(k);

@@ -51,6 +51,7 @@ void register_run(CLI::App& app, Common& common, Action& action) {
     int threads = 1;
     std::string parked;
     std::string rule;
+    std::string actions;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand(
@@ -101,10 +102,13 @@ void register_run(CLI::App& app, Common& common, Action& action) {
       ->capture_default_str();
   add_parked_option(*sub, opts->parked);
   add_rule_option(*sub, opts->rule);
+  add_actions_option(*sub, opts->actions);
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
-      const Scenario as_written = load_scenario(opts->scenario, common.search_path());
+      // --actions changes the tables, so a policy belongs to the scenario with it.
+      const Scenario as_written =
+          with_actions_override(load_scenario(opts->scenario, common.search_path()), opts->actions);
       const Scenario scenario = with_rule_override(with_parked_override(as_written, opts->parked), opts->rule);
       const Shield shield(scenario);
       std::optional<TrainedPolicy> policy;

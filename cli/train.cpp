@@ -14,6 +14,7 @@ void register_train(CLI::App& app, Common& common, Action& action) {
     std::string out;
     PolicyRequest request;
     bool json = false;
+    std::string actions;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand(
@@ -41,10 +42,12 @@ void register_train(CLI::App& app, Common& common, Action& action) {
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
   sub->add_flag("--json", opts->json, "Print one JSON summary on stdout");
+  add_actions_option(*sub, opts->actions);
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
-      const Scenario scenario = load_scenario(opts->scenario, common.search_path());
+      const Scenario scenario =
+          with_actions_override(load_scenario(opts->scenario, common.search_path()), opts->actions);
       ProgressLine progress(common.quiet || opts->json);
       const TrainedPolicy policy =
           train_policy(scenario, opts->request, [&progress](std::size_t done, std::size_t total, const char* unit) {

@@ -469,6 +469,29 @@ def build_l1():
     return text + "(check-sat)\n"
 
 
+def build_l1_negative_stay():
+    """The negative control of Remark 1s: a monitor that screens a proposed
+    stay like a move (its target, the agent's own cell, must lie in no
+    observed agent's reach) can refuse stay, so a policy that proposes stay
+    would not be safe by Lemma 1 (a) alone."""
+    text = build_l1()
+    text = text.replace("l1_backup.smt2: THEOREM.md Lemma 1 (backup action and single-agent safety).",
+                        "l1_negative_stay_screened.smt2: negative control for Remark 1s (THEOREM.md).\n"
+                        "; The monitor of l1_backup with stay screened like a move (no unconditional\n"
+                        "; first disjunct): then varphi_i(o, stay) can fail, so the action sets \"paper\"\n"
+                        "; and \"with_stay\" would differ. The comment of l1_backup follows.", 1)
+    text = text.replace("(define-fun monitori ((u Int) (v Int)) Bool\n  (or (and (= u 0) (= v 0))\n   (and ",
+                        "(define-fun monitori ((u Int) (v Int)) Bool\n  (or false\n   (and "
+                        "(or (and (= u 0) (= v 0)) (legali u v)) ", 1)
+    text = text.replace("(legali u v)) (legali u v)", "(legali u v))", 1)
+    # A believed hazard under i itself would refuse the screened stay too;
+    # rule it out so that only the neighbour's reach can be the reason.
+    text = text.replace("(assert (not (hsi 0 0))) ; i's cell is safe at s",
+                        "(assert (not (hsi 0 0))) ; i's cell is safe at s\n(assert (not (hbi 0 0)))", 1)
+    text = text.replace("Asserts the negation; expected answer: unsat.", "Expected answer: sat, with a model.")
+    return text + "(get-model)\n"
+
+
 def build_l2():
     i = Agent("i", "sym")
     nbrs = [Agent(str(k), "sym") for k in (1, 2, 3)]
@@ -675,7 +698,8 @@ def build_step3_parked():
 
 
 def build_all():
-    files = {"l1_backup": build_l1(), "l2_monotonicity": build_l2(), "l2_negative_reversed": build_l2_negative(),
+    files = {"l1_backup": build_l1(), "l1_negative_stay_screened": build_l1_negative_stay(),
+             "l2_monotonicity": build_l2(), "l2_negative_reversed": build_l2_negative(),
              "l4_step_three_agents": build_step3()}
     files.update(build_pairs())
     files.update(build_parked())

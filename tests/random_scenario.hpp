@@ -18,6 +18,9 @@ struct RandomLimits {
   int max_range = 5;
   bool all_shielded = false;
   bool allow_vanish = true;
+  // Draw shield.rule too (default: the paper's rule, which some properties'
+  // references model alone).
+  bool any_rule = false;
 };
 
 // A random valid scenario: agents and coins on free cells of one component,
@@ -77,9 +80,13 @@ inline Scenario random_scenario(const RandomLimits& limits = {}) {
   r.goal = *rc::gen::inRange(-200, 200);
   r.step = *rc::gen::inRange(-5, 1) + 0.25;
   r.collision = *rc::gen::inRange(-50, 0);
-  EpisodeSettings ep{*rc::gen::inRange(1, 1000), vanish ? OnDone::vanish : OnDone::stay};
+  // The action set changes what policies propose, never the shield: drawn
+  // always, so that every property also runs under "with_stay".
+  EpisodeSettings ep{*rc::gen::inRange(1, 1000), vanish ? OnDone::vanish : OnDone::stay,
+                     *rc::gen::element(ActionSet::paper, ActionSet::with_stay)};
   Horizons h{*rc::gen::inRange(1, Horizons::kMax + 1), *rc::gen::inRange(1, Horizons::kMax + 1)};
-  const ShieldSpec sh{*rc::gen::element(Parked::static_, Parked::mobile)};
+  const ShieldSpec sh{*rc::gen::element(Parked::static_, Parked::mobile),
+                      limits.any_rule ? *rc::gen::element(Rule::paper, Rule::precedence) : Rule::paper};
   return Scenario("random", grid, std::move(agents), std::move(coins), r, ep, h, sh);
 }
 

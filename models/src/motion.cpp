@@ -14,6 +14,10 @@ constexpr std::array<Delta, kActionCount> kDeltas{
 constexpr std::array<Action, 4> kFourMoves{Action::up, Action::down, Action::left, Action::right};
 constexpr std::array<Action, 8> kEightMoves{Action::up,      Action::down,     Action::left,      Action::right,
                                             Action::up_left, Action::up_right, Action::down_left, Action::down_right};
+constexpr std::array<Action, 5> kFourMovesStay{Action::up, Action::down, Action::left, Action::right, Action::stay};
+constexpr std::array<Action, 9> kEightMovesStay{Action::up,        Action::down,       Action::left,
+                                                Action::right,     Action::up_left,    Action::up_right,
+                                                Action::down_left, Action::down_right, Action::stay};
 constexpr std::array<std::string_view, 2> kModelNames{"4-connected", "8-connected"};
 }  // namespace
 
@@ -48,6 +52,12 @@ std::string_view MotionModel::name() const noexcept {
 std::span<const Action> MotionModel::moves() const noexcept {
   if (kind_ == Kind::eight_connected) return kEightMoves;
   return kFourMoves;
+}
+
+std::span<const Action> MotionModel::policy_actions(bool with_stay) const noexcept {
+  if (!with_stay) return moves();
+  if (kind_ == Kind::eight_connected) return kEightMovesStay;
+  return kFourMovesStay;
 }
 
 std::optional<Cell> MotionModel::step(const Grid& grid, Cell from, Action a) const noexcept {

@@ -46,6 +46,16 @@ std::optional<Rule> rule_from_string(std::string_view s) noexcept {
   return std::nullopt;
 }
 
+std::string_view to_string(ActionSet a) noexcept {
+  return a == ActionSet::with_stay ? "with_stay" : "paper";
+}
+
+std::optional<ActionSet> action_set_from_string(std::string_view s) noexcept {
+  if (s == "paper") return ActionSet::paper;
+  if (s == "with_stay") return ActionSet::with_stay;
+  return std::nullopt;
+}
+
 Scenario::Scenario(std::string name, Grid grid, std::vector<AgentSpec> agents, std::vector<Coin> coins, Rewards rewards,
                    EpisodeSettings episode, Horizons horizons, ShieldSpec shield, MapSource map_source,
                    const Locator& locate)
@@ -64,6 +74,12 @@ Scenario::Scenario(std::string name, Grid grid, std::vector<AgentSpec> agents, s
 Scenario Scenario::with_shield(ShieldSpec shield) const {
   Scenario out = *this;
   out.shield_ = shield;  // no rule of validate() involves the shield spec
+  return out;
+}
+
+Scenario Scenario::with_actions(ActionSet actions) const {
+  Scenario out = *this;
+  out.episode_.actions = actions;  // no rule of validate() involves the action set
   return out;
 }
 

@@ -415,13 +415,17 @@ Scenario parse_scenario(std::string_view text, const std::string& file, const st
   }
   EpisodeSettings episode;
   if (const json* ep = Reader::optional(doc, "episode")) {
-    r.expect_object(*ep, "/episode", {"max_steps", "on_done"});
+    r.expect_object(*ep, "/episode", {"max_steps", "on_done", "actions"});
     if (const json* m = Reader::optional(*ep, "max_steps")) {
       episode.max_steps = static_cast<int>(r.integer(*m, "/episode/max_steps", 1, EpisodeSettings::kMaxSteps));
     }
     if (const json* d = Reader::optional(*ep, "on_done")) {
       episode.on_done =
           r.choice(*d, "/episode/on_done", {"stay", "vanish"}) == "vanish" ? OnDone::vanish : OnDone::stay;
+    }
+    if (const json* a = Reader::optional(*ep, "actions")) {
+      episode.actions = r.choice(*a, "/episode/actions", {"paper", "with_stay"}) == "with_stay" ? ActionSet::with_stay
+                                                                                                : ActionSet::paper;
     }
   }
   Horizons horizons;
@@ -496,7 +500,9 @@ nlohmann::ordered_json scenario_to_json(const Scenario& s, MapStyle style) {
   const Rewards& r = s.rewards();
   out["rewards"] = {{"goal", r.goal},           {"coin", r.coin},         {"step", r.step},
                     {"collision", r.collision}, {"obstacle", r.obstacle}, {"wrong_coin", r.wrong_coin}};
-  out["episode"] = {{"max_steps", s.episode().max_steps}, {"on_done", to_string(s.episode().on_done)}};
+  out["episode"] = {{"max_steps", s.episode().max_steps},
+                    {"on_done", to_string(s.episode().on_done)},
+                    {"actions", to_string(s.episode().actions)}};
   out["shield"] = {{"k_stat", s.horizons().stat},
                    {"k_dyna", s.horizons().dyna},
                    {"parked", to_string(s.shield().parked)},

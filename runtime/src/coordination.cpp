@@ -178,6 +178,8 @@ Action best_response(const Shield& shield, const Observation& o, std::size_t obs
   const Model model(shield, o, observed, movers);
   // Candidates in the order that breaks ties: the moves, best terminal value
   // first, then stay (among equal plans, progress now beats progress later).
+  // The moves are the first columns of the agent's tables under either action
+  // set; stay is planned here whatever the set (it is always executable).
   const auto moves = shield.scenario().agents()[o.agent].motion.moves();
   std::vector<std::size_t> order(moves.size());
   for (std::size_t a = 0; a < order.size(); ++a) order[a] = a;

@@ -205,7 +205,7 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
   const QTable& q_tr = fleet_.tables[agent].q;
   const std::size_t state = known_.known_state(agent, o);
   const std::uint32_t coins = mdp.coins_of(state);
-  const auto moves = sc.agents()[agent].motion.moves();
+  const auto moves = sc.policy_actions(agent);  // the policy actions, the Q-tables' columns
   const bool priority = settings_.protocol && settings_.protocol_kind == ProtocolKind::priority;
 
   // Steps 1 and 2: Q^st.

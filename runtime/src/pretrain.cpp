@@ -12,7 +12,8 @@ namespace pshield {
 AgentMdp::AgentMdp(const Scenario& scenario, std::size_t agent, bool with_obstacles)
     : scenario_(&scenario), agent_(agent), with_obstacles_(with_obstacles), cells_(scenario.grid().cell_count()) {
   const AgentSpec& a = scenario.agents()[agent];
-  moves_.assign(a.motion.moves().begin(), a.motion.moves().end());
+  const auto actions = scenario.policy_actions(agent);  // under "with_stay", stay is the last
+  moves_.assign(actions.begin(), actions.end());
   if (const auto* g = std::get_if<GoalTask>(&a.task)) {
     goal_ = g->goal;
   } else {

@@ -267,6 +267,16 @@ run 0 run "$src"/examples/exp2-symmetric.json --method ours --seed 9 --trace "$t
 run 0 run "$src"/examples/exp2-symmetric.json --method ours --seed 9 --threads 2 --trace "$tmp/o2.json" --quiet
 cmp -s "$tmp/o1.json" "$tmp/o2.json" || fail "run ours: threads or reruns change the trace"
 grep -q '"protocol_activation"' "$tmp/o1.json" || fail "run ours: no protocol activation traced on exp2"
+# --actions with_stay: a fifth column, and a policy belongs to one action set
+run 0 train "$src"/examples/exp1-narrow-corridor.json -o "$tmp/ps.json" --actions with_stay --seed 3 --quiet
+"$py" -c 'import json,sys; p=json.load(open(sys.argv[1])); assert all(a["table"]["actions"] == 5 for a in p["agents"]), p["agents"][0]["table"]' "$tmp/ps.json" ||
+  fail "train --actions with_stay: not five columns"
+run 0 run "$src"/examples/exp1-narrow-corridor.json --policy "$tmp/ps.json" --actions with_stay --episodes 3 --json
+"$py" -c 'import json,sys; r=json.load(open(sys.argv[1])); assert all(e["success"] == 1.0 and e["collisions"] == 0 for e in r["episodes"]), r' "$tmp/out" ||
+  fail "run --actions with_stay"
+run 2 run "$src"/examples/exp1-narrow-corridor.json --policy "$tmp/ps.json" && grep -q 'pshield.policy.E002' "$tmp/err" ||
+  fail "a with_stay policy run under the paper's action set: $(cat "$tmp/err")"
+run 0 optimal "$src"/examples/exp1-narrow-corridor.json --actions with_stay --json
 # bad policies: another scenario, another method, a broken or edited file
 run 2 run "$src"/examples/exp2-symmetric.json --method ours --policy "$tmp/p.json" && grep -q 'pshield.policy.E002' "$tmp/err" ||
   fail "policy for another scenario: $(cat "$tmp/err")"

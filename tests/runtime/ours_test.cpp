@@ -132,6 +132,36 @@ TEST(Protocol, EveryAgentFinishesThePaperScenarios) {
   }
 }
 
+// Under episode.actions "with_stay" (stay a policy action) too, under either
+// monitor rule: every agent finishes the paper's scenarios and the two-lane
+// head-on meeting, without a collision.
+TEST(Protocol, EveryAgentFinishesWithStayAsAnAction) {
+  std::vector<Scenario> cases;
+  for (const char* name : {"exp1-narrow-corridor.json", "exp2-symmetric.json", "exp3-crowded-passage.json"}) {
+    cases.push_back(load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / name, {}));
+  }
+  cases.push_back(parse(R"({"format": "pshield-scenario/1", "name": "two-lane",
+      "map": {"rows": [".......", "......."]},
+      "agents": [{"name": "west", "start": [0, 0], "goal": [6, 0], "sensing_range": 4},
+                 {"name": "east", "start": [6, 0], "goal": [0, 0], "sensing_range": 4}]})"));
+  for (const Scenario& base : cases) {
+    for (Rule rule : {Rule::paper, Rule::precedence}) {
+      ShieldSpec spec = base.shield();
+      spec.rule = rule;
+      const Scenario sc = base.with_shield(spec).with_actions(ActionSet::with_stay);
+      const Shield shield(sc);
+      for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+        const PretrainedFleet fleet = q_learned(sc, seed);
+        ASSERT_EQ(fleet.tables[0].q.actions(), sc.policy_actions(0).size());
+        OursController ours(shield, fleet, at_horizons(sc));
+        const Episode e = run_episode(shield, ours, {.seed = seed});
+        EXPECT_TRUE(e.result.steps) << sc.name() << " " << to_string(rule) << " seed " << seed;
+        EXPECT_EQ(e.result.collisions, 0u);
+      }
+    }
+  }
+}
+
 // The baselines as the paper runs them: with seeded tie-breaking DMPS gets
 // through exp1's door (its first-best choice mirrored the other agent for
 // ever), MIS never does.
@@ -428,13 +458,14 @@ RC_GTEST_PROP(MethodsProp, ShieldedMethodsNeverCollide, ()) {
   l.max_agents = 4;
   l.max_coins = 2;
   l.all_shielded = true;
+  l.any_rule = true;  // every agent gets range >= 2 below, which both rules need
   const Scenario base = test::random_scenario(l);
   std::vector<AgentSpec> agents(base.agents().begin(), base.agents().end());
   for (auto& a : agents) a.sensing_range = *rc::gen::inRange(2, 5);
   EpisodeSettings ep = base.episode();
   ep.max_steps = 60;
   const Scenario sc(base.name(), base.grid(), agents, {base.coins().begin(), base.coins().end()}, base.rewards(), ep,
-                    Horizons{*rc::gen::inRange(1, 8), 1});
+                    Horizons{*rc::gen::inRange(1, 8), 1}, base.shield());
   const Shield shield(sc);
   const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::exact, {});
   OursSettings os;

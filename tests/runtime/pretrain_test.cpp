@@ -61,6 +61,37 @@ TEST(Pretrain, QLearningFindsAShortestPathAndRecordsItsModel) {
   }
 }
 
+// episode.actions "with_stay": stay is the last column; it stays put and pays
+// a step, so it is never the best action away from the goal, and the learned
+// values and paths are those of the paper's action set.
+TEST(Pretrain, WithStayAddsALastStayColumnThatCostsAStep) {
+  for (const char* motion : {"4-connected", "8-connected"}) {
+    const Scenario paper =
+        open10(std::string(R"([{"name": "a", "start": [0, 0], "goal": [6, 3], "motion": ")") + motion + R"("}])");
+    const Scenario sc = paper.with_actions(ActionSet::with_stay);
+    const AgentMdp without(paper, 0, false);
+    const AgentMdp mdp(sc, 0, false);
+    ASSERT_EQ(mdp.action_count(), without.action_count() + 1) << motion;
+    const std::size_t stay = mdp.action_count() - 1;
+    EXPECT_EQ(mdp.action(stay), Action::stay);
+    for (std::size_t a = 0; a < without.action_count(); ++a) EXPECT_EQ(mdp.action(a), without.action(a));
+    const auto o = mdp.step(mdp.start(), stay);
+    EXPECT_EQ(o.next, mdp.start());
+    EXPECT_DOUBLE_EQ(o.reward, sc.rewards().step);
+    const Pretrained exact = pretrain_exact(mdp, {});
+    const Pretrained exact_paper = pretrain_exact(without, {});
+    EXPECT_NEAR(exact.q.max(mdp.start()), exact_paper.q.max(without.start()), 1e-3) << motion;
+    for (std::size_t s = 0; s < mdp.state_count(); ++s) {
+      if (!mdp.terminal(s)) {
+        EXPECT_NE(exact.q.argmax(s), stay) << motion << " state " << s;
+      }
+    }
+    const Pretrained learned = pretrain_q_learning(mdp, {});
+    EXPECT_EQ(learned.q.actions(), mdp.action_count());
+    EXPECT_EQ(greedy_steps(mdp, learned.q), greedy_steps(without, exact_paper.q)) << motion;
+  }
+}
+
 TEST(Pretrain, SameSeedSameTable) {
   const Scenario sc = open10(R"([{"name": "a", "start": [2, 2], "goal": [9, 9]}])");
   const AgentMdp mdp(sc, 0, false);

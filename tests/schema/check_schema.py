@@ -23,6 +23,7 @@ SCHEMA_MUST_REJECT = [
     "agent_goal_and_coins.json", "reward_not_a_number.json", "reward_unknown_field.json",
     "map_not_an_object.json", "empty_rows.json", "empty_row_string.json",
     "bad_map_character.json", "scen_count_zero.json", "unknown_parked.json", "unknown_rule.json",
+    "unknown_actions.json",
 ]
 
 

@@ -55,6 +55,50 @@ RC_GTEST_PROP(VerifyProperties, CompositionalCertifiedImpliesExhaustiveCertified
   }
 }
 
+// The same under either monitor rule.
+RC_GTEST_PROP(VerifyProperties, CompositionalCertifiedImpliesExhaustiveCertifiedUnderEitherRule, ()) {
+  auto limits = small();
+  limits.all_shielded = true;
+  limits.any_rule = true;
+  const Scenario sc = test::random_scenario(limits);
+  const Shield shield(sc);
+  const auto comp = check_compositional(shield);
+  RC_TAG(std::string(to_string(sc.shield().rule)) + " " + std::string(to_string(comp.verdict)));
+  if (comp.verdict == Verdict::certified) {
+    RC_ASSERT(check_exhaustive(shield, opts(Initial::all)).verdict == Verdict::certified);
+  }
+}
+
+// The precedence rule's sensing condition (proofs/THEOREM.md, Proposition
+// 6p): range >= 2 for every agent, whatever the motion models, suffices.
+RC_GTEST_PROP(VerifyProperties, PrecedenceSensingConditionSuffices, ()) {
+  auto limits = small();
+  limits.all_shielded = true;
+  const Scenario base = test::random_scenario(limits);
+  std::vector<AgentSpec> agents(base.agents().begin(), base.agents().end());
+  for (auto& a : agents) a.sensing_range = *rc::gen::inRange(2, 5);
+  ShieldSpec spec = base.shield();
+  spec.rule = Rule::precedence;
+  const Scenario sc(base.name(), base.grid(), agents, {base.coins().begin(), base.coins().end()}, base.rewards(),
+                    base.episode(), base.horizons(), spec);
+  const Shield shield(sc);
+  RC_ASSERT(check_compositional(shield).verdict == Verdict::certified);
+  RC_ASSERT(check_exhaustive(shield, opts(Initial::all)).verdict == Verdict::certified);
+}
+
+// The action set is no part of the verified system (proofs/THEOREM.md,
+// Remark 1s): verdicts and exact state counts agree under both.
+RC_GTEST_PROP(VerifyProperties, ActionSetDoesNotChangeTheVerdictOrTheCount, ()) {
+  auto limits = small();
+  limits.any_rule = true;
+  const Scenario sc = test::random_scenario(limits);
+  const Initial init = *rc::gen::element(Initial::given, Initial::all);
+  const auto a = check_exhaustive(Shield(sc.with_actions(ActionSet::paper)), opts(init));
+  const auto b = check_exhaustive(Shield(sc.with_actions(ActionSet::with_stay)), opts(init));
+  RC_ASSERT(a.verdict == b.verdict);
+  RC_ASSERT(a.states == b.states);
+}
+
 // The sensing condition, corrected for mixed fleets (proofs/THEOREM.md,
 // condition S): same motion model, min range >= 1 and max >= 2; a 4- and an
 // 8-connected agent, both >= 1 and the 8-connected one >= 2 (or the

@@ -41,8 +41,11 @@ class MotionModel {
   [[nodiscard]] Kind kind() const noexcept { return kind_; }
   [[nodiscard]] std::string_view name() const noexcept;
 
-  // The policy actions (the paper's A_i), without stay.
+  // The unit moves: the paper's A_i, without stay.
   [[nodiscard]] std::span<const Action> moves() const noexcept;
+  // The actions a policy chooses among (its Q-table's columns, in order): the
+  // moves, then stay when `with_stay` (docs/semantics.md, "Actions").
+  [[nodiscard]] std::span<const Action> policy_actions(bool with_stay) const noexcept;
 
   // T_i(p, a) when the move is possible: the target is on the map and free,
   // and a diagonal move does not cut a blocked corner (both orthogonal

@@ -67,10 +67,20 @@ struct Rewards {
 enum class OnDone : std::uint8_t { stay, vanish };
 [[nodiscard]] std::string_view to_string(OnDone d) noexcept;
 
+// The actions a policy chooses among (docs/semantics.md, "Actions"). paper:
+// the motion model's unit moves (the paper's A_i); stay happens only as the
+// shield's backup. with_stay: the moves and stay. The shield, and so every
+// verified claim, is the same under both: stay is always a choice of the
+// composed system (phi_i's backup), whatever the policy proposes.
+enum class ActionSet : std::uint8_t { paper, with_stay };
+[[nodiscard]] std::string_view to_string(ActionSet a) noexcept;
+[[nodiscard]] std::optional<ActionSet> action_set_from_string(std::string_view s) noexcept;
+
 struct EpisodeSettings {
   static constexpr int kMaxSteps = 10'000'000;
   int max_steps = 200;
   OnDone on_done = OnDone::stay;
+  ActionSet actions = ActionSet::paper;
   friend bool operator==(const EpisodeSettings&, const EpisodeSettings&) = default;
 };
 
@@ -137,6 +147,12 @@ class Scenario {
   }
   // The same scenario with other shield settings (a CLI override, say).
   [[nodiscard]] Scenario with_shield(ShieldSpec shield) const;
+  // The same scenario with another action set (a CLI override).
+  [[nodiscard]] Scenario with_actions(ActionSet actions) const;
+  // Agent i's policy actions, its Q-table's columns in order.
+  [[nodiscard]] std::span<const Action> policy_actions(std::size_t agent) const noexcept {
+    return agents_[agent].motion.policy_actions(episode_.actions == ActionSet::with_stay);
+  }
   [[nodiscard]] const MapSource& map_source() const noexcept { return map_source_; }
 
   // The coin on a cell, if any.

@@ -7,8 +7,9 @@
 // and exact value iteration on the known deterministic model.
 //
 // The agent's state is its cell and, for a collecting agent, which of its
-// coins are left (bit k = its k-th coin). Actions are the motion model's
-// moves (the paper's A_i, without stay).
+// coins are left (bit k = its k-th coin). Actions are the scenario's policy
+// actions: the motion model's moves (the paper's A_i), then stay under
+// episode.actions "with_stay".
 
 #include <cstdint>
 #include <optional>
