@@ -9,7 +9,8 @@
 // Usage: pshield_coordination [--cases paper,headon,random] [--methods ours,mis,dynaq,dmps]
 //                             [--episodes 20] [--inits 45] [--ranges 2] [--seed 1] [--protocol priority|paper]
 //                             [--r-shield paper|collision] [--rule paper|precedence]
-//                             [--actions paper|with_stay] [--exact-pretrain]
+//                             [--actions paper|with_stay] [--straight] [--no-wait-ties] [--held-alone]
+//                             [--exact-pretrain]
 
 #include <algorithm>
 #include <cstdio>
@@ -52,6 +53,10 @@ struct Config {
   bool exact_pretrain = false;
   Rule rule = Rule::paper;
   ActionSet actions = ActionSet::paper;
+  bool drift = true;           // --straight: movers go straight on, then at the agent
+  int patience = -1;           // --patience N (< 0: the default)
+  bool wait_on_ties = true;    // --no-wait-ties: the first move among equal plans, stay last
+  bool blocked_by_any = true;  // --held-alone: a mover is held up by the agent only if nobody else holds it
   double decay = 0.7;
   int horizon = 0;    // best response horizon (0: the default)
   double block = -1;  // block penalty (< 0: the default)
@@ -89,6 +94,10 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
     os.protocol_kind = cfg.protocol;
     os.response.penalty_decay = cfg.decay;
     if (cfg.horizon > 0) os.response.horizon = cfg.horizon;
+    os.response.wait_on_ties = cfg.wait_on_ties;
+    if (cfg.patience >= 0) os.response.wait_patience = cfg.patience;
+    os.response.drift_targets = cfg.drift;
+    os.response.blocked_by_any = cfg.blocked_by_any;
     if (cfg.block >= 0) os.response.block_penalty = cfg.block;
     if (cfg.epoch > 0) os.epoch_steps = cfg.epoch;
     os.dyna.penalty = cfg.penalty;
@@ -276,13 +285,22 @@ int main(int argc, char** argv) {
       for (const std::string& r : split(value())) cfg.ranges.push_back(std::stoi(r));
     } else if (a == "--dump") {
       cfg.dump = value();
+    } else if (a == "--straight") {
+      cfg.drift = false;
+    } else if (a == "--patience") {
+      cfg.patience = std::stoi(value());
+    } else if (a == "--no-wait-ties") {
+      cfg.wait_on_ties = false;
+    } else if (a == "--held-alone") {
+      cfg.blocked_by_any = false;
     } else if (a == "--exact-pretrain") {
       cfg.exact_pretrain = true;
     } else {
       std::fprintf(stderr,
                    "usage: pshield_coordination [--cases paper,headon,random] [--methods ours,...] "
                    "[--episodes N] [--inits N] [--ranges 2,4,6] [--seed S] [--protocol priority|paper] [--r-shield "
-                   "paper|collision] [--rule paper|precedence] [--actions paper|with_stay] [--exact-pretrain]\n");
+                   "paper|collision] [--rule paper|precedence] [--actions paper|with_stay] [--straight] "
+                   "[--no-wait-ties] [--held-alone] [--exact-pretrain]\n");
       return 2;
     }
   }

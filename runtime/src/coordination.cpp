@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <tuple>
 #include <vector>
 
 namespace pshield {
@@ -22,8 +23,19 @@ namespace {
 // The modelled world of one plan: the agent's cell and its neighbours' cells.
 class Model {
  public:
-  Model(const Shield& shield, const Observation& o, std::size_t observed, std::span<const Mover> movers)
-      : shield_(shield), o_(o), observed_(observed), movers_(movers), sc_(shield.scenario()), g_(sc_.grid()) {}
+  Model(const Shield& shield, const Observation& o, std::size_t observed, std::span<const Mover> movers,
+        const ResponseSettings& settings)
+      : shield_(shield),
+        o_(o),
+        observed_(observed),
+        movers_(movers),
+        sc_(shield.scenario()),
+        g_(sc_.grid()),
+        settings_(settings) {
+    if (settings.drift_targets) {
+      for (const Mover& mv : movers) fields_.push_back(drift_field(mv, settings.horizon + 6));
+    }
+  }
 
   // The agent's observation with itself on `self` and the neighbours on `cells`.
   // At t = 0 every neighbour counts (the shield that runs now); later only
@@ -57,6 +69,71 @@ class Model {
     const std::size_t j = o_.neighbours[mv.neighbour].agent;
     const AgentSpec& spec = sc_.agents()[j];
     const Coord p = g_.coord(from);
+    const bool sees_agent = spec.motion.distance(p, g_.coord(self)) <= spec.sensing_range;
+    // j's observation: the agent and the other neighbours within j's range.
+    auto observe = [&](bool with_agent) {
+      buf.clear();
+      if (with_agent && sees_agent) {
+        Neighbour me{};
+        me.agent = o_.agent;
+        me.cell = self;
+        buf.push_back(me);
+      }
+      for (std::size_t n = 0; n < o_.neighbours.size(); ++n) {
+        if (n == mv.neighbour || spec.motion.distance(p, g_.coord(cells[n])) > spec.sensing_range) continue;
+        Neighbour nb = o_.neighbours[n];
+        nb.cell = cells[n];
+        buf.push_back(nb);
+      }
+      return Observation{static_cast<std::uint32_t>(j), from, buf, o_.coin_believed};
+    };
+    // Whether the agent's cell alone makes j's shield refuse the move (even
+    // if others hold it too: two agents flanking a cell each hold it).
+    auto agent_alone_refuses = [&](Action b) {
+      if (!sees_agent) return false;
+      buf.clear();
+      Neighbour me{};
+      me.agent = o_.agent;
+      me.cell = self;
+      buf.push_back(me);
+      return !shield_.is_safe(Observation{static_cast<std::uint32_t>(j), from, buf, o_.coin_believed}, b);
+    };
+    auto dir_to = [&](Cell c) {
+      const Coord q = g_.coord(c);
+      return Coord{q.x - p.x, q.y - p.y};
+    };
+    if (!fields_.empty()) {
+      // Down the drift field: the move that brings it closest to its far
+      // cell (ties to the one nearest its heading), when its shield allows
+      // it; otherwise it stays, held up by the agent when the agent alone
+      // would refuse that move. (Trying its next-best moves as well measured
+      // worse: docs/benchmarks.md.)
+      const Field& f = fields_[k];
+      const std::int32_t here = f.at(p);
+      struct Candidate {
+        std::int32_t d;
+        std::int64_t turn;
+        Action move;
+        Cell to;
+      };
+      std::vector<Candidate> cands;
+      if (here > 0) {
+        for (Action b : spec.motion.moves()) {
+          const auto c = spec.motion.step(g_, from, b);
+          if (!c) continue;
+          const std::int32_t d = f.at(g_.coord(*c));
+          if (d < 0 || d >= here) continue;
+          const Coord dir = dir_to(*c);
+          cands.push_back({d, std::abs(dir.x - heading.x) + std::abs(dir.y - heading.y), b, *c});
+        }
+      }
+      std::sort(cands.begin(), cands.end(),
+                [](const Candidate& x, const Candidate& y) { return std::tie(x.d, x.turn) < std::tie(y.d, y.turn); });
+      if (cands.empty()) return {from, false, heading};
+      const Candidate& c = cands.front();
+      if (shield_.is_safe(observe(true), c.move)) return {c.to, false, dir_to(c.to)};
+      return {from, agent_alone_refuses(c.move), dir_to(c.to)};
+    }
     Coord t{p.x + heading.x, p.y + heading.y};
     if (!g_.is_free(t) || (heading.x == 0 && heading.y == 0)) {
       // A wall ahead (or no heading): expect it to come towards the agent.
@@ -78,25 +155,9 @@ class Model {
       if (spec.motion.step(g_, from, b) == g_.index(t)) move = b;
     }
     if (!move) return {from, false, heading};
-    // j's observation: the agent and the other neighbours within j's range.
-    auto observe = [&](bool with_agent) {
-      buf.clear();
-      if (with_agent && spec.motion.distance(p, g_.coord(self)) <= spec.sensing_range) {
-        Neighbour me{};
-        me.agent = o_.agent;
-        me.cell = self;
-        buf.push_back(me);
-      }
-      for (std::size_t n = 0; n < o_.neighbours.size(); ++n) {
-        if (n == mv.neighbour || spec.motion.distance(p, g_.coord(cells[n])) > spec.sensing_range) continue;
-        Neighbour nb = o_.neighbours[n];
-        nb.cell = cells[n];
-        buf.push_back(nb);
-      }
-      return Observation{static_cast<std::uint32_t>(j), from, buf, o_.coin_believed};
-    };
     if (shield_.is_safe(observe(true), *move)) return {g_.index(t), false, dir};
-    return {from, shield_.is_safe(observe(false), *move), dir};
+    if (!settings_.blocked_by_any) return {from, shield_.is_safe(observe(false), *move), dir};
+    return {from, agent_alone_refuses(*move), dir};
   }
 
   [[nodiscard]] std::size_t mover_count() const noexcept { return movers_.size(); }
@@ -107,13 +168,82 @@ class Model {
   [[nodiscard]] Coord mover_heading(std::size_t k) const noexcept { return movers_[k].heading; }
 
  private:
+  // Shortest-path distances, under the mover's motion model, to the free
+  // cell furthest along its drift, inside a square window around it.
+  struct Field {
+    Coord origin;  // the window's top-left cell
+    std::int64_t side = 0;
+    std::vector<std::int32_t> dist;  // -1: not reached inside the window
+    [[nodiscard]] bool inside(Coord c) const {
+      return c.x >= origin.x && c.y >= origin.y && c.x < origin.x + side && c.y < origin.y + side;
+    }
+    [[nodiscard]] std::size_t slot(Coord c) const {
+      return static_cast<std::size_t>((c.y - origin.y) * side + (c.x - origin.x));
+    }
+    [[nodiscard]] std::int32_t at(Coord c) const { return inside(c) ? dist[slot(c)] : -1; }
+  };
+  [[nodiscard]] Field drift_field(const Mover& mv, int radius) const {
+    const MotionModel m = sc_.agents()[o_.neighbours[mv.neighbour].agent].motion;
+    const Coord p = g_.coord(o_.neighbours[mv.neighbour].cell);
+    Field f;
+    f.origin = {p.x - radius, p.y - radius};
+    f.side = 2 * static_cast<std::int64_t>(radius) + 1;
+    double dx = mv.drift_x;
+    double dy = mv.drift_y;
+    if (std::hypot(dx, dy) < 0.5) {
+      dx = static_cast<double>(mv.heading.x);
+      dy = static_cast<double>(mv.heading.y);
+    }
+    // Breadth-first search inside the window, calling visit on each cell.
+    auto bfs = [&](Coord start, const auto& visit) {
+      f.dist.assign(static_cast<std::size_t>(f.side * f.side), -1);
+      std::vector<Coord> queue{start};
+      f.dist[f.slot(start)] = 0;
+      for (std::size_t head = 0; head < queue.size(); ++head) {
+        const Coord c = queue[head];
+        visit(c);
+        for (Action b : m.moves()) {
+          const auto t = m.step(g_, g_.index(c), b);
+          if (!t) continue;
+          const Coord q = g_.coord(*t);
+          if (!f.inside(q) || f.dist[f.slot(q)] >= 0) continue;
+          f.dist[f.slot(q)] = f.dist[f.slot(c)] + 1;
+          queue.push_back(q);
+        }
+      }
+    };
+    // The far cell: reachable from the mover inside the window, furthest
+    // along the drift, then nearest its line, then the first found.
+    Coord target = p;
+    double best_along = 0;
+    double best_off = 0;
+    const double norm = std::max(std::hypot(dx, dy), 1e-9);
+    bfs(p, [&](Coord c) {
+      const double rx = static_cast<double>(c.x - p.x);
+      const double ry = static_cast<double>(c.y - p.y);
+      const double along = (rx * dx + ry * dy) / norm;
+      const double off = std::abs(rx * dy - ry * dx) / norm;
+      if (along > best_along + 1e-9 || (std::abs(along - best_along) <= 1e-9 && off < best_off - 1e-9)) {
+        best_along = along;
+        best_off = off;
+        target = c;
+      }
+    });
+    bfs(target, [](Coord) {});
+    return f;
+  }
+
   const Shield& shield_;
   const Observation& o_;
   std::size_t observed_;  // o_.neighbours[0 .. observed_) are seen now, the rest remembered
   std::span<const Mover> movers_;
   const Scenario& sc_;
   const Grid& g_;
+  const ResponseSettings& settings_;
+  std::vector<Field> fields_;  // one per mover, under drift_targets
 };
+
+constexpr double kTie = 1e-4;  // plan values closer than this are equal (float tables)
 
 struct Planner {
   const Shield& shield;
@@ -133,6 +263,7 @@ struct Planner {
     const Rewards& r = shield.scenario().rewards();
     std::vector<Neighbour>& buf = bufs[static_cast<std::size_t>(t)];
     double best = -std::numeric_limits<double>::infinity();
+    double best_key = -std::numeric_limits<double>::infinity();
     // The neighbours' next cells do not depend on the agent's action (they
     // see where it stands now), so compute them once per node.
     std::vector<Cell> next_cells = cells;
@@ -161,8 +292,14 @@ struct Planner {
       }
       if (t == 0 && next == previous && next != self) v -= settings.reversal_penalty;  // no back-and-forth
       if (!terminal_hit) v += settings.gamma * value(t + 1, next, next_cells, next_headings, nullptr);
-      if (v > best) {
-        best = v;
+      // Plans of equal value (within float noise) differ in where the first
+      // step leaves the agent: take the one whose next cell is worth most
+      // (progress now, and otherwise waiting in place rather than wandering
+      // off and back within the horizon).
+      const double key = terminal_hit ? std::numeric_limits<double>::infinity() : terminal.max(next);
+      if (v > best + kTie || (first && settings.wait_on_ties && v >= best - kTie && key > best_key)) {
+        best = std::max(best, v);
+        best_key = key;
         if (first) *first = actions[a];
       }
     }
@@ -175,7 +312,7 @@ struct Planner {
 Action best_response(const Shield& shield, const Observation& o, std::size_t observed, const StaticFrameProblem& frame,
                      const StaticValues& terminal, std::span<const Mover> movers, Cell previous,
                      const ResponseSettings& settings) {
-  const Model model(shield, o, observed, movers);
+  const Model model(shield, o, observed, movers, settings);
   // Candidates in the order that breaks ties: the moves, best terminal value
   // first, then stay (among equal plans, progress now beats progress later).
   // The moves are the first columns of the agent's tables under either action
@@ -203,9 +340,9 @@ Action best_response(const Shield& shield, const Observation& o, std::size_t obs
   return first.value_or(Action::stay);
 }
 
-bool blocks_mover(const Shield& shield, const Observation& o, const Mover& m) {
+bool blocks_mover(const Shield& shield, const Observation& o, const Mover& m, const ResponseSettings& settings) {
   const Mover one[] = {m};
-  const Model model(shield, o, o.neighbours.size(), one);
+  const Model model(shield, o, o.neighbours.size(), one, settings);
   std::vector<Cell> cells;
   for (const Neighbour& n : o.neighbours) cells.push_back(n.cell);
   std::vector<Neighbour> buf;

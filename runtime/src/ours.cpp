@@ -129,8 +129,14 @@ std::vector<Mover> OursController::movers(std::size_t agent, const Observation& 
     if (nb.parked || m.distance(self, p) > settings_.response.horizon + 2) continue;  // a parked one never moves
     if (priority_rank(sc.agents()[nb.agent].name, epoch) <= mine) continue;
     Coord heading{0, 0};
+    double drift_x = 0;
+    double drift_y = 0;
     const auto it = std::find_if(st.seen.begin(), st.seen.end(), [&](const Seen& x) { return x.agent == nb.agent; });
-    if (it != st.seen.end()) heading = it->heading;
+    if (it != st.seen.end()) {
+      heading = it->heading;
+      drift_x = it->drift_x;
+      drift_y = it->drift_y;
+    }
     if (heading.x == 0 && heading.y == 0) {
       // Never seen moving: expect it to come towards the agent, along the
       // longer axis (both axes for an 8-connected neighbour).
@@ -145,7 +151,7 @@ std::vector<Mover> OursController::movers(std::size_t agent, const Observation& 
         heading = {0, sign(dy)};
       }
     }
-    out.push_back({n, heading});
+    out.push_back({n, heading, drift_x, drift_y});
   }
   return out;
 }
@@ -161,7 +167,11 @@ void OursController::remember(std::size_t agent, const Observation& o) {
     if (it != st.seen.end()) {
       const Coord a = g.coord(it->cell);
       const Coord b = g.coord(nb.cell);
-      s.heading = it->cell == nb.cell || it->age > 0 ? it->heading : Coord{b.x - a.x, b.y - a.y};
+      const bool moved = it->cell != nb.cell && it->age == 0;
+      s.heading = moved ? Coord{b.x - a.x, b.y - a.y} : it->heading;
+      // A neighbour held in place keeps its drift: it still means to go there.
+      s.drift_x = moved ? kDriftDecay * it->drift_x + static_cast<double>(b.x - a.x) : it->drift_x;
+      s.drift_y = moved ? kDriftDecay * it->drift_y + static_cast<double>(b.y - a.y) : it->drift_y;
     }
     next.push_back(s);
   }
@@ -254,13 +264,18 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     remember(agent, o);
     ++st.clock;
     const Cell previous = st.last_cell;
+    st.still = previous == o.self ? st.still + 1 : 0;
     st.last_cell = o.self;
     if (!conflict) return moves[a_safe];
     st.activated = true;
     ++st.stats.protocol_activations;
     ++st.coordination;
     if (!frame) frame.emplace(sc, agent, mdp, q_tr, state, o, parked, settings_.stat);
-    return best_response(shield_, known, o.neighbours.size(), *frame, q_st, mv, previous, settings_.response);
+    // Waiting out a tie has a patience: an agent held on one cell for
+    // wait_patience decisions breaks ties by moving again.
+    ResponseSettings response = settings_.response;
+    response.wait_on_ties = response.wait_on_ties && st.still < response.wait_patience;
+    return best_response(shield_, known, o.neighbours.size(), *frame, q_st, mv, previous, response);
   }
 
   std::vector<float> values(moves.size());

@@ -217,6 +217,59 @@ TEST(Coordination, BestResponseIsAllowedAndMakesWay) {
   EXPECT_TRUE(shield.is_safe(o, go));
 }
 
+// exp1's door: red has come down and east towards the door and just stepped
+// down beside it. Predicted straight on, it would walk into green below it;
+// predicted along its drift it turns east through the door, so green holds
+// nobody up and waits where it stands instead of wandering off and back.
+TEST(Coordination, AMoverIsPredictedThroughTheDoorAndTheYielderWaitsBesideIt) {
+  const Scenario sc = load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / "exp1-narrow-corridor.json", {});
+  const Shield shield(sc);
+  const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::exact, {});
+  const Grid& g = sc.grid();
+  ObservationBuffer buf;
+  JointState s = initial_state(sc);
+  s.positions[0] = g.index(Coord{3, 4});  // red, beside the door at [4, 4]
+  s.positions[1] = g.index(Coord{3, 6});  // green, two cells below
+  const Observation o = shield.observe(1, s, buf);
+  ASSERT_EQ(o.neighbours.size(), 1u);
+  // Red's moves so far: down, down, right, right, then down (drift decays 0.7).
+  Mover red{0, {0, 1}, 0, 0};
+  for (const Coord m : {Coord{0, 1}, Coord{0, 1}, Coord{1, 0}, Coord{1, 0}, Coord{0, 1}}) {
+    red.drift_x = kDriftDecay * red.drift_x + static_cast<double>(m.x);
+    red.drift_y = kDriftDecay * red.drift_y + static_cast<double>(m.y);
+  }
+  ResponseSettings straight;
+  straight.drift_targets = false;
+  s.positions[1] = g.index(Coord{3, 5});  // green right below red
+  const Observation below = shield.observe(1, s, buf);
+  EXPECT_TRUE(blocks_mover(shield, below, red, straight));  // straight on: down into green
+  EXPECT_FALSE(blocks_mover(shield, below, red, {}));       // along the drift: east, through the door
+  // A step earlier: red at [3, 3] facing the wall, green at [3, 6] after
+  // stepping aside, red out of its sight but remembered. Green's plans tie
+  // (it can be back at [3, 4] in four steps either way); it waits rather
+  // than wander off and back.
+  Mover red_before{0, {1, 0}, 0, 0};
+  for (const Coord m : {Coord{0, 1}, Coord{0, 1}, Coord{1, 0}, Coord{1, 0}}) {
+    red_before.drift_x = kDriftDecay * red_before.drift_x + static_cast<double>(m.x);
+    red_before.drift_y = kDriftDecay * red_before.drift_y + static_cast<double>(m.y);
+  }
+  Neighbour remembered{};
+  remembered.agent = 0;
+  remembered.cell = g.index(Coord{3, 3});
+  const Observation known{1, g.index(Coord{3, 6}), std::span<const Neighbour>(&remembered, 1), o.coin_believed};
+  const std::size_t state = fleet.mdps[1].state(known.self, 0);
+  const StaticFrameProblem frame(sc, 1, fleet.mdps[1], fleet.tables[1].q, state, known, {}, {});
+  const FrameQ q_st = frame.solve_exact();  // Q^st: the walls around the door
+  const StaticValues values(fleet.mdps[1], fleet.tables[1].q, 0, &q_st);
+  const Cell came_from = g.index(Coord{3, 5});
+  const std::span<const Mover> movers(&red_before, 1);
+  EXPECT_EQ(best_response(shield, known, 0, frame, values, movers, came_from, {}), Action::stay);
+  ResponseSettings wander;
+  wander.wait_on_ties = false;
+  const Action moved = best_response(shield, known, 0, frame, values, movers, came_from, wander);
+  EXPECT_NE(moved, Action::stay);  // the earlier tie-break: any move before stay
+}
+
 TEST(Protocol, WithoutItThePredictiveShieldAloneDeadlocksThere) {
   const Scenario sc = parse(kHeadOn);
   const Shield shield(sc);

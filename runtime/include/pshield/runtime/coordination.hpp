@@ -34,13 +34,29 @@ namespace pshield {
 
 // A neighbour the agent expects to keep moving: o.neighbours[neighbour],
 // displacing by `heading` per step ((0, 0): it stands still).
+//
+// `drift` is its recent displacement, discounted (each observed move adds to
+// it, older ones fade by kDriftDecay per move): where it has been going. With
+// ResponseSettings::drift_targets the model sends it around walls towards
+// the cell furthest along its drift within a window of the map, by shortest
+// path, rather than straight on along its last move (a neighbour that just
+// turned at a door would otherwise be predicted to go on past it). With no
+// drift, its heading is the direction.
 struct Mover {
   std::size_t neighbour = 0;
   Coord heading;
+  double drift_x = 0;
+  double drift_y = 0;
 };
+
+inline constexpr double kDriftDecay = 0.7;
 
 struct ResponseSettings {
   int horizon = 4;                // steps planned
+  bool drift_targets = true;      // movers head for their drift's far cell (false: straight on, then at the agent)
+  bool wait_on_ties = true;       // among plans of equal value, the first step whose cell is worth most
+  int wait_patience = 6;          // decisions held on one cell after which ties no longer favour waiting
+  bool blocked_by_any = true;     // a mover is held up by the agent when the agent alone would hold it
   double block_penalty = 5.0;     // per step a mover is refused because of the agent
   double reversal_penalty = 2.0;  // for stepping straight back to the cell just left
   double penalty_decay = 0.7;     // block_penalty x decay^t at plan step t (later predictions are less sure)
@@ -63,6 +79,7 @@ struct ResponseSettings {
 
 // Whether mover m, stepping along its heading from where it stands, would be
 // refused by its shield now because of agent o.agent alone.
-[[nodiscard]] bool blocks_mover(const Shield& shield, const Observation& o, const Mover& m);
+[[nodiscard]] bool blocks_mover(const Shield& shield, const Observation& o, const Mover& m,
+                                const ResponseSettings& settings = {});
 
 }  // namespace pshield

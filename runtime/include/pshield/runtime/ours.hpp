@@ -93,9 +93,11 @@ class OursController final : public Controller {
   struct Seen {
     std::uint32_t agent;
     Cell cell;
-    Coord heading;  // its last observed displacement; (0, 0) before any
-    int age;        // steps since it was last seen (0: seen now)
-    bool parked;    // seen parked: it will not move again
+    Coord heading;       // its last observed displacement; (0, 0) before any
+    int age;             // steps since it was last seen (0: seen now)
+    bool parked;         // seen parked: it will not move again
+    double drift_x = 0;  // its observed moves, discounted by kDriftDecay per move (Mover::drift)
+    double drift_y = 0;
   };
   static constexpr int kMemory = 3;  // steps a neighbour out of sight is remembered
   struct AgentState {
@@ -103,6 +105,7 @@ class OursController final : public Controller {
     std::uint64_t clock = 0;                            // steps this agent has decided: the episode's step count
     std::vector<Seen> seen;                             // the neighbours of the last step
     Cell last_cell = std::numeric_limits<Cell>::max();  // where it stood at its last decision
+    int still = 0;                                      // consecutive decisions on the same cell
     std::uint64_t coordination = 0;                     // c_i
     Pending pending = Pending::none;
     Cell previous = 0;  // s_{i,t} of a conservative first step
