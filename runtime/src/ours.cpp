@@ -272,9 +272,12 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     ++st.coordination;
     if (!frame) frame.emplace(sc, agent, mdp, q_tr, state, o, parked, settings_.stat);
     // Waiting out a tie has a patience: an agent held on one cell for
-    // wait_patience decisions breaks ties by moving again.
+    // wait_patience decisions breaks ties by moving again. Under the
+    // precedence rule agents pass closer and ties are broken by moving
+    // throughout (measured: docs/benchmarks.md, "The mover model and waiting").
     ResponseSettings response = settings_.response;
-    response.wait_on_ties = response.wait_on_ties && st.still < response.wait_patience;
+    response.wait_on_ties =
+        response.wait_on_ties && sc.shield().rule == Rule::paper && st.still < response.wait_patience;
     return best_response(shield_, known, o.neighbours.size(), *frame, q_st, mv, previous, response);
   }
 

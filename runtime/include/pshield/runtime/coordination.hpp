@@ -54,7 +54,7 @@ inline constexpr double kDriftDecay = 0.7;
 struct ResponseSettings {
   int horizon = 4;                // steps planned
   bool drift_targets = true;      // movers head for their drift's far cell (false: straight on, then at the agent)
-  bool wait_on_ties = true;       // among plans of equal value, the first step whose cell is worth most
+  bool wait_on_ties = true;       // among plans of equal value, the first step whose cell is worth most (Ours: rule paper)
   int wait_patience = 6;          // decisions held on one cell after which ties no longer favour waiting
   bool blocked_by_any = true;     // a mover is held up by the agent when the agent alone would hold it
   double block_penalty = 5.0;     // per step a mover is refused because of the agent
