@@ -9,7 +9,7 @@
 // Usage: pshield_coordination [--cases paper,headon,random] [--methods ours,mis,dynaq,dmps]
 //                             [--episodes 20] [--inits 45] [--ranges 2] [--seed 1] [--protocol priority|paper]
 //                             [--r-shield paper|collision] [--rule paper|precedence]
-//                             [--actions paper|with_stay] [--straight] [--no-wait-ties] [--held-alone]
+//                             [--actions paper|with_stay] [--drift] [--wait-ties] [--held-by-any] [--patience N]
 //                             [--exact-pretrain]
 
 #include <algorithm>
@@ -53,10 +53,10 @@ struct Config {
   bool exact_pretrain = false;
   Rule rule = Rule::paper;
   ActionSet actions = ActionSet::paper;
-  bool drift = true;           // --straight: movers go straight on, then at the agent
-  int patience = -1;           // --patience N (< 0: the default)
-  bool wait_on_ties = true;    // --no-wait-ties: the first move among equal plans, stay last
-  bool blocked_by_any = true;  // --held-alone: a mover is held up by the agent only if nobody else holds it
+  bool drift = false;           // --drift: movers head for their drift's far cell around walls
+  int patience = -1;            // --patience N (< 0: the default)
+  bool wait_on_ties = false;    // --wait-ties: equal plans wait in place (rule paper, with the patience)
+  bool blocked_by_any = false;  // --held-by-any: a mover is held up by the agent if the agent alone would hold it
   double decay = 0.7;
   int horizon = 0;    // best response horizon (0: the default)
   double block = -1;  // block penalty (< 0: the default)
@@ -285,14 +285,14 @@ int main(int argc, char** argv) {
       for (const std::string& r : split(value())) cfg.ranges.push_back(std::stoi(r));
     } else if (a == "--dump") {
       cfg.dump = value();
-    } else if (a == "--straight") {
-      cfg.drift = false;
+    } else if (a == "--drift") {
+      cfg.drift = true;
     } else if (a == "--patience") {
       cfg.patience = std::stoi(value());
-    } else if (a == "--no-wait-ties") {
-      cfg.wait_on_ties = false;
-    } else if (a == "--held-alone") {
-      cfg.blocked_by_any = false;
+    } else if (a == "--wait-ties") {
+      cfg.wait_on_ties = true;
+    } else if (a == "--held-by-any") {
+      cfg.blocked_by_any = true;
     } else if (a == "--exact-pretrain") {
       cfg.exact_pretrain = true;
     } else {

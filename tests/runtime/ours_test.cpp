@@ -238,12 +238,15 @@ TEST(Coordination, AMoverIsPredictedThroughTheDoorAndTheYielderWaitsBesideIt) {
     red.drift_x = kDriftDecay * red.drift_x + static_cast<double>(m.x);
     red.drift_y = kDriftDecay * red.drift_y + static_cast<double>(m.y);
   }
-  ResponseSettings straight;
-  straight.drift_targets = false;
+  ResponseSettings straight;  // the default model
+  ResponseSettings drift;     // the options measured in docs/benchmarks.md, "The mover model and waiting"
+  drift.drift_targets = true;
+  drift.wait_on_ties = true;
+  drift.blocked_by_any = true;
   s.positions[1] = g.index(Coord{3, 5});  // green right below red
   const Observation below = shield.observe(1, s, buf);
   EXPECT_TRUE(blocks_mover(shield, below, red, straight));  // straight on: down into green
-  EXPECT_FALSE(blocks_mover(shield, below, red, {}));       // along the drift: east, through the door
+  EXPECT_FALSE(blocks_mover(shield, below, red, drift));    // along the drift: east, through the door
   // A step earlier: red at [3, 3] facing the wall, green at [3, 6] after
   // stepping aside, red out of its sight but remembered. Green's plans tie
   // (it can be back at [3, 4] in four steps either way); it waits rather
@@ -263,8 +266,8 @@ TEST(Coordination, AMoverIsPredictedThroughTheDoorAndTheYielderWaitsBesideIt) {
   const StaticValues values(fleet.mdps[1], fleet.tables[1].q, 0, &q_st);
   const Cell came_from = g.index(Coord{3, 5});
   const std::span<const Mover> movers(&red_before, 1);
-  EXPECT_EQ(best_response(shield, known, 0, frame, values, movers, came_from, {}), Action::stay);
-  ResponseSettings wander;
+  EXPECT_EQ(best_response(shield, known, 0, frame, values, movers, came_from, drift), Action::stay);
+  ResponseSettings wander = drift;
   wander.wait_on_ties = false;
   const Action moved = best_response(shield, known, 0, frame, values, movers, came_from, wander);
   EXPECT_NE(moved, Action::stay);  // the earlier tie-break: any move before stay

@@ -53,11 +53,11 @@ inline constexpr double kDriftDecay = 0.7;
 
 struct ResponseSettings {
   int horizon = 4;             // steps planned
-  bool drift_targets = true;   // movers head for their drift's far cell (false: straight on, then at the agent)
-  bool wait_on_ties = true;    // among plans of equal value, the first step whose cell is worth most (Ours: rule paper)
+  bool drift_targets = false;  // movers head for their drift's far cell (default: straight on, then at the agent)
+  bool wait_on_ties = false;   // among plans of equal value, the first step whose cell is worth most (Ours: rule paper)
   int wait_patience = 6;       // decisions held on one cell after which ties no longer favour waiting
-  bool blocked_by_any = true;  // a mover is held up by the agent when the agent alone would hold it
-  double block_penalty = 5.0;  // per step a mover is refused because of the agent
+  bool blocked_by_any = false;    // a mover is held up by the agent when the agent alone would hold it
+  double block_penalty = 5.0;     // per step a mover is refused because of the agent
   double reversal_penalty = 2.0;  // for stepping straight back to the cell just left
   double penalty_decay = 0.7;     // block_penalty x decay^t at plan step t (later predictions are less sure)
   double gamma = 0.99;
