@@ -25,8 +25,8 @@
 
 #include "pshield/models/scenario_io.hpp"
 #include "pshield/runtime/baselines.hpp"
+#include "pshield/runtime/instances.hpp"
 #include "pshield/runtime/ours.hpp"
-#include "pshield/runtime/rng.hpp"
 
 namespace {
 
@@ -190,44 +190,17 @@ std::shared_ptr<const Scenario> headon(int range) {
                                           std::vector<Coin>{}, Rewards{}, EpisodeSettings{}, h);
 }
 
-// A random size x size instance: obstacles of the given density, agents with
-// distinct starts and goals, every start connected to its goal; seeded.
+// A random size x size instance (the library's, as `pshield experiment sweep`
+// draws them), with the seed that runs it.
 std::optional<Instance> random_instance(int size, double density, std::size_t n, std::uint64_t seed, int range) {
-  Rng rng(seed);
-  for (int attempt = 0; attempt < 1000; ++attempt) {
-    std::vector<std::uint8_t> blocked(static_cast<std::size_t>(size * size), 0);
-    for (auto& b : blocked) b = rng.unit() < density ? 1 : 0;
-    const Grid grid(size, size, blocked);
-    std::vector<Cell> free;
-    for (Cell c = 0; c < grid.cell_count(); ++c) {
-      if (grid.is_free(c)) free.push_back(c);
-    }
-    if (free.size() < 2 * n) continue;
-    for (std::size_t i = 0; i + 1 < free.size(); ++i) std::swap(free[i], free[i + rng.below(free.size() - i)]);
-    std::vector<AgentSpec> agents(n);
-    int lb = 0;
-    bool ok = true;
-    for (std::size_t i = 0; i < n && ok; ++i) {
-      agents[i].name = "a" + std::to_string(i);
-      agents[i].sensing_range = range;
-      agents[i].start = free[i];
-      agents[i].task = GoalTask{free[n + i]};
-      const int d = bfs_distances(grid, MotionModel(), free[i])[free[n + i]];
-      ok = d > 0;
-      lb = std::max(lb, d);
-    }
-    if (!ok) continue;
-    Horizons h;
-    h.stat = 7;
-    h.dyna = 2;
-    char name[64];
-    std::snprintf(name, sizeof name, "random-%d-%.2f-%zu-%llu", size, density, n,
-                  static_cast<unsigned long long>(seed));
-    return Instance{std::make_shared<const Scenario>(name, grid, std::move(agents), std::vector<Coin>{}, Rewards{},
-                                                     EpisodeSettings{}, h),
-                    seed, lb};
-  }
-  return std::nullopt;
+  RandomInstanceSpec spec;
+  spec.size = size;
+  spec.density = density;
+  spec.agents = n;
+  spec.sensing_range = range;
+  auto inst = pshield::random_instance(spec, seed);
+  if (!inst) return std::nullopt;
+  return Instance{std::make_shared<const Scenario>(std::move(inst->scenario)), seed, inst->lower_bound};
 }
 
 }  // namespace

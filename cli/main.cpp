@@ -83,6 +83,7 @@ int main(int argc, char** argv) {
   register_rasterize(app, common, action);
   register_render(app, common, action);
   register_optimal(app, common, action);
+  register_experiment(app, common, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

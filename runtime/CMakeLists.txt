@@ -1,6 +1,7 @@
 add_library(pshield_runtime
   src/baselines.cpp
   src/coordination.cpp
+  src/instances.cpp
   src/iql.cpp
   src/ours.cpp
   src/predictive.cpp

@@ -3,7 +3,8 @@
 # lacks. Idempotent: packages already present are not touched, and when
 # nothing is missing it does not call apt-get at all. librsvg2-dev and
 # libcairo2-dev rasterise `pshield render -o x.png`; chromium only runs the
-# replay page's browser test (render.replay_chromium skips without it).
+# replay page's browser test (render.replay_chromium skips without it);
+# python3-matplotlib draws `pshield experiment plot` (tools/plot_experiments.py).
 set -euo pipefail
 
 packages=(
@@ -15,7 +16,7 @@ packages=(
   libgtest-dev libgmock-dev librapidcheck-dev libbenchmark-dev
   libcli11-dev
   libssl-dev
-  python3 python3-jsonschema
+  python3 python3-jsonschema python3-matplotlib
   z3 libz3-dev spin
   librsvg2-dev libcairo2-dev
   chromium

@@ -33,7 +33,7 @@ Error Error::relocated(SourceLocation where) const {
 }
 
 std::span<const ErrorInfo> error_catalogue() {
-  static constexpr std::array<ErrorInfo, 45> kCatalogue{{
+  static constexpr std::array<ErrorInfo, 47> kCatalogue{{
       {errc::io_read, "a file cannot be opened or read"},
       {errc::json_syntax, "the file is not well-formed JSON"},
       {errc::json_duplicate_key, "a JSON object names the same key twice"},
@@ -79,6 +79,8 @@ std::span<const ErrorInfo> error_catalogue() {
       {errc::trace_malformed, "a trace that is not a well-formed pshield-trace/1 of the scenario"},
       {errc::render_output, "a picture that render cannot make as asked"},
       {errc::render_png, "a PNG that librsvg or cairo cannot make"},
+      {errc::experiment_args, "pshield experiment arguments that cannot be run"},
+      {errc::experiment_csv, "an experiment CSV that pshield experiment cannot read"},
   }};
   return kCatalogue;
 }

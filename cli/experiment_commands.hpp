@@ -1,0 +1,56 @@
+#pragma once
+// The subcommands of `pshield experiment`, each one a function of its
+// options. Numbers arrive as text and are checked here, so that every bad
+// argument gets the error id pshield.experiment.E001.
+
+#include <string>
+
+namespace pshield::cli::experiment {
+
+struct Table1Options {
+  std::string episodes = "20";
+  std::string seed = "1";
+  std::string out = "experiment";
+  std::string rule;    // empty: the scenario's
+  std::string parked;  // empty: the scenario's
+  std::string jobs;    // empty: every local core
+  std::string scenarios;
+  std::string examples;  // the folder of exp1..exp3
+  bool no_optimal = false;
+  bool no_timings = false;
+};
+[[nodiscard]] int run_table1(const Table1Options& options, bool quiet);
+
+struct SweepOptions {
+  std::string vary;
+  std::string inits = "45";
+  std::string size = "10";
+  std::string seed = "1";
+  std::string methods = "ours,mis,dynaq,dmps";  // iql on request: its joint training costs about a second per instance
+  std::string agents = "2,3,4,5,6,7,8";
+  std::string densities = "0,0.05,0.1,0.15,0.2,0.25,0.3";
+  std::string k_dyna = "1,2,3,4,5,6";
+  std::string k_stat = "7";
+  std::string ranges = "2,3,4,5,6";
+  std::string out = "experiment";
+  std::string jobs;  // empty: every local core
+  std::string rule;
+  std::string parked;
+  std::string tasks;      // FROM:TO, a part of the run (emitted jobs)
+  std::string emit_jobs;  // write the parts' commands here instead of running
+  std::string parts;      // how many parts --emit-jobs makes
+  bool no_timings = false;
+};
+[[nodiscard]] int run_sweep(const SweepOptions& options, bool quiet);
+
+// Joins the parts that emitted jobs wrote under DIR into the files one run
+// writes, in OUT.
+[[nodiscard]] int run_merge(const std::string& dir, const std::string& out, bool quiet);
+
+// The regret of a sweep CSV, to regret.csv in `out` (empty: stdout).
+[[nodiscard]] int run_regret(const std::string& csv, const std::string& out, bool quiet);
+
+// Draws the figures of DIR with tools/plot_experiments.py.
+[[nodiscard]] int run_plot(const std::string& dir, const std::string& script, bool quiet);
+
+}  // namespace pshield::cli::experiment
