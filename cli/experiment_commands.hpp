@@ -11,9 +11,10 @@ struct Table1Options {
   std::string episodes = "20";
   std::string seed = "1";
   std::string out = "experiment";
-  std::string rule;    // empty: the scenario's
-  std::string parked;  // empty: the scenario's
-  std::string jobs;    // empty: every local core
+  std::string rule;                   // empty: the scenario's
+  std::string parked;                 // empty: the scenario's
+  std::string protocol = "priority";  // Ours' conflict protocol: priority or paper
+  std::string jobs;                   // empty: every local core
   std::string scenarios;
   std::string examples;  // the folder of exp1..exp3
   bool no_optimal = false;
@@ -36,6 +37,7 @@ struct SweepOptions {
   std::string jobs;  // empty: every local core
   std::string rule;
   std::string parked;
+  std::string protocol = "priority";
   std::string tasks;      // FROM:TO, a part of the run (emitted jobs)
   std::string emit_jobs;  // write the parts' commands here instead of running
   std::string parts;      // how many parts --emit-jobs makes

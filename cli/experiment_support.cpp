@@ -10,6 +10,7 @@
 #include <map>
 #include <mutex>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 #include "experiment.hpp"
@@ -55,7 +56,10 @@ std::string csv_text(const Csv& csv) {
     out += '\n';
   };
   line(csv.header);
-  for (const auto& r : csv.rows) line(r);
+  for (const auto& r : csv.rows) {
+    if (r.size() != csv.header.size()) throw std::logic_error("a CSV row of another width than its header");
+    line(r);
+  }
   return out;
 }
 

@@ -98,6 +98,7 @@ Plan make_plan(const SweepOptions& o) {
   for (const auto& m : methods) check_member("--methods", m, kMethodNames);
   if (!o.rule.empty()) check_member("--rule", o.rule, {"paper", "precedence"});
   if (!o.parked.empty()) check_member("--parked", o.parked, {"static", "mobile"});
+  check_member("--protocol", o.protocol, {"priority", "paper"});
   if (static_cast<long long>(kSensingFreeAgents) * 2 > cells &&
       std::find(vary.begin(), vary.end(), "sensing") != vary.end()) {
     throw Error(errc::experiment_args, {"--size", {}, 0, 0}, "the sensing sweep needs room for 8 agents");
@@ -129,15 +130,16 @@ Plan make_plan(const SweepOptions& o) {
                 " --seed " + std::to_string(p.seed) + " --methods " + o.methods + " --agents " + o.agents +
                 " --densities " + o.densities + " --k-dyna " + o.k_dyna + " --k-stat " + std::to_string(p.k_stat) +
                 " --ranges " + o.ranges + (o.rule.empty() ? "" : " --rule " + o.rule) +
-                (o.parked.empty() ? "" : " --parked " + o.parked) + (o.no_timings ? " --no-timings" : "");
+                (o.parked.empty() ? "" : " --parked " + o.parked) +
+                (o.protocol == "priority" ? "" : " --protocol " + o.protocol) + (o.no_timings ? " --no-timings" : "");
   return p;
 }
 
-const std::vector<std::string> kHeader{"sweep",         "family",      "config",     "instance", "instance_seed",
-                                       "size",          "agents",      "density",    "sensing",  "rule",
-                                       "parked",        "method",      "k_stat",     "k_dyna",   "seed",
-                                       "lower_bound",   "return",      "steps",      "finished", "success",
-                                       "interventions", "activations", "collisions", "t_pre_s",  "t_dep_s"};
+const std::vector<std::string> kHeader{"sweep",   "family",   "config",  "instance",      "instance_seed", "size",
+                                       "agents",  "density",  "sensing", "rule",          "parked",        "protocol",
+                                       "method",  "k_stat",   "k_dyna",  "seed",          "lower_bound",   "return",
+                                       "steps",   "finished", "success", "interventions", "activations",   "collisions",
+                                       "t_pre_s", "t_dep_s"};
 
 // One instance of one configuration, every variant on it.
 std::vector<std::vector<std::string>> run_task(const Plan& p, const SweepOptions& o, std::size_t task) {
@@ -173,7 +175,10 @@ std::vector<std::vector<std::string>> run_task(const Plan& p, const SweepOptions
     }
     const int k_stat = v.method == "mis" ? 1 : p.k_stat;
     const auto controller =
-        make_controller(v.method, shield, &*slot, {.k_stat = p.k_stat, .k_dyna = std::max(0, v.k_dyna)});
+        make_controller(v.method, shield, &*slot,
+                        {.k_stat = p.k_stat,
+                         .k_dyna = std::max(0, v.k_dyna),
+                         .protocol_kind = o.protocol == "paper" ? ProtocolKind::paper : ProtocolKind::priority});
     const EpisodeResult r = run_episode(shield, *controller, {.seed = seed}).result;
     rows.push_back({c.sweep,
                     c.family,
@@ -186,6 +191,7 @@ std::vector<std::vector<std::string>> run_task(const Plan& p, const SweepOptions
                     std::to_string(c.sensing),
                     std::string(to_string(scenario.shield().rule)),
                     std::string(to_string(scenario.shield().parked)),
+                    v.method == "ours" ? o.protocol : "",
                     v.method,
                     v.method == "iql" ? "" : std::to_string(k_stat),
                     v.k_dyna >= 0 ? std::to_string(v.k_dyna) : "",
@@ -283,12 +289,20 @@ std::string sweep_report(const Csv& csv, const std::vector<RegretRow>& regret, c
       "S(., c)) - S(v, c), S the mean success (the paper's R(k_dyna), Section 7). Lowest first per family; "
       "`best in` counts the configurations where the variant's S is the largest (ties count for each).\n\n"
       "| sweep | family | variant | regret | best in |\n| --- | --- | --- | --- | --- |\n";
-  std::vector<RegretRow> sorted = regret;
-  std::stable_sort(sorted.begin(), sorted.end(), [](const RegretRow& a, const RegretRow& b) {
-    if (a.sweep != b.sweep || a.family != b.family) return false;
-    return a.regret < b.regret;
+  // Lowest regret first within each (sweep, family), the groups in their order.
+  std::vector<std::pair<std::size_t, RegretRow>> sorted;
+  std::vector<std::string> group_order;
+  for (const auto& r : regret) {
+    const std::string g = r.sweep + "|" + r.family;
+    auto it = std::find(group_order.begin(), group_order.end(), g);
+    if (it == group_order.end()) it = group_order.insert(group_order.end(), g);
+    sorted.emplace_back(static_cast<std::size_t>(it - group_order.begin()), r);
+  }
+  std::stable_sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) {
+    if (a.first != b.first) return a.first < b.first;
+    return a.second.regret < b.second.regret - 1e-12;
   });
-  for (const auto& r : sorted) {
+  for (const auto& [group, r] : sorted) {
     md += "| " + r.sweep + " | " + r.family + " | " + r.method + (r.k_dyna.empty() ? "" : " k_dyna " + r.k_dyna) +
           " | " + fixed(r.regret, 3) + " | " + std::to_string(r.best) + "/" + std::to_string(r.configurations) + " |\n";
   }

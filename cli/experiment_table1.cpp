@@ -104,6 +104,7 @@ int run_table1(const Table1Options& o, bool quiet) {
   const int jobs = o.jobs.empty() ? local_cores() : static_cast<int>(parse_integer("--jobs", o.jobs, 1, 256));
   if (!o.rule.empty()) check_member("--rule", o.rule, {"paper", "precedence"});
   if (!o.parked.empty()) check_member("--parked", o.parked, {"static", "mobile"});
+  check_member("--protocol", o.protocol, {"priority", "paper"});
   std::vector<std::string> wanted{"exp1", "exp2", "exp3"};
   if (!o.scenarios.empty()) {
     wanted = split_list("--scenarios", o.scenarios);
@@ -157,7 +158,11 @@ int run_table1(const Table1Options& o, bool quiet) {
         const std::string& method = kMethods[m];
         const TrainedPolicy& policy = method == "iql" ? *r.iql : *r.fleet;
         const Horizons h = r.scenario->horizons();
-        const auto controller = make_controller(method, *r.shield, &policy, {.k_stat = h.stat, .k_dyna = h.dyna});
+        const auto controller =
+            make_controller(method, *r.shield, &policy,
+                            {.k_stat = h.stat,
+                             .k_dyna = h.dyna,
+                             .protocol_kind = o.protocol == "paper" ? ProtocolKind::paper : ProtocolKind::priority});
         MethodRun& run = r.methods[m];
         run.t_pre = policy.seconds();
         for (int e = 0; e < episodes; ++e) {
@@ -195,8 +200,8 @@ int run_table1(const Table1Options& o, bool quiet) {
   md += "# Table 1, measured\n\n";
   md += "`pshield experiment table1 --episodes " + std::to_string(episodes) + " --seed " + std::to_string(seed) +
         (o.rule.empty() ? "" : " --rule " + o.rule) + (o.parked.empty() ? "" : " --parked " + o.parked) +
-        "`: episodes seeded " + std::to_string(seed) + ".." + std::to_string(seed + episodes - 1) +
-        ", Q^tr and IQL trained with seed " + std::to_string(seed) +
+        (o.protocol == "priority" ? "" : " --protocol " + o.protocol) + "`: episodes seeded " + std::to_string(seed) +
+        ".." + std::to_string(seed + episodes - 1) + ", Q^tr and IQL trained with seed " + std::to_string(seed) +
         ". Each cell: measured / the paper's Table 1. Steps: mean over the finished episodes, ∞ when none "
         "finished. T_pre: training in seconds; T_dep: decision time (proposals and the shield) per episode, "
         "in seconds, mean over the episodes. Gaps to `pshield optimal`'s best return and best makespan under "

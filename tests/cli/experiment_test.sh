@@ -1,0 +1,199 @@
+#!/usr/bin/env bash
+# pshield experiment end to end on tiny runs: the CSV schemas and row
+# counts, determinism (same seed, any --jobs: the same bytes; another seed:
+# other bytes), the cumulative regret on a hand-made CSV (and an input
+# mutant it must notice), the plotting script's independent regret check
+# (and a corrupted regret.csv it must refuse), emitted jobs merged into the
+# same files as one run, and bad arguments (exit 2 with an id).
+# Usage: experiment_test.sh PSHIELD_BINARY SOURCE_DIR [table1|sweep|all]
+set -u
+bin=$1
+src=$2
+part=${3:-all}
+failures=0
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+data=$src/tests/data/experiment
+
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+# run EXPECTED_RC ARGS...: runs pshield, keeps stdout/stderr in $tmp/out, $tmp/err
+run() {
+  local want=$1
+  shift
+  "$bin" "$@" >"$tmp/out" 2>"$tmp/err"
+  local rc=$?
+  if [ "$rc" -ne "$want" ]; then
+    fail "pshield $* exited $rc, expected $want; stderr: $(head -c 400 "$tmp/err")"
+    return 1
+  fi
+  return 0
+}
+
+rows() { echo $(($(wc -l <"$1") - 1)); }
+
+py=/usr/bin/python3
+[ -x "$py" ] || py=$(command -v python3)
+
+if [ "$part" != sweep ]; then
+# --- table1: schema and row counts ---------------------------------------
+t1_header='scenario,method,k,episode,seed,return,steps,finished,success,collisions,interventions,activations,t_pre_s,t_dep_s'
+run 0 experiment table1 --episodes 2 --no-optimal -o "$tmp/t1" --quiet
+[ "$(head -1 "$tmp/t1/table1.csv")" = "$t1_header" ] || fail "table1.csv header: $(head -1 "$tmp/t1/table1.csv")"
+[ "$(rows "$tmp/t1/table1.csv")" -eq 30 ] || fail "table1.csv: $(rows "$tmp/t1/table1.csv") rows, expected 3 x 5 x 2"
+[ ! -s "$tmp/out" ] && [ ! -s "$tmp/err" ] || fail "table1 --quiet printed something"
+for m in iql mis dynaq dmps ours; do
+  [ "$(grep -c "^exp2-symmetric,$m," "$tmp/t1/table1.csv")" -eq 2 ] || fail "table1.csv lacks exp2 rows of $m"
+done
+grep -q '^exp1-narrow-corridor,ours,"(7,4)",' "$tmp/t1/table1.csv" || fail "exp1 Ours is not at (7, 4)"
+grep -q '^exp3-crowded-passage,ours,"(7,2)",' "$tmp/t1/table1.csv" || fail "exp3 Ours is not at (7, 2)"
+grep -q '^exp1-narrow-corridor,mis,1,0,1,-400,inf,0,0,' "$tmp/t1/table1.csv" || fail "MIS on exp1 should be stuck (steps inf)"
+grep -q '| exp2-symmetric | ours | (7,2) / (7,2) |' "$tmp/t1/table1.md" || fail "table1.md lacks the paper beside Ours"
+grep -q '328.5' "$tmp/t1/table1.md" || fail "table1.md lacks the paper's 328.5"
+"$py" - "$tmp/t1/table1.json" <<'EOF' || fail "table1.json schema"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["format"] == "pshield-experiment-table1/1", j["format"]
+assert len(j["rows"]) == 15, len(j["rows"])
+keys = {"scenario", "method", "k", "episodes", "t_pre_s", "t_dep_s", "mean_return", "mean_steps", "finished",
+        "success", "collisions", "interventions", "activations", "optimum", "return_gap", "steps_gap", "paper"}
+for r in j["rows"]:
+    assert set(r) == keys, set(r) ^ keys
+    assert r["paper"] is not None and r["episodes"] == 2
+    assert r["optimum"] is None  # --no-optimal
+mis = [r for r in j["rows"] if r["method"] == "mis"]
+assert all(r["mean_steps"] is None and r["paper"]["steps"] == "inf" for r in mis)
+EOF
+
+# the yardstick on exp1 (fast): the gap of Ours is known, the search is exact
+run 0 experiment table1 --episodes 2 --scenarios exp1 -o "$tmp/t1opt" --quiet
+"$py" - "$tmp/t1opt/table1.json" <<'EOF' || fail "table1 gaps on exp1"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["optimum"][0]["status"] == "solved" and j["optimum"][0]["makespan"] == 13, j["optimum"]
+for r in j["rows"]:
+    assert abs(r["optimum"]["best_return"] - r["mean_return"] - r["return_gap"]) < 1e-9, r
+    if r["mean_steps"] is not None:
+        assert abs(r["mean_steps"] - 13 - r["steps_gap"]) < 1e-9, r
+    assert r["return_gap"] >= -1e-9, r  # nobody beats the optimum
+EOF
+
+# --- table1: determinism --------------------------------------------------
+run 0 experiment table1 --episodes 2 --scenarios exp1,exp2 --no-optimal --no-timings --jobs 1 -o "$tmp/d1" --quiet
+run 0 experiment table1 --episodes 2 --scenarios exp1,exp2 --no-optimal --no-timings --jobs 2 -o "$tmp/d2" --quiet
+cmp -s "$tmp/d1/table1.csv" "$tmp/d2/table1.csv" || fail "table1.csv differs between --jobs 1 and 2"
+run 0 experiment table1 --episodes 2 --scenarios exp1,exp2 --no-optimal --no-timings --jobs 2 --seed 5 -o "$tmp/d3" --quiet
+cmp -s "$tmp/d1/table1.csv" "$tmp/d3/table1.csv" && fail "table1.csv is the same for seeds 1 and 5 (the check cannot fail)"
+if "$py" -c 'import matplotlib' 2>/dev/null; then
+  run 0 experiment plot "$tmp/t1" --quiet && [ -s "$tmp/t1/table1-return.svg" ] || fail "plot of table1"
+fi
+fi
+
+if [ "$part" != table1 ]; then
+
+# --- sweep: schema, row counts, determinism --------------------------------
+sw_header='sweep,family,config,instance,instance_seed,size,agents,density,sensing,rule,parked,protocol,method,k_stat,k_dyna,seed,lower_bound,return,steps,finished,success,interventions,activations,collisions,t_pre_s,t_dep_s'
+small=(--vary all --inits 2 --agents 2,4 --densities 0,0.2 --k-dyna 1,3 --ranges 2,4)
+run 0 experiment sweep "${small[@]}" -o "$tmp/s1" --jobs 1 --no-timings
+[ ! -s "$tmp/err" ] || fail "sweep printed on stderr when piped: $(head -c 200 "$tmp/err")"
+grep -q 'Cumulative regret' "$tmp/out" || fail "sweep prints no report"
+[ "$(head -1 "$tmp/s1/sweep.csv")" = "$sw_header" ] || fail "sweep.csv header: $(head -1 "$tmp/s1/sweep.csv")"
+# agents 2 x 2 x 4 methods, density 2 x 2 x 4, k-dyna (2 + 2) x 2 x 2, sensing 2 x 2 x 2 x 4
+[ "$(rows "$tmp/s1/sweep.csv")" -eq 80 ] || fail "sweep.csv: $(rows "$tmp/s1/sweep.csv") rows, expected 80"
+[ "$(grep -c '^k-dyna,obstacles,0.20,' "$tmp/s1/sweep.csv")" -eq 4 ] || fail "k-dyna rows at density 0.20"
+[ "$(head -1 "$tmp/s1/regret.csv")" = 'sweep,family,method,k_dyna,regret,configurations,best_in' ] ||
+  fail "regret.csv header"
+grep -q '^k-dyna,all,ours,3,' "$tmp/s1/regret.csv" || fail "regret.csv lacks k-dyna all for k_dyna 3"
+"$py" - "$tmp/s1/sweep.csv" <<'EOF' || fail "sweep.csv values"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+for r in rows:
+    assert r["finished"] in ("0", "1") and (r["steps"] == "inf") == (r["finished"] == "0"), r
+    assert 0 <= float(r["success"]) <= 1 and r["t_dep_s"] == "" and r["t_pre_s"] == "", r
+    assert int(r["lower_bound"]) > 0, r  # every start reaches its goal
+    if r["method"] != "iql":
+        assert r["collisions"] == "0", r  # shielded
+EOF
+run 0 experiment sweep "${small[@]}" -o "$tmp/s2" --jobs 2 --no-timings --quiet
+for f in sweep.csv regret.csv sweep.md; do
+  cmp -s "$tmp/s1/$f" "$tmp/s2/$f" || fail "$f differs between --jobs 1 and 2"
+done
+run 0 experiment sweep "${small[@]}" -o "$tmp/s3" --jobs 2 --no-timings --quiet --seed 2
+cmp -s "$tmp/s1/sweep.csv" "$tmp/s3/sweep.csv" && fail "sweep.csv is the same for seeds 1 and 2 (the check cannot fail)"
+
+# --- regret on a hand-made CSV ---------------------------------------------
+run 0 experiment regret "$data/regret_hand.csv" && cmp -s "$tmp/out" "$data/regret_hand.expected.csv" ||
+  fail "regret of regret_hand.csv: $(cat "$tmp/out")"
+# an input mutant (one success changed) must change the result
+run 0 experiment regret "$data/regret_mutant.csv" && cmp -s "$tmp/out" "$data/regret_hand.expected.csv" &&
+  fail "the regret of a mutated CSV equals the original's"
+run 2 experiment regret "$data/regret_missing_config.csv" && grep -q 'pshield.experiment.E002' "$tmp/err" ||
+  fail "a variant without a configuration: $(cat "$tmp/err")"
+
+# --- the plots, and their independent regret check -------------------------
+if "$py" -c 'import matplotlib' 2>/dev/null; then
+  run 0 experiment plot "$tmp/s1" --quiet
+  for f in success-agents success-density success-sensing regret; do
+    [ -s "$tmp/s1/$f.svg" ] && [ -s "$tmp/s1/$f.png" ] || fail "plot did not write $f.svg and $f.png"
+  done
+  # a corrupted regret.csv must be refused by the script's own computation
+  sed '2s/,[0-9.]*,\([0-9]*\),\([0-9]*\)$/,9.500000,\1,\2/' "$tmp/s1/regret.csv" >"$tmp/regret.bad"
+  cp "$tmp/regret.bad" "$tmp/s1/regret.csv"
+  run 1 experiment plot "$tmp/s1" --quiet && grep -q 'regret mismatch' "$tmp/err" ||
+    fail "plot accepted a corrupted regret.csv"
+else
+  echo "SKIP: the plot checks (python3-matplotlib is not installed; scripts/install-deps.sh installs it)"
+fi
+
+# --- emitted jobs, merged: the same files as one run ------------------------
+run 0 experiment sweep "${small[@]}" --no-timings --emit-jobs "$tmp/jobs.txt" --parts 3 -o "$tmp/parts"
+[ "$(wc -l <"$tmp/jobs.txt")" -eq 3 ] || fail "--emit-jobs --parts 3 wrote $(wc -l <"$tmp/jobs.txt") lines"
+if command -v parallel >/dev/null; then
+  parallel --will-cite -j 2 <"$tmp/jobs.txt" || fail "the emitted jobs failed under GNU parallel"
+else
+  while IFS= read -r line; do bash -c "$line" || fail "job failed: $line"; done <"$tmp/jobs.txt"
+fi
+run 0 experiment merge "$tmp/parts" -o "$tmp/merged" --quiet
+for f in sweep.csv regret.csv sweep.md; do
+  cmp -s "$tmp/s2/$f" "$tmp/merged/$f" || fail "merged $f differs from one run's"
+done
+rm -rf "$tmp/parts/part-00001"
+run 2 experiment merge "$tmp/parts" -o "$tmp/merged2" --quiet && grep -q 'pshield.experiment.E002' "$tmp/err" ||
+  fail "merge with a part missing: $(cat "$tmp/err")"
+
+fi
+
+# --- bad arguments: exit 2 with an id ---------------------------------------
+bad() {
+  if run 2 experiment "$@"; then
+    grep -q "$id" "$tmp/err" || fail "experiment $*: stderr lacks $id: $(cat "$tmp/err")"
+  fi
+}
+id=pshield.experiment.E001
+bad sweep --vary nothing -o "$tmp/x"
+bad sweep --vary agents --inits 0 -o "$tmp/x"
+bad sweep --vary agents --inits abc -o "$tmp/x"
+bad sweep --vary agents --methods ours,magic -o "$tmp/x"
+bad sweep --vary density --densities 0.1,,0.2 -o "$tmp/x"
+bad sweep --vary density --densities 0.9 -o "$tmp/x"
+bad sweep --vary agents --agents 80 -o "$tmp/x"
+bad sweep --vary agents --rule sideways -o "$tmp/x"
+bad sweep --vary agents --tasks 5 -o "$tmp/x"
+bad table1 --episodes 0 -o "$tmp/x"
+bad table1 --scenarios exp9 -o "$tmp/x"
+bad table1 --parked floating -o "$tmp/x"
+: >"$tmp/file"
+bad table1 --episodes 1 -o "$tmp/file/sub"
+id=pshield.experiment.E002
+printf 'sweep,family\nk-dyna\n' >"$tmp/short.csv"
+bad regret "$tmp/short.csv"
+id=pshield.io.E001
+bad regret "$tmp/no-such.csv"
+bad plot "$tmp/no-such-dir"
+run 2 experiment || fail "experiment without a subcommand"
+
+if [ "$failures" -gt 0 ]; then
+  echo "$failures failure(s)"
+  exit 1
+fi
+echo "all experiment checks passed"
