@@ -61,6 +61,9 @@ void register_experiment(CLI::App& app, Common& common, Action& action) {
   table1->add_option("-o,--out", t1->out, "Output folder")->capture_default_str();
   table1->add_option("--rule", t1->rule, "Override every scenario's shield.rule: paper or precedence");
   table1->add_option("--parked", t1->parked, "Override every scenario's shield.parked: static or mobile");
+  table1->add_option("--actions", t1->actions,
+                     "Override every scenario's episode.actions: paper (the moves) or with_stay (stay as a policy "
+                     "action); the policies are trained under it");
   table1->add_option("--protocol", t1->protocol, "Ours' conflict protocol: priority or paper (Algorithm 2)")
       ->capture_default_str();
   table1->add_option("--jobs", t1->jobs,
@@ -108,6 +111,9 @@ void register_experiment(CLI::App& app, Common& common, Action& action) {
                     "depend on it");
   sweep->add_option("--rule", sw->rule, "Shield rule of every instance: paper (default) or precedence");
   sweep->add_option("--parked", sw->parked, "shield.parked of every instance: static (default) or mobile");
+  sweep->add_option("--actions", sw->actions,
+                    "episode.actions of every instance: paper (the moves; default) or with_stay (stay as a policy "
+                    "action); the policies are trained under it");
   sweep->add_option("--protocol", sw->protocol, "Ours' conflict protocol: priority or paper (Algorithm 2)")
       ->capture_default_str();
   sweep->add_flag("--no-timings", sw->no_timings,

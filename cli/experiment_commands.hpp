@@ -14,6 +14,7 @@ struct Table1Options {
   std::string rule;                   // empty: the scenario's
   std::string parked;                 // empty: the scenario's
   std::string protocol = "priority";  // Ours' conflict protocol: priority or paper
+  std::string actions;                // empty: the scenario's episode.actions
   std::string jobs;                   // empty: every local core
   std::string scenarios;
   std::string examples;  // the folder of exp1..exp3
@@ -38,6 +39,7 @@ struct SweepOptions {
   std::string rule;
   std::string parked;
   std::string protocol = "priority";
+  std::string actions;    // empty: paper (the moves only)
   std::string tasks;      // FROM:TO, a part of the run (emitted jobs)
   std::string emit_jobs;  // write the parts' commands here instead of running
   std::string parts;      // how many parts --emit-jobs makes

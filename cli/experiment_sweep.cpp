@@ -99,6 +99,7 @@ Plan make_plan(const SweepOptions& o) {
   if (!o.rule.empty()) check_member("--rule", o.rule, {"paper", "precedence"});
   if (!o.parked.empty()) check_member("--parked", o.parked, {"static", "mobile"});
   check_member("--protocol", o.protocol, {"priority", "paper"});
+  if (!o.actions.empty()) check_member("--actions", o.actions, {"paper", "with_stay"});
   if (static_cast<long long>(kSensingFreeAgents) * 2 > cells &&
       std::find(vary.begin(), vary.end(), "sensing") != vary.end()) {
     throw Error(errc::experiment_args, {"--size", {}, 0, 0}, "the sensing sweep needs room for 8 agents");
@@ -131,15 +132,15 @@ Plan make_plan(const SweepOptions& o) {
                 " --densities " + o.densities + " --k-dyna " + o.k_dyna + " --k-stat " + std::to_string(p.k_stat) +
                 " --ranges " + o.ranges + (o.rule.empty() ? "" : " --rule " + o.rule) +
                 (o.parked.empty() ? "" : " --parked " + o.parked) +
-                (o.protocol == "priority" ? "" : " --protocol " + o.protocol) + (o.no_timings ? " --no-timings" : "");
+                (o.protocol == "priority" ? "" : " --protocol " + o.protocol) +
+                (o.actions.empty() ? "" : " --actions " + o.actions) + (o.no_timings ? " --no-timings" : "");
   return p;
 }
 
-const std::vector<std::string> kHeader{"sweep",   "family",   "config",  "instance",      "instance_seed", "size",
-                                       "agents",  "density",  "sensing", "rule",          "parked",        "protocol",
-                                       "method",  "k_stat",   "k_dyna",  "seed",          "lower_bound",   "return",
-                                       "steps",   "finished", "success", "interventions", "activations",   "collisions",
-                                       "t_pre_s", "t_dep_s"};
+const std::vector<std::string> kHeader{
+    "sweep",  "family", "config",   "instance", "instance_seed", "size",        "agents",     "density", "sensing",
+    "rule",   "parked", "protocol", "actions",  "method",        "k_stat",      "k_dyna",     "seed",    "lower_bound",
+    "return", "steps",  "finished", "success",  "interventions", "activations", "collisions", "t_pre_s", "t_dep_s"};
 
 // One instance of one configuration, every variant on it.
 std::vector<std::vector<std::string>> run_task(const Plan& p, const SweepOptions& o, std::size_t task) {
@@ -159,7 +160,8 @@ std::vector<std::vector<std::string>> run_task(const Plan& p, const SweepOptions
                 "no solvable instance of " + std::to_string(c.agents) + " agents at density " +
                     density_text(c.density) + " in " + std::to_string(spec.max_attempts) + " draws");
   }
-  const Scenario scenario = with_rule_override(with_parked_override(inst->scenario, o.parked), o.rule);
+  const Scenario scenario =
+      with_actions_override(with_rule_override(with_parked_override(inst->scenario, o.parked), o.rule), o.actions);
   const Shield shield(scenario);
   std::optional<TrainedPolicy> fleet;
   std::optional<TrainedPolicy> iql;
@@ -192,6 +194,7 @@ std::vector<std::vector<std::string>> run_task(const Plan& p, const SweepOptions
                     std::string(to_string(scenario.shield().rule)),
                     std::string(to_string(scenario.shield().parked)),
                     v.method == "ours" ? o.protocol : "",
+                    std::string(to_string(scenario.episode().actions)),
                     v.method,
                     v.method == "iql" ? "" : std::to_string(k_stat),
                     v.k_dyna >= 0 ? std::to_string(v.k_dyna) : "",

@@ -105,6 +105,7 @@ int run_table1(const Table1Options& o, bool quiet) {
   if (!o.rule.empty()) check_member("--rule", o.rule, {"paper", "precedence"});
   if (!o.parked.empty()) check_member("--parked", o.parked, {"static", "mobile"});
   check_member("--protocol", o.protocol, {"priority", "paper"});
+  if (!o.actions.empty()) check_member("--actions", o.actions, {"paper", "with_stay"});
   std::vector<std::string> wanted{"exp1", "exp2", "exp3"};
   if (!o.scenarios.empty()) {
     wanted = split_list("--scenarios", o.scenarios);
@@ -125,7 +126,8 @@ int run_table1(const Table1Options& o, bool quiet) {
     if (std::find(wanted.begin(), wanted.end(), w) == wanted.end()) continue;
     const std::string file = o.examples + "/" + kScenarioFiles[static_cast<std::size_t>(w[3] - '1')];
     ScenarioRun r;
-    r.scenario = with_rule_override(with_parked_override(load_scenario(file, {}), o.parked), o.rule);
+    r.scenario = with_actions_override(
+        with_rule_override(with_parked_override(load_scenario(file, {}), o.parked), o.rule), o.actions);
     r.shield.emplace(*r.scenario);
     r.methods.resize(kMethods.size());
     runs.push_back(std::move(r));
@@ -200,8 +202,9 @@ int run_table1(const Table1Options& o, bool quiet) {
   md += "# Table 1, measured\n\n";
   md += "`pshield experiment table1 --episodes " + std::to_string(episodes) + " --seed " + std::to_string(seed) +
         (o.rule.empty() ? "" : " --rule " + o.rule) + (o.parked.empty() ? "" : " --parked " + o.parked) +
-        (o.protocol == "priority" ? "" : " --protocol " + o.protocol) + "`: episodes seeded " + std::to_string(seed) +
-        ".." + std::to_string(seed + episodes - 1) + ", Q^tr and IQL trained with seed " + std::to_string(seed) +
+        (o.protocol == "priority" ? "" : " --protocol " + o.protocol) +
+        (o.actions.empty() ? "" : " --actions " + o.actions) + "`: episodes seeded " + std::to_string(seed) + ".." +
+        std::to_string(seed + episodes - 1) + ", Q^tr and IQL trained with seed " + std::to_string(seed) +
         ". Each cell: measured / the paper's Table 1. Steps: mean over the finished episodes, ∞ when none "
         "finished. T_pre: training in seconds; T_dep: decision time (proposals and the shield) per episode, "
         "in seconds, mean over the episodes. Gaps to `pshield optimal`'s best return and best makespan under "

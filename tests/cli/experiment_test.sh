@@ -92,7 +92,7 @@ fi
 if [ "$part" != table1 ]; then
 
 # --- sweep: schema, row counts, determinism --------------------------------
-sw_header='sweep,family,config,instance,instance_seed,size,agents,density,sensing,rule,parked,protocol,method,k_stat,k_dyna,seed,lower_bound,return,steps,finished,success,interventions,activations,collisions,t_pre_s,t_dep_s'
+sw_header='sweep,family,config,instance,instance_seed,size,agents,density,sensing,rule,parked,protocol,actions,method,k_stat,k_dyna,seed,lower_bound,return,steps,finished,success,interventions,activations,collisions,t_pre_s,t_dep_s'
 small=(--vary all --inits 2 --agents 2,4 --densities 0,0.2 --k-dyna 1,3 --ranges 2,4)
 run 0 experiment sweep "${small[@]}" -o "$tmp/s1" --jobs 1 --no-timings
 [ ! -s "$tmp/err" ] || fail "sweep printed on stderr when piped: $(head -c 200 "$tmp/err")"
@@ -178,6 +178,8 @@ bad sweep --vary density --densities 0.1,,0.2 -o "$tmp/x"
 bad sweep --vary density --densities 0.9 -o "$tmp/x"
 bad sweep --vary agents --agents 80 -o "$tmp/x"
 bad sweep --vary agents --rule sideways -o "$tmp/x"
+bad sweep --vary agents --actions jump -o "$tmp/x"
+bad sweep --vary agents --protocol telepathy -o "$tmp/x"
 bad sweep --vary agents --tasks 5 -o "$tmp/x"
 bad table1 --episodes 0 -o "$tmp/x"
 bad table1 --scenarios exp9 -o "$tmp/x"
