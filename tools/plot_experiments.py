@@ -190,8 +190,13 @@ def main(argv):
         ok = check_regret(directory, computed)
         if computed:
             groups = sorted({(s, f) for (s, f, _) in computed})
-            fig, axes = plt.subplots(1, len(groups), figsize=(max(5, 3.2 * len(groups)), 3.8), squeeze=False)
-            for ax, (s, f) in zip(axes[0], groups):
+            ncols = min(4, len(groups))
+            nrows = (len(groups) + ncols - 1) // ncols
+            fig, axes = plt.subplots(nrows, ncols, figsize=(3.4 * ncols, 3.2 * nrows), squeeze=False)
+            flat = [ax for row in axes for ax in row]
+            for ax in flat[len(groups):]:
+                ax.axis("off")
+            for ax, (s, f) in zip(flat, groups):
                 items = sorted(((v, r) for (s2, f2, v), r in computed.items() if (s2, f2) == (s, f)),
                                key=lambda t: (not t[0].startswith("ours"), t[0]))
                 ax.bar(range(len(items)), [r for _, r in items], color="#4477aa")
@@ -200,6 +205,7 @@ def main(argv):
                                    fontsize=7)
                 ax.set_title(f"{s}: {f}", fontsize=9)
                 ax.set_ylabel("cumulative regret R")
+                ax.set_ylim(bottom=0, top=max([r for _, r in items] + [0.01]) * 1.1)
                 ax.grid(axis="y", alpha=0.3)
             fig.tight_layout()
             save(fig, directory, "regret", written)
