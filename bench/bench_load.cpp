@@ -61,7 +61,7 @@ void BM_ParseMovingAiMapBerlin(benchmark::State& state) {
     state.SkipWithError("Berlin_1_256.map not found: set PSHIELD_MAP_PATH (it ships in data/movingai)");
     return;
   }
-  const std::string text = pshield::read_text_file(*map);
+  const std::string text = pshield::read_input_file(*map);
   for (auto _ : state) benchmark::DoNotOptimize(pshield::parse_movingai_map(text, "Berlin_1_256.map").free_count());
 }
 BENCHMARK(BM_ParseMovingAiMapBerlin)->Unit(benchmark::kMicrosecond);

@@ -7,7 +7,7 @@
 #include "performance.hpp"
 #include "progress.hpp"
 #include "pshield/models/error.hpp"
-#include "pshield/models/movingai.hpp"
+#include "pshield/models/input_file.hpp"
 #include "pshield/models/scenario_io.hpp"
 #include "pshield/verify/certificate.hpp"
 
@@ -31,7 +31,7 @@ void register_certify(CLI::App& app, Common& common, Action& action) {
   auto* sub = app.add_subcommand("certify",
                                  "Prove that the composed shields never leave the safe set, or find the shortest "
                                  "counterexample; write a pshield-certificate/1 (exit 0 certified, 1 violated, 2 bad "
-                                 "input, a limit hit, or inconclusive)");
+                                 "input, 3 a limit hit or inconclusive, 4 internal error)");
   sub->add_option("scenario", opts->scenario, "Scenario file (.json)")->required();
   auto* out = sub->add_option("-o,--output", opts->out, "Certificate file (default: stdout)");
   sub->add_flag("--json", opts->json, "Print one JSON summary on stdout (needs -o; the certificate goes to the file)")
@@ -117,9 +117,9 @@ void register_certify(CLI::App& app, Common& common, Action& action) {
         case Verdict::violated:
           return kExitViolated;
         case Verdict::inconclusive:
-          return kExitBadInput;
+          return kExitLimit;  // never success: nothing was proved
       }
-      return kExitBadInput;
+      return kExitInternal;
     };
   });
 }
@@ -133,9 +133,11 @@ void register_check_cert(CLI::App& app, Common& common, Action& action) {
     std::string rule;
   };
   auto opts = std::make_shared<Options>();
-  auto* sub = app.add_subcommand("check-cert",
-                                 "Re-check a certificate against a scenario: digests, verdict, figures, and the "
-                                 "counterexample replayed (exit 0 right, 1 wrong, 2 bad input)");
+  auto* sub =
+      app.add_subcommand("check-cert",
+                         "Re-check a certificate against a scenario: digests, verdict, figures, and the "
+                         "counterexample replayed (exit 0 right, 1 wrong or for another scenario, 2 bad input, 3 "
+                         "right but inconclusive, or a limit hit re-checking, 4 internal error)");
   sub->add_option("certificate", opts->cert, "Certificate file")->required();
   sub->add_option("scenario", opts->scenario, "Scenario file (.json)")->required();
   sub->add_flag("--json", opts->json, "Print one JSON object: ok and the problems found");
@@ -148,9 +150,9 @@ void register_check_cert(CLI::App& app, Common& common, Action& action) {
       // are in the scenario digest and in semantics.options).
       const Scenario scenario = with_rule_override(
           with_parked_override(load_scenario(opts->scenario, common.search_path()), opts->parked), opts->rule);
-      const nlohmann::json cert = parse_json_text(read_text_file(opts->cert), opts->cert);
+      const nlohmann::json cert = parse_json_text(read_input_file(opts->cert), opts->cert);
       CertificateCheck check = check_certificate(cert, scenario, opts->cert);
-      if (cert.is_object() && cert.contains("performance")) {
+      if (!check.other_scenario && cert.is_object() && cert.contains("performance")) {
         // The evidence episodes, re-run with the certificate's settings on
         // the shield it names (the same semantics options).
         for (auto& p : check_performance(Shield(scenario), cert["performance"], opts->cert)) {
@@ -158,7 +160,7 @@ void register_check_cert(CLI::App& app, Common& common, Action& action) {
           check.ok = false;
         }
       }
-      for (const auto& p : check.problems) std::cerr << opts->cert << ": " << p << '\n';
+      for (const auto& p : check.problems) std::cerr << escape_control(opts->cert + ": " + p) << '\n';
       if (opts->json) {
         std::cout << nlohmann::ordered_json{{"certificate", opts->cert},
                                             {"scenario", opts->scenario},
@@ -167,8 +169,18 @@ void register_check_cert(CLI::App& app, Common& common, Action& action) {
                          .dump(2)
                   << '\n';
       } else if (check.ok && !common.quiet)
-        std::cout << "ok " << opts->cert << ": the certificate holds for " << opts->scenario << '\n';
-      return check.ok ? kExitOk : kExitViolated;
+        std::cout << escape_control("ok " + opts->cert + ": the certificate holds for " + opts->scenario) << '\n';
+      if (!check.ok) return kExitViolated;
+      // A right certificate that proves nothing is not a success either.
+      if (cert["verdict"] == "inconclusive") {
+        if (!common.quiet) {
+          std::cerr << escape_control(opts->cert)
+                    << ": the certificate is right, but its verdict is inconclusive: it "
+                       "proves nothing\n";
+        }
+        return kExitLimit;
+      }
+      return kExitOk;
     };
   });
 }

@@ -13,11 +13,13 @@
 
 namespace pshield::cli {
 
-// Exit codes of every subcommand.
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitViolated = 1;  // a check failed (later: a violated certificate)
-inline constexpr int kExitBadInput = 2;
-inline constexpr int kExitLimit = 3;  // a search limit was hit (pshield optimal)
+// Exit codes of every subcommand (docs/errors.md "Exit codes"): a script can
+// tell a proof from a refutation from bad input from a limit from a bug.
+inline constexpr int kExitOk = 0;        // certified, the certificate holds, done
+inline constexpr int kExitViolated = 1;  // violated, or the certificate is wrong
+inline constexpr int kExitBadInput = 2;  // bad input or usage (an error id names it)
+inline constexpr int kExitLimit = 3;     // a limit hit (pshield.verify.E001) or inconclusive
+inline constexpr int kExitInternal = 4;  // an internal error (pshield.internal.E00x)
 
 using Action = std::function<int()>;
 

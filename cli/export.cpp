@@ -65,7 +65,7 @@ void register_export(CLI::App& app, Common& common, Action& action) {
                   << '\n';
       } else if (!common.quiet && !opts->out.empty()) {
         std::cerr << scenario.name() << ": wrote " << opts->format << " (initial " << opts->initial << ") to "
-                  << opts->out << '\n';
+                  << escape_control(opts->out) << '\n';
       }
       return kExitOk;
     };

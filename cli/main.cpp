@@ -69,6 +69,9 @@ int main(int argc, char** argv) {
   CLI::App app{"pshield: certified decentralized shields for multi-agent grid worlds"};
   app.set_version_flag("--version", std::string("pshield ") + PSHIELD_VERSION);
   app.require_subcommand(1);
+  app.footer(
+      "Exit codes: 0 certified / right / done, 1 violated / wrong, 2 bad input (an error id names the file and "
+      "field), 3 a limit hit or inconclusive, 4 internal error (docs/errors.md).");
   pshield::enable_floorplan_maps();  // scenarios may name a floor plan as their map
   Common common;
   Action action;
@@ -95,13 +98,20 @@ int main(int argc, char** argv) {
     return action();
   } catch (const pshield::Error& e) {
     std::cerr << e.what() << '\n';
-    return kExitBadInput;
+    // The state budget or the memory of a search: the input is fine, the
+    // search was cut short.
+    return e.id() == pshield::errc::verify_budget ? kExitLimit : kExitBadInput;
   } catch (const std::bad_alloc&) {
-    std::cerr << "pshield: out of memory\n";
-    return kExitBadInput;
+    // Verification turns its own bad_alloc into pshield.verify.E001; one
+    // that gets here came from elsewhere.
+    std::cerr << pshield::errc::out_of_memory << ": pshield ran out of memory\n";
+    return kExitInternal;
   } catch (const std::exception& e) {
     // Not bad input as far as we know, but never a crash either.
-    std::cerr << "pshield: " << e.what() << '\n';
-    return kExitBadInput;
+    std::cerr << pshield::errc::internal << ": internal error: " << pshield::escape_control(e.what()) << '\n';
+    return kExitInternal;
+  } catch (...) {
+    std::cerr << pshield::errc::internal << ": internal error: an unknown exception\n";
+    return kExitInternal;
   }
 }

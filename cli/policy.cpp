@@ -2,8 +2,6 @@
 
 #include <array>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 
 #include "pshield/models/error.hpp"
 #include "pshield/models/scenario_io.hpp"
@@ -167,11 +165,7 @@ nlohmann::ordered_json policy_to_json(const Scenario& scenario, const TrainedPol
 }
 
 TrainedPolicy load_policy(const std::string& file, const Scenario& scenario, int threads) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error(errc::io_read, {file, {}, 0, 0}, "cannot read the file");
-  std::stringstream text;
-  text << in.rdbuf();
-  const nlohmann::json j = parse_json_text(text.str(), file);
+  const nlohmann::json j = parse_json_text(read_input_file(file), file);
   if (!j.is_object()) malformed(file, "", "a policy is a JSON object");
   for (const auto& [key, value] : j.items()) {
     static const std::array<std::string_view, 6> known{"format",          "method",   "scenario",

@@ -40,7 +40,7 @@ void register_scen_gen(CLI::App& app, Common& common, Action& action) {
                          .dump(2)
                   << '\n';
       } else if (!opts->out.empty() && !common.quiet) {
-        std::cerr << "wrote " << entries.size() << " agents to " << opts->out << '\n';
+        std::cerr << "wrote " << entries.size() << " agents to " << escape_control(opts->out) << '\n';
       }
       return kExitOk;
     };

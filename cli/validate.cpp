@@ -30,7 +30,7 @@ void register_validate(CLI::App& app, Common& common, Action& action) {
           entry["valid"] = true;
           entry["kind"] = summary.kind;
           entry["summary"] = summary.text;
-          if (!opts->json && !common.quiet) std::cout << "ok " << f << ": " << summary.text << '\n';
+          if (!opts->json && !common.quiet) std::cout << "ok " << escape_control(f) << ": " << summary.text << '\n';
         } catch (const Error& e) {
           rc = kExitBadInput;
           entry["valid"] = false;

@@ -1,6 +1,7 @@
 add_library(pshield_models
   src/error.cpp
   src/grid.cpp
+  src/input_file.cpp
   src/map_search.cpp
   src/motion.cpp
   src/movingai.cpp

@@ -33,7 +33,8 @@ pshield_test_binary(pshield_models_tests pshield::models
   models/scenario_io_test.cpp
   models/bad_input_test.cpp
   models/roundtrip_prop.cpp
-  models/text_view_test.cpp)
+  models/text_view_test.cpp
+  models/input_file_test.cpp)
 pshield_test_binary(pshield_synth_tests pshield::synth
   synth/reach_test.cpp)
 pshield_test_binary(pshield_runtime_tests pshield::runtime
@@ -101,3 +102,9 @@ set_tests_properties(scripts.fetch_maps PROPERTIES TIMEOUT 120)
 # check catches injected references).
 add_test(NAME docs.no_outside_refs
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/no_outside_refs_test.sh ${PROJECT_SOURCE_DIR})
+
+# Hostile inputs end to end: devices, FIFOs, directories, oversized files,
+# control characters, forged certificates; every run under a timeout.
+add_test(NAME cli.hardening
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hardening_test.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.hardening PROPERTIES TIMEOUT 600 ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}")

@@ -1,7 +1,5 @@
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "internal.hpp"
 #include "pshield/models/error.hpp"
@@ -60,6 +58,7 @@ FloorPlan parse_floorplan(std::string_view text, const std::string& file) {
   if (j.contains("name")) {
     if (!j["name"].is_string()) fail(errc::floorplan_malformed, file, "/name", "expected a string");
     plan.name = j["name"].get<std::string>();
+    if (has_control(plan.name)) fail(errc::floorplan_malformed, file, "/name", "the name has a control character");
   }
   plan.cell_size = number(j["cell_size"], file, "/cell_size");
   if (plan.cell_size <= 0) fail(errc::floorplan_geometry, file, "/cell_size", "must be positive");
@@ -77,11 +76,7 @@ FloorPlan parse_floorplan(std::string_view text, const std::string& file) {
 }
 
 FloorPlan load_floorplan(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(errc::io_read, {path.string(), {}, 0, 0}, "cannot read the file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_floorplan(text.str(), path.string());
+  return parse_floorplan(read_input_file(path), path.string());
 }
 
 void enable_floorplan_maps() {

@@ -1,6 +1,7 @@
 #include "pshield/models/error.hpp"
 
 #include <array>
+#include <cstdint>
 
 namespace pshield {
 
@@ -15,15 +16,91 @@ std::string SourceLocation::to_string() const {
 }
 
 namespace {
+
+// The length of the valid UTF-8 sequence at text[i] that is not a control
+// character, or 0.
+std::size_t printable_utf8(std::string_view text, std::size_t i) {
+  const auto b = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
+  const unsigned char c = b(i);
+  if (c >= 0x20 && c < 0x7f) return 1;
+  std::size_t len = 0;
+  std::uint32_t cp = 0;
+  if (c >= 0xc2 && c <= 0xdf) {
+    len = 2, cp = c & 0x1fU;
+  } else if (c >= 0xe0 && c <= 0xef) {
+    len = 3, cp = c & 0x0fU;
+  } else if (c >= 0xf0 && c <= 0xf4) {
+    len = 4, cp = c & 0x07U;
+  } else {
+    return 0;
+  }
+  if (i + len > text.size()) return 0;
+  for (std::size_t k = 1; k < len; ++k) {
+    if ((b(i + k) & 0xc0U) != 0x80) return 0;
+    cp = (cp << 6) | (b(i + k) & 0x3fU);
+  }
+  // Overlong forms, surrogates, beyond U+10FFFF, and the C1 controls.
+  if ((len == 3 && cp < 0x800) || (len == 4 && (cp < 0x10000 || cp > 0x10ffff)) || (cp >= 0xd800 && cp <= 0xdfff) ||
+      (cp >= 0x80 && cp <= 0x9f)) {
+    return 0;
+  }
+  return len;
+}
+
 std::string compose(std::string_view id, const SourceLocation& where, std::string_view message) {
   std::string out(id);
   out += ": ";
   out += where.to_string();
   out += ": ";
   out += message;
+  return escape_control(out);
+}
+
+}  // namespace
+
+bool has_control(std::string_view text) {
+  for (std::size_t i = 0; i < text.size();) {
+    const std::size_t len = printable_utf8(text, i);
+    if (len == 0) return true;
+    i += len;
+  }
+  return false;
+}
+
+std::string escape_control(std::string_view text) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  out.reserve(text.size());
+  for (std::size_t i = 0; i < text.size();) {
+    if (const std::size_t len = printable_utf8(text, i); len > 0) {
+      out.append(text.substr(i, len));
+      i += len;
+      continue;
+    }
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (c == 0xc2 && i + 1 < text.size() && (static_cast<unsigned char>(text[i + 1]) & 0xe0U) == 0x80) {
+      // A C1 control in UTF-8 (U+0080..U+009F), e.g. U+009B, the one-byte CSI.
+      const auto d = static_cast<unsigned char>(text[i + 1]);
+      out += "\\u00";
+      out += kHex[d >> 4];
+      out += kHex[d & 15U];
+      i += 2;
+      continue;
+    } else {
+      out += "\\x";
+      out += kHex[c >> 4];
+      out += kHex[c & 15U];
+    }
+    ++i;
+  }
   return out;
 }
-}  // namespace
 
 Error::Error(std::string_view id, SourceLocation where, std::string_view message)
     : std::runtime_error(compose(id, where, message)), id_(id), where_(std::move(where)), message_(message) {}
@@ -33,8 +110,9 @@ Error Error::relocated(SourceLocation where) const {
 }
 
 std::span<const ErrorInfo> error_catalogue() {
-  static constexpr std::array<ErrorInfo, 45> kCatalogue{{
+  static constexpr std::array<ErrorInfo, 49> kCatalogue{{
       {errc::io_read, "a file cannot be opened or read"},
+      {errc::io_not_regular, "an input path that is not a regular file"},
       {errc::json_syntax, "the file is not well-formed JSON"},
       {errc::json_duplicate_key, "a JSON object names the same key twice"},
       {errc::scenario_format, "the \"format\" field is missing or not pshield-scenario/1"},
@@ -60,6 +138,7 @@ std::span<const ErrorInfo> error_catalogue() {
       {errc::scen_too_short, "agents_from asks for more agents than the .scen holds"},
       {errc::scen_map_mismatch, "a .scen line is for a map of other dimensions"},
       {errc::agent_task, "an agent with neither or both of \"goal\" and \"coins\""},
+      {errc::name_control, "a name with a control character"},
       {errc::map_empty, "a map with no rows or no columns"},
       {errc::map_ragged, "a map row of the wrong width"},
       {errc::map_height, "a map with another number of rows than its header declares"},
@@ -79,6 +158,8 @@ std::span<const ErrorInfo> error_catalogue() {
       {errc::trace_malformed, "a trace that is not a well-formed pshield-trace/1 of the scenario"},
       {errc::render_output, "a picture that render cannot make as asked"},
       {errc::render_png, "a PNG that librsvg or cairo cannot make"},
+      {errc::internal, "an internal error (a bug in pshield)"},
+      {errc::out_of_memory, "pshield ran out of memory outside a verification"},
   }};
   return kCatalogue;
 }

@@ -7,6 +7,14 @@
 
 namespace pshield {
 
+namespace {
+// A map named in a scenario that exists but is a directory, FIFO or device:
+// refused like any input that is not a regular file.
+[[noreturn]] void not_regular(const std::filesystem::path& found, const std::string& file, const std::string& pointer) {
+  throw Error(errc::io_not_regular, {file, pointer, 0, 0}, "\"" + found.string() + "\" is not a regular file");
+}
+}  // namespace
+
 MapSearchPath MapSearchPath::from_environment() {
   std::vector<std::filesystem::path> dirs;
   if (const char* env = std::getenv("PSHIELD_MAP_PATH")) {
@@ -28,6 +36,7 @@ std::filesystem::path MapSearchPath::resolve(const std::string& name, const std:
   std::error_code ec;
   if (p.is_absolute()) {
     if (std::filesystem::is_regular_file(p, ec)) return p;
+    if (std::filesystem::exists(p, ec)) not_regular(p, file, pointer);
     throw Error(errc::map_not_found, {file, pointer, 0, 0}, "\"" + name + "\" does not exist");
   }
   std::vector<std::filesystem::path> tried;
@@ -35,6 +44,9 @@ std::filesystem::path MapSearchPath::resolve(const std::string& name, const std:
   for (const auto& d : dirs_) tried.push_back(d / p);
   for (const auto& candidate : tried) {
     if (std::filesystem::is_regular_file(candidate, ec)) return candidate;
+  }
+  for (const auto& candidate : tried) {
+    if (std::filesystem::exists(candidate, ec)) not_regular(candidate, file, pointer);
   }
   std::string where;
   for (const auto& t : tried) where += (where.empty() ? "" : ", ") + t.string();

@@ -2,28 +2,15 @@
 
 #include <algorithm>
 #include <charconv>
-#include <fstream>
 #include <numeric>
 #include <random>
 #include <sstream>
 
 #include "pshield/models/error.hpp"
+#include "pshield/models/input_file.hpp"
 #include "pshield/models/motion.hpp"
 
 namespace pshield {
-
-std::string read_text_file(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw Error(errc::io_read, {path.string(), {}, 0, 0}, "is a directory, not a file");
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(errc::io_read, {path.string(), {}, 0, 0}, "cannot open the file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw Error(errc::io_read, {path.string(), {}, 0, 0}, "cannot read the file");
-  return std::move(buffer).str();
-}
 
 namespace {
 
@@ -92,9 +79,10 @@ Grid parse_movingai_map(std::string_view text, const std::string& file) {
       (fields[0] == "height" ? height : width) = v;
       continue;
     }
+    // The line itself is not quoted: the file may be anything the scenario
+    // named, and its content is not ours to print.
     throw Error(errc::map_header, at(line_no),
-                "unexpected header line \"" + std::string(lines[i].substr(0, 40)) +
-                    "\" (expected type, height, width, then map)");
+                "not a MovingAI map header line (expected \"type T\", \"height N\", \"width N\", then \"map\")");
   }
   if (!found_map) {
     throw Error(errc::map_header, at(static_cast<int>(lines.size())), "no \"map\" line ends the header");
@@ -144,7 +132,7 @@ Grid parse_movingai_map(std::string_view text, const std::string& file) {
 }
 
 Grid read_movingai_map(const std::filesystem::path& path) {
-  return parse_movingai_map(read_text_file(path), path.string());
+  return parse_movingai_map(read_input_file(path), path.string());
 }
 
 std::string write_movingai_map(const Grid& grid) {
@@ -184,7 +172,7 @@ std::vector<ScenEntry> parse_movingai_scen(std::string_view text, const std::str
 }
 
 std::vector<ScenEntry> read_movingai_scen(const std::filesystem::path& path) {
-  return parse_movingai_scen(read_text_file(path), path.string());
+  return parse_movingai_scen(read_input_file(path), path.string());
 }
 
 std::string write_movingai_scen(const std::vector<ScenEntry>& entries) {

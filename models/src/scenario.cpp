@@ -88,6 +88,12 @@ void Scenario::validate(const Locator& locate) const {
   };
 
   if (name_.empty()) fail(errc::bad_name, "/name", "the scenario name is empty");
+  // Names reach terminals, SVG and HTML: no control characters (XML 1.0
+  // cannot even hold most of them).
+  if (has_control(name_)) {
+    fail(errc::name_control, "/name",
+         "the scenario name has a control character or is not UTF-8: " + escape_control(name_));
+  }
 
   // Episode, shield and reward settings.
   if (episode_.max_steps < 1 || episode_.max_steps > EpisodeSettings::kMaxSteps) {
@@ -155,6 +161,10 @@ void Scenario::validate(const Locator& locate) const {
   for (std::size_t i = 0; i < agents_.size(); ++i) {
     const AgentSpec& a = agents_[i];
     if (a.name.empty()) fail(errc::bad_name, agent_ptr(i, "name"), "the agent name is empty");
+    if (has_control(a.name)) {
+      fail(errc::name_control, agent_ptr(i, "name"),
+           "the agent name has a control character or is not UTF-8: " + escape_control(a.name));
+    }
     names.emplace_back(a.name, i);
     if (a.sensing_range < 0 || a.sensing_range > AgentSpec::kMaxSensingRange) {
       fail(errc::out_of_range, agent_ptr(i, "sensing_range"),

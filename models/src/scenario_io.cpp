@@ -306,6 +306,10 @@ nlohmann::json parse_json_text(std::string_view text, const std::string& file) {
     std::string reason = e.what();
     const auto colon = reason.find(": ", reason.find("parse error"));
     if (colon != std::string::npos) reason = reason.substr(colon + 2);
+    // nlohmann quotes the text it read ("; last read: '...'"): the file may
+    // not be ours to print, so keep only what was expected.
+    const auto last_read = reason.find("; last read:");
+    if (last_read != std::string::npos) reason.erase(last_read);
     throw Error(errc::json_syntax, {file, {}, line, static_cast<int>(end - line_start) + 1}, reason);
   } catch (const json::exception& e) {
     // Other parser failures, e.g. a number too large for a double (1e999).
@@ -448,14 +452,7 @@ Scenario parse_scenario(std::string_view text, const std::string& file, const st
 }
 
 Scenario load_scenario(const std::filesystem::path& file, const MapSearchPath& search) {
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(file, ec);
-  if (!ec && size > kMaxInputBytes) {
-    throw Error(
-        errc::io_read, {file.string(), {}, 0, 0},
-        "the file has " + std::to_string(size) + " bytes, beyond the limit of " + std::to_string(kMaxInputBytes));
-  }
-  const std::string text = read_text_file(file);
+  const std::string text = read_input_file(file);
   return parse_scenario(text, file.string(), file.parent_path(), search);
 }
 

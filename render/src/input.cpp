@@ -4,7 +4,6 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "pshield/models/error.hpp"
@@ -153,25 +152,7 @@ class Reader {
 };
 
 json read_json_file(const std::filesystem::path& file) {
-  const std::string name = file.string();
-  std::error_code ec;
-  if (std::filesystem::is_directory(file, ec))
-    throw Error(errc::io_read, {name, {}, 0, 0}, "is a directory, not a file");
-  std::ifstream in(file, std::ios::binary | std::ios::ate);
-  if (!in) throw Error(errc::io_read, {name, {}, 0, 0}, "cannot open the file");
-  // One read of the known size: traces run to tens of megabytes.
-  const std::streamoff size = in.tellg();
-  if (size < 0) throw Error(errc::io_read, {name, {}, 0, 0}, "cannot read the file");
-  if (static_cast<std::uint64_t>(size) > kMaxInputBytes) {
-    throw Error(
-        errc::io_read, {name, {}, 0, 0},
-        "the file has " + std::to_string(size) + " bytes, beyond the limit of " + std::to_string(kMaxInputBytes));
-  }
-  std::string text(static_cast<std::size_t>(size), '\0');
-  in.seekg(0);
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  if (!in) throw Error(errc::io_read, {name, {}, 0, 0}, "cannot read the file");
-  return parse_json_text(text, name);
+  return parse_json_text(read_input_file(file), file.string());
 }
 
 std::string hex_colour(double r, double g, double b) {
@@ -255,9 +236,21 @@ Trace parse_trace(const json& j, const std::string& file, const Scenario& scenar
     }
   }
   Trace t;
-  if (const json* c = r.optional_member(j, "controller")) t.controller = r.string(*c, "/controller");
-  if (const json* s = r.optional_member(j, "seed"); s != nullptr && s->is_number_unsigned()) {
+  if (const json* c = r.optional_member(j, "controller")) {
+    t.controller = r.string(*c, "/controller");
+    // It goes into the SVG and the HTML page: printable text only.
+    if (has_control(t.controller)) r.fail("/controller", "the controller name has a control character");
+  }
+  if (const json* s = r.optional_member(j, "seed")) {
+    if (!s->is_number_unsigned()) r.fail("/seed", "expected a non-negative integer, found " + Reader::brief(*s));
     t.seed = s->get<std::uint64_t>();
+  }
+  if (const json* v = r.optional_member(j, "return"); v != nullptr && !v->is_number()) {
+    r.fail("/return", "expected a number, found " + Reader::brief(*v));
+  }
+  if (const json* v = r.optional_member(j, "episode_steps");
+      v != nullptr && !v->is_null() && !v->is_number_unsigned()) {
+    r.fail("/episode_steps", "expected a non-negative integer or null, found " + Reader::brief(*v));
   }
   const json& agents = r.per_agent(r.member(j, "", "agents"), "/agents");
   for (std::size_t i = 0; i < agents.size(); ++i) {

@@ -74,7 +74,7 @@ sed -n 3p "$tmp/out" | grep -qx '#A..#...#' || fail "show: row 1 is $(sed -n 3p 
 run 0 show --color always "$src"/examples/exp1-narrow-corridor.json && grep -q $'\x1b\\[' "$tmp/out" || fail "show --color always has no colour"
 run 2 show "$src"/tests/data/bad/goal_unreachable.json && grep -q 'pshield.scenario.E015' "$tmp/err" || fail "show of a bad file"
 
-# certify: exit 0 certified, 1 violated (the certificate holds the trace), 2 limits
+# certify: exit 0 certified, 1 violated (the certificate holds the trace), 2 bad input, 3 limits
 run 0 certify "$src"/examples/exp1-narrow-corridor.json -o "$tmp/exp1.cert" --quiet
 "$py" - "$tmp/exp1.cert" <<'PY' || fail "certify: certificate content"
 import json, sys
@@ -114,8 +114,8 @@ run 1 check-cert "$tmp/exp1.cert" "$src"/examples/exp2-symmetric.json && grep -q
 # a malformed certificate is bad input
 echo '[1, 2]' >"$tmp/junk.cert"
 run 2 check-cert "$tmp/junk.cert" "$bad" && grep -q 'pshield.cert.E001' "$tmp/err" || fail "malformed certificate id"
-# the state budget: exit 2 with advice, never an out-of-memory kill
-run 2 certify "$src"/examples/exp2-symmetric.json --method exhaustive --max-states 1000 && grep -q 'pshield.verify.E001' "$tmp/err" || fail "budget id"
+# the state budget: exit 3 with advice, never an out-of-memory kill
+run 3 certify "$src"/examples/exp2-symmetric.json --method exhaustive --max-states 1000 && grep -q 'pshield.verify.E001' "$tmp/err" || fail "budget id"
 grep -q 'compositional' "$tmp/err" || fail "budget message gives no advice"
 # auto falls back to the compositional proof when the joint space is too big
 run 0 certify "$src"/examples/exp3-crowded-passage.json --quiet -o "$tmp/exp3.cert"
@@ -212,7 +212,7 @@ run 0 run "$bay" --method random --episodes 1 --json --rule paper
 # export: the joint graph of a small instance, and a refusal for a big one
 run 0 export "$bad" --format graphml -o "$tmp/g.graphml" --quiet && grep -q '<graphml' "$tmp/g.graphml" || fail "graphml export"
 run 0 export "$bad" --format dot && grep -q '^digraph' "$tmp/out" || fail "dot export"
-run 2 export "$src"/examples/exp2-symmetric.json --format dot --max-states 100 && grep -q 'pshield.verify.E001' "$tmp/err" || fail "graph export budget"
+run 3 export "$src"/examples/exp2-symmetric.json --format dot --max-states 100 && grep -q 'pshield.verify.E001' "$tmp/err" || fail "graph export budget"
 run 0 export "$bad" --format promela -o "$tmp/m.pml" --quiet && grep -q 'assert' "$tmp/m.pml" || fail "promela export"
 run 2 export "$bad" --format xml
 

@@ -90,7 +90,7 @@ assert drawn == counts, (drawn, counts)
 PY
 run 0 render "$blind" --heatmap winning -o "$tmp/winning.svg" --quiet && grep -q 'data-kind="winning"' "$tmp/winning.svg" ||
   fail "winning heatmap"
-run 2 render "$src"/examples/exp2-symmetric.json --heatmap winning --max-states 100 -o "$tmp/w.svg" &&
+run 3 render "$src"/examples/exp2-symmetric.json --heatmap winning --max-states 100 -o "$tmp/w.svg" &&
   grep -q 'pshield.verify.E001' "$tmp/err" || fail "winning heatmap budget: $(cat "$tmp/err")"
 
 # PNG: the magic and the pixel size (and text, the step numbers, through librsvg)

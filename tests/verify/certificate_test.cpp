@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <functional>
 
 #include "pshield/models/scenario_io.hpp"
 #include "test_support.hpp"
@@ -161,11 +162,58 @@ TEST(Certificate, RecordsAndChecksTheRuleOption) {
 TEST(Certificate, ResourceSettingsInTheFileAreBounded) {
   const Scenario sc = good("two_agents_see_each_other.json");
   auto cert = certificate_for(sc, CertifyOptions::Choice::exhaustive);
-  cert["stats"]["threads"] = 100000;  // clamped to 256, not 100000 threads
-  EXPECT_TRUE(check_certificate(cert, sc, "c.json").ok);
+  auto forged = cert;
+  forged["stats"]["threads"] = 100000;  // beyond --threads' range: a forgery, and never 100000 threads
+  EXPECT_FALSE(check_certificate(forged, sc, "c.json").ok);
   cert["stats"]["max_states"] = std::uint64_t{1} << 62;  // bounded by the caller's limit
   EXPECT_TRUE(check_certificate(cert, sc, "c.json", {.max_states = std::uint64_t{1} << 20}).ok);
   test::expect_error([&] { (void)check_certificate(cert, sc, "c.json", {.max_states = 10}); }, errc::verify_budget);
+}
+
+// Every claim a certificate makes is what certify would have written for
+// this scenario: an edited tool, option or figure is wrong (not malformed),
+// and the shield re-checked is the scenario's, not the one the file names.
+TEST(Certificate, ForgeriesAreWrong) {
+  const Scenario sc = good("two_agents_see_each_other.json");
+  const auto genuine = certificate_for(sc, CertifyOptions::Choice::exhaustive);
+  ASSERT_TRUE(check_certificate(genuine, sc, "c.json").ok);
+  const std::vector<std::pair<std::string, std::function<void(nlohmann::json&)>>> forgeries{
+      {"tool.version", [](auto& c) { c["tool"]["version"] = "99.0.0"; }},
+      {"tool.name", [](auto& c) { c["tool"]["name"] = "other"; }},
+      {"no tool", [](auto& c) { c.erase("tool"); }},
+      {"threads 0", [](auto& c) { c["stats"]["threads"] = 0; }},
+      {"max_states -1", [](auto& c) { c["stats"]["max_states"] = -1; }},
+      {"peak_memory_bytes lots", [](auto& c) { c["stats"]["peak_memory_bytes"] = "lots"; }},
+      {"seconds -1", [](auto& c) { c["stats"]["seconds"] = -1.0; }},
+      {"enumerated_successors 1.5", [](auto& c) { c["stats"]["enumerated_successors"] = 1.5; }},
+      {"assumed model", [](auto& c) { c["semantics"]["options"]["assumed_neighbour_model"] = "8-connected"; }},
+      {"corner cutting", [](auto& c) { c["semantics"]["options"]["diagonal_corner_cutting"] = true; }},
+      {"extra option", [](auto& c) { c["semantics"]["options"]["lenient"] = true; }},
+  };
+  for (const auto& [what, edit] : forgeries) {
+    auto cert = genuine;
+    edit(cert);
+    const auto check = check_certificate(cert, sc, "c.json");
+    EXPECT_FALSE(check.ok) << what;
+    EXPECT_FALSE(check.problems.empty()) << what;
+  }
+}
+
+// A certificate for another scenario: one problem that names both, and
+// nothing re-checked.
+TEST(Certificate, AnotherScenarioIsOneProblem) {
+  const Scenario a = good("two_agents_see_each_other.json");
+  const Scenario b = good("two_agents_precedence.json");
+  const auto check = check_certificate(certificate_for(a, CertifyOptions::Choice::exhaustive), b, "a.cert");
+  EXPECT_FALSE(check.ok);
+  EXPECT_TRUE(check.other_scenario);
+  ASSERT_EQ(check.problems.size(), 1U);
+  EXPECT_EQ(check.problems[0].rfind("this certificate is for scenario \"two-agents-see-each-other\" (digest " +
+                                        scenario_digest(a) + "), not \"" + b.name() + "\" (digest " +
+                                        scenario_digest(b) + ")",
+                                    0),
+            0U)
+      << check.problems[0];
 }
 
 TEST(Certificate, ProposalsTheShieldWouldOverrideAreCaught) {

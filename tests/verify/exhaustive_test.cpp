@@ -3,6 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <memory>
+#include <new>
+#include <stdexcept>
+
 #include "pshield/models/scenario_io.hpp"
 #include "test_support.hpp"
 #include "verify_support.hpp"
@@ -32,6 +37,51 @@ void expect_replays(const Scenario& sc, const Counterexample& cex) {
   const auto v = transition_violation(sc, cex.states[cex.states.size() - 2], cex.actions.back());
   ASSERT_TRUE(v);
   EXPECT_EQ(*v, cex.violation);
+}
+
+// The real shield, until its allowed() has been asked `after` times; then
+// it throws (as a search that runs out of memory in a worker does).
+template <typename E>
+class ThrowingShield {
+ public:
+  ThrowingShield(Shield real, int after) : real_(std::move(real)), left_(std::make_shared<std::atomic<int>>(after)) {}
+  const Scenario& scenario() const { return real_.scenario(); }
+  ThrowingShield restricted_to(std::span<const std::size_t> agents) const {
+    ThrowingShield out(real_.restricted_to(agents), 0);
+    out.left_ = left_;
+    return out;
+  }
+  Observation observe(std::size_t i, const JointState& s, ObservationBuffer& buf) const {
+    return real_.observe(i, s, buf);
+  }
+  ActionMask allowed(const Observation& o) const {
+    if (left_->fetch_sub(1) <= 0) throw E("injected");
+    return real_.allowed(o);
+  }
+
+ private:
+  Shield real_;
+  std::shared_ptr<std::atomic<int>> left_;
+};
+
+struct InjectedBadAlloc : std::bad_alloc {
+  explicit InjectedBadAlloc(const char*) {}
+};
+
+// An exception in a worker thread reaches the caller (it used to call
+// std::terminate): out of memory as pshield.verify.E001, anything else as
+// itself, on one thread and on two.
+TEST(Exhaustive, AWorkerThatThrowsStopsTheSearchCleanly) {
+  const Scenario sc = good("two_agents_see_each_other.json");
+  for (unsigned threads : {1U, 2U, 4U}) {
+    for (int after : {0, 3, 50}) {
+      SCOPED_TRACE("threads " + std::to_string(threads) + ", after " + std::to_string(after));
+      const ThrowingShield<InjectedBadAlloc> oom(Shield(sc), after);
+      test::expect_error([&] { (void)check_exhaustive(oom, opts(Initial::all, threads)); }, errc::verify_budget);
+      const ThrowingShield<std::logic_error> bug(Shield(sc), after);
+      EXPECT_THROW((void)check_exhaustive(bug, opts(Initial::all, threads)), std::logic_error);
+    }
+  }
 }
 
 TEST(Exhaustive, TwoAgentsThatSeeEachOtherAreSafe) {

@@ -3,7 +3,9 @@
 #include <openssl/evp.h>
 
 #include <chrono>
+#include <cmath>
 #include <fstream>
+#include <limits>
 
 #include "pshield/models/error.hpp"
 #include "pshield/models/scenario_io.hpp"
@@ -234,16 +236,37 @@ CertificateCheck check_certificate(const json& cert, const Scenario& sc, const s
   if (str(field(cert, "format", file, ""), "/format") != kCertificateFormat) {
     throw Error(errc::cert_malformed, {file, "/format", 0, 0}, "not a pshield-certificate/1");
   }
-  const json& semantics = field(cert, "semantics", file, "");
-  if (str(field(semantics, "id", file, "/semantics"), "/semantics/id") != kSemanticsId) {
-    problem("semantics " + semantics.at("id").dump() + " is not " + std::string(kSemanticsId));
-  }
+  // The digests first: a certificate for another scenario is wrong as a
+  // whole, and nothing else in it is worth re-checking.
   const json& scen = field(cert, "scenario", file, "");
-  if (str(field(scen, "sha256", file, "/scenario"), "/scenario/sha256") != scenario_digest(sc)) {
-    problem("the scenario digest differs: the certificate is for another or an older scenario");
+  const std::string claimed_digest = str(field(scen, "sha256", file, "/scenario"), "/scenario/sha256");
+  const std::string digest = scenario_digest(sc);
+  if (claimed_digest != digest) {
+    const json* claimed_name = scen.is_object() && scen.contains("name") ? &scen["name"] : nullptr;
+    const std::string name_a =
+        claimed_name != nullptr && claimed_name->is_string() ? claimed_name->get<std::string>() : "?";
+    problem("this certificate is for scenario \"" + escape_control(name_a.substr(0, 80)) + "\" (digest " +
+            escape_control(claimed_digest.substr(0, 64)) + "), not \"" + sc.name() + "\" (digest " + digest +
+            "); certify this scenario, or give the scenario the certificate is for (with the same --parked and "
+            "--rule)");
+    out.other_scenario = true;
+    return out;
   }
   if (str(field(scen, "map_sha256", file, "/scenario"), "/scenario/map_sha256") != map_digest(sc.grid())) {
     problem("the map digest differs");
+  }
+  // Who wrote it: this pshield, exactly; a certificate of another version is
+  // re-certified, not re-checked under semantics it may not share.
+  const json tool = cert.contains("tool") ? cert["tool"] : json();
+  if (!tool.is_object() || tool.size() != 2 || !tool.contains("name") || !tool.contains("version") ||
+      tool["name"] != "pshield" || tool["version"] != PSHIELD_VERIFY_VERSION) {
+    problem(std::string("the certificate was not written by this tool: tool must be {\"name\": \"pshield\", "
+                        "\"version\": \"") +
+            PSHIELD_VERIFY_VERSION + "\"}; re-certify with this version");
+  }
+  const json& semantics = field(cert, "semantics", file, "");
+  if (str(field(semantics, "id", file, "/semantics"), "/semantics/id") != kSemanticsId) {
+    problem("semantics " + semantics.at("id").dump() + " is not " + std::string(kSemanticsId));
   }
   const std::string initial = str(field(cert, "initial", file, ""), "/initial");
   const std::string method = str(field(cert, "method", file, ""), "/method");
@@ -254,14 +277,16 @@ CertificateCheck check_certificate(const json& cert, const Scenario& sc, const s
     throw Error(errc::cert_malformed, {file, "/method", 0, 0}, "exhaustive or compositional");
   }
   const json& stats = field(cert, "stats", file, "");
-  ShieldOptions shield_options;
+  if (!stats.is_object()) throw Error(errc::cert_malformed, {file, "/stats", 0, 0}, "expected an object");
   const json& opts = field(semantics, "options", file, "/semantics");
+  // certify always uses the shields as the scenario declares them; a
+  // certificate that names another neighbour model claims a proof about a
+  // shield the scenario does not have.
   const std::string assumed = str(field(opts, "assumed_neighbour_model", file, "/semantics/options"),
                                   "/semantics/options/assumed_neighbour_model");
   if (assumed != "declared") {
-    const auto m = MotionModel::from_name(assumed);
-    if (!m) throw Error(errc::cert_malformed, {file, "/semantics/options/assumed_neighbour_model", 0, 0}, assumed);
-    shield_options.assumed_neighbour_model = *m;
+    problem("the certificate says assumed_neighbour_model " + escape_control(assumed.substr(0, 40)) +
+            ", but certify checks the shields with each neighbour's declared model");
   }
   // The parked option is part of the scenario (and so of its digest); a
   // certificate that records another value than the scenario has is wrong.
@@ -281,7 +306,9 @@ CertificateCheck check_certificate(const json& cert, const Scenario& sc, const s
   if (rule != to_string(sc.shield().rule)) {
     problem("the certificate says rule " + rule + ", the scenario says " + std::string(to_string(sc.shield().rule)));
   }
-  const Shield shield(sc, shield_options);
+  // Exactly the shield certify builds for this scenario, whatever the
+  // certificate claims (the claims are compared below).
+  const Shield shield(sc);
 
   // Re-run the check as the certificate says it was run (the method asked
   // for, W_0, the budget; threads within the CLI's range, a budget no larger
@@ -300,13 +327,37 @@ CertificateCheck check_certificate(const json& cert, const Scenario& sc, const s
     throw Error(errc::cert_malformed, {file, "/method_requested", 0, 0}, "auto, exhaustive or compositional");
   }
   options.exhaustive.initial = initial == "all" ? Initial::all : Initial::given;
-  if (stats.contains("max_states") && stats["max_states"].is_number_unsigned()) {
-    options.exhaustive.max_states = std::min(stats["max_states"].get<std::uint64_t>(), limits.max_states);
+  // The figures that are not compared (they depend on the machine or the
+  // schedule) must still be what certify could have written: of their type
+  // and in their range.
+  auto stat_unsigned = [&](const char* key, std::uint64_t lo, std::uint64_t hi) -> std::optional<std::uint64_t> {
+    if (!stats.contains(key)) return std::nullopt;
+    const json& v = stats[key];
+    if (!v.is_number_unsigned() || v.get<std::uint64_t>() < lo || v.get<std::uint64_t>() > hi) {
+      problem("stats." + std::string(key) + " must be an integer in " + std::to_string(lo) + ".." + std::to_string(hi));
+      return std::nullopt;
+    }
+    return v.get<std::uint64_t>();
+  };
+  constexpr std::uint64_t kMax = std::numeric_limits<std::uint64_t>::max();
+  if (!stats.contains("seconds") || !stats["seconds"].is_number() || !(stats["seconds"].get<double>() >= 0) ||
+      !std::isfinite(stats["seconds"].get<double>())) {
+    problem("stats.seconds must be a number of seconds >= 0");
   }
-  if (stats.contains("threads") && stats["threads"].is_number_unsigned()) {
-    options.exhaustive.threads =
-        static_cast<unsigned>(std::clamp<std::uint64_t>(stats["threads"].get<std::uint64_t>(), 1, 256));
+  if (!stats.contains("peak_memory_bytes")) problem("stats.peak_memory_bytes is missing");
+  (void)stat_unsigned("peak_memory_bytes", 0, kMax);
+  if (!stats.contains("max_states")) problem("stats.max_states is missing");
+  if (const auto m = stat_unsigned("max_states", 0, kMax))
+    options.exhaustive.max_states = std::min(*m, limits.max_states);
+  const bool exhaustive_ran = stats.contains("states");  // compared below with what re-checking runs
+  for (const char* key : {"threads", "enumerated_successors"}) {
+    if (stats.contains(key) != exhaustive_ran) {
+      problem(std::string("stats.") + key + (exhaustive_ran ? " is missing" : " without an exhaustive check"));
+    }
   }
+  // The CLI's range for --threads.
+  if (const auto t = stat_unsigned("threads", 1, 256)) options.exhaustive.threads = static_cast<unsigned>(*t);
+  (void)stat_unsigned("enumerated_successors", 0, kMax);
   const CertifyRun run = certify(shield, options);
   if (std::string(to_string(run.verdict)) != verdict) {
     problem("the verdict is " + verdict + ", but re-checking gives " + std::string(to_string(run.verdict)));

@@ -41,6 +41,7 @@ class Error : public std::runtime_error {
 namespace errc {
 // files
 inline constexpr std::string_view io_read = "pshield.io.E001";
+inline constexpr std::string_view io_not_regular = "pshield.io.E002";
 inline constexpr std::string_view json_syntax = "pshield.json.E001";
 inline constexpr std::string_view json_duplicate_key = "pshield.json.E002";
 // scenario files
@@ -67,6 +68,7 @@ inline constexpr std::string_view map_source = "pshield.scenario.E020";
 inline constexpr std::string_view scen_too_short = "pshield.scenario.E021";
 inline constexpr std::string_view scen_map_mismatch = "pshield.scenario.E022";
 inline constexpr std::string_view agent_task = "pshield.scenario.E023";
+inline constexpr std::string_view name_control = "pshield.scenario.E024";
 // maps
 inline constexpr std::string_view map_empty = "pshield.map.E001";
 inline constexpr std::string_view map_ragged = "pshield.map.E002";
@@ -92,7 +94,19 @@ inline constexpr std::string_view floorplan_geometry = "pshield.floorplan.E002";
 inline constexpr std::string_view trace_malformed = "pshield.trace.E001";
 inline constexpr std::string_view render_output = "pshield.render.E001";
 inline constexpr std::string_view render_png = "pshield.render.E002";
+// not bad input: a bug or the machine (exit code 4)
+inline constexpr std::string_view internal = "pshield.internal.E001";
+inline constexpr std::string_view out_of_memory = "pshield.internal.E002";
 }  // namespace errc
+
+// Text safe for a terminal: control characters (C0, DEL, C1) and bytes that
+// are not UTF-8 become visible escapes (\n, \t, \x1b, \u009b), so a name or
+// path from a file cannot move the cursor, ring the bell or change colours.
+// Printable ASCII and valid UTF-8 pass unchanged.
+[[nodiscard]] std::string escape_control(std::string_view text);
+
+// True when the text has a character escape_control would escape.
+[[nodiscard]] bool has_control(std::string_view text);
 
 struct ErrorInfo {
   std::string_view id;

@@ -49,7 +49,4 @@ void check_scen_against(const std::vector<ScenEntry>& entries, std::size_t count
 [[nodiscard]] std::vector<ScenEntry> generate_scen(const Grid& grid, const std::string& map_name, std::size_t count,
                                                    std::uint64_t seed);
 
-// Reads a whole file, throwing pshield.io.E001 when it cannot.
-[[nodiscard]] std::string read_text_file(const std::filesystem::path& path);
-
 }  // namespace pshield

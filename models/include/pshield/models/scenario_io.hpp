@@ -9,13 +9,13 @@
 #include <string>
 #include <string_view>
 
+#include "pshield/models/input_file.hpp"
 #include "pshield/models/map_search.hpp"
 #include "pshield/models/scenario.hpp"
 
 namespace pshield {
 
 inline constexpr std::string_view kScenarioFormat = "pshield-scenario/1";
-inline constexpr std::size_t kMaxInputBytes = std::size_t{1} << 29;
 
 // Loads and validates a scenario file. Map and .scen files it names are
 // looked up in its folder, then in `search`.

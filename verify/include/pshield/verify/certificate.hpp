@@ -51,6 +51,9 @@ struct CertifyRun {
 struct CertificateCheck {
   bool ok = true;
   std::vector<std::string> problems;  // empty when ok
+  // The certificate is for another scenario (its digest differs): the one
+  // problem says so, and nothing else was checked.
+  bool other_scenario = false;
 };
 
 // Checks a certificate against a scenario: format, digests, options, the

@@ -4,8 +4,11 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <mutex>
+#include <new>
+#include <system_error>
 #include <thread>
 
 #include "pshield/models/error.hpp"
@@ -409,8 +412,15 @@ ExhaustiveResult Exhaustive<S>::run() {
     constexpr std::uint64_t kChunk = 4096;
     const std::uint64_t range = implicit ? space : frontier.size();
     std::atomic<std::uint64_t> cursor{0};
-    auto worker = [&](Workspace& w) {
+    // An exception in a worker (bad_alloc growing a frontier, say) must not
+    // reach std::terminate: the first one is kept, the other workers stop at
+    // their next chunk, and the main thread rethrows it after the join.
+    std::exception_ptr failure;
+    std::mutex failure_mutex;
+    std::atomic<bool> stop{false};
+    auto work = [&](Workspace& w) {
       for (;;) {
+        if (stop.load(std::memory_order_relaxed)) break;
         const std::uint64_t begin = cursor.fetch_add(kChunk);
         if (begin >= range) break;
         const std::uint64_t end = std::min(range, begin + kChunk);
@@ -427,13 +437,30 @@ ExhaustiveResult Exhaustive<S>::run() {
         }
       }
     };
+    auto worker = [&](Workspace& w) noexcept {
+      try {
+        work(w);
+      } catch (...) {
+        stop.store(true, std::memory_order_relaxed);
+        const std::lock_guard<std::mutex> lock(failure_mutex);
+        if (!failure) failure = std::current_exception();
+      }
+    };
     if (threads == 1) {
       worker(ws[0]);
     } else {
       std::vector<std::thread> pool;
-      for (unsigned t = 0; t < threads; ++t) pool.emplace_back(worker, std::ref(ws[t]));
+      try {
+        for (unsigned t = 0; t < threads; ++t) pool.emplace_back(worker, std::ref(ws[t]));
+      } catch (...) {
+        // Could not start a thread (no memory): stop and join the started ones.
+        stop.store(true, std::memory_order_relaxed);
+        for (auto& t : pool) t.join();
+        throw;
+      }
       for (auto& t : pool) t.join();
     }
+    if (failure) std::rethrow_exception(failure);
     std::optional<std::pair<std::uint64_t, std::vector<Action>>> witness;
     frontier.clear();
     implicit = overflow_.load();
@@ -525,8 +552,20 @@ namespace pshield {
 
 template <ShieldModel S>
 ExhaustiveResult check_exhaustive(const S& shield, const ExhaustiveOptions& options) {
-  detail::Exhaustive<S> checker(shield, options);
-  return checker.run();
+  // Running out of memory (or of threads, which is the same under a memory
+  // limit) anywhere in the search is a limit hit, not a crash.
+  try {
+    detail::Exhaustive<S> checker(shield, options);
+    return checker.run();
+  } catch (const std::bad_alloc&) {
+    throw Error(errc::verify_budget, {},
+                "the exhaustive check ran out of memory; lower --max-states, use fewer --threads, or use --method "
+                "compositional");
+  } catch (const std::system_error& e) {
+    if (e.code() != std::errc::resource_unavailable_try_again && e.code() != std::errc::not_enough_memory) throw;
+    throw Error(errc::verify_budget, {},
+                "the exhaustive check could not start its threads (out of memory); lower --threads or --max-states");
+  }
 }
 
 }  // namespace pshield
