@@ -108,3 +108,6 @@ add_test(NAME docs.no_outside_refs
 add_test(NAME cli.hardening
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hardening_test.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.hardening PROPERTIES TIMEOUT 600 ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}")
+add_test(NAME cli.bad_corpus
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_corpus_test.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.bad_corpus PROPERTIES TIMEOUT 900 ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}")
