@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "pshield/models/movingai.hpp"
 #include "pshield/models/scenario_io.hpp"
@@ -74,6 +75,27 @@ void BM_LoadInlineExample(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_LoadInlineExample)->Unit(benchmark::kMicrosecond);
+
+// parse_json_text on an array of n small objects (a long trace or policy has
+// this shape): linear in n. The callback parser it replaced was quadratic
+// (it rescanned the array after every object): about 6 s at n = 1e5.
+void BM_ParseJsonArrayOfObjects(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  std::string text = "[";
+  for (std::size_t i = 0; i < n; ++i) {
+    text += (i == 0 ? "" : ",");
+    text += R"({"positions": [[1, 2], [3, 4]], "actions": ["up", "stay"], "t": )" + std::to_string(i) + "}";
+  }
+  text += "]";
+  for (auto _ : state) benchmark::DoNotOptimize(pshield::parse_json_text(text, "bench.json").size());
+  state.SetComplexityN(static_cast<std::int64_t>(n));
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * text.size()));
+}
+BENCHMARK(BM_ParseJsonArrayOfObjects)
+    ->RangeMultiplier(4)
+    ->Range(1 << 12, 1 << 18)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity();
 
 }  // namespace
 

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
-#include <set>
+#include <unordered_set>
 
 #include "pshield/models/movingai.hpp"
 
@@ -269,29 +269,59 @@ AgentSpec parse_agent(const Reader& r, const json& j, const std::string& ptr, co
 
 }  // namespace
 
-nlohmann::json parse_json_text(std::string_view text, const std::string& file) {
-  std::vector<std::set<std::string>> keys;
-  auto callback = [&](int /*depth*/, json::parse_event_t event, json& parsed) {
-    switch (event) {
-      case json::parse_event_t::object_start:
-        keys.emplace_back();
-        break;
-      case json::parse_event_t::object_end:
-        keys.pop_back();
-        break;
-      case json::parse_event_t::key:
-        if (!keys.back().insert(parsed.get<std::string>()).second) {
-          throw Error(errc::json_duplicate_key, {file, {}, 0, 0},
-                      "the key \"" + parsed.get<std::string>() + "\" appears twice in one object");
-        }
-        break;
-      default:
-        break;
+namespace {
+
+// Builds the DOM as nlohmann's own parser does, and refuses a key that an
+// object names twice. (The callback parser, json::parse(..., callback),
+// rescans the parent container for discarded values after every object and
+// array, which makes an array of n objects cost O(n^2): 1e5 objects took
+// seconds. bench/bench_load.cpp BM_ParseJsonArrayOfObjects measures it.)
+class DuplicateKeyDom {
+ public:
+  DuplicateKeyDom(json& root, const std::string& file) : dom_(root, true), file_(file) {}
+
+  bool null() { return dom_.null(); }
+  bool boolean(bool v) { return dom_.boolean(v); }
+  bool number_integer(json::number_integer_t v) { return dom_.number_integer(v); }
+  bool number_unsigned(json::number_unsigned_t v) { return dom_.number_unsigned(v); }
+  bool number_float(json::number_float_t v, const json::string_t& s) { return dom_.number_float(v, s); }
+  bool string(json::string_t& v) { return dom_.string(v); }
+  bool binary(json::binary_t& v) { return dom_.binary(v); }
+  bool start_object(std::size_t n) {
+    keys_.emplace_back();
+    return dom_.start_object(n);
+  }
+  bool key(json::string_t& k) {
+    if (!keys_.back().insert(k).second) {
+      throw Error(errc::json_duplicate_key, {file_, {}, 0, 0}, "the key \"" + k + "\" appears twice in one object");
     }
-    return true;
-  };
+    return dom_.key(k);
+  }
+  bool end_object() {
+    keys_.pop_back();
+    return dom_.end_object();
+  }
+  bool start_array(std::size_t n) { return dom_.start_array(n); }
+  bool end_array() { return dom_.end_array(); }
+  template <class Exception>
+  bool parse_error(std::size_t position, const std::string& last_token, const Exception& ex) {
+    return dom_.parse_error(position, last_token, ex);  // throws ex, with its own type
+  }
+
+ private:
+  nlohmann::detail::json_sax_dom_parser<json> dom_;
+  std::vector<std::unordered_set<std::string>> keys_;
+  const std::string& file_;
+};
+
+}  // namespace
+
+nlohmann::json parse_json_text(std::string_view text, const std::string& file) {
   try {
-    return json::parse(text.begin(), text.end(), callback);
+    json root;
+    DuplicateKeyDom dom(root, file);
+    json::sax_parse(text.begin(), text.end(), &dom);
+    return root;
   } catch (const json::parse_error& e) {
     // e.byte counts from 1 and points just past the offending character.
     const std::size_t end = std::min<std::size_t>(e.byte == 0 ? 0 : e.byte - 1, text.size());
