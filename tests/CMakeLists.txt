@@ -79,6 +79,15 @@ add_test(NAME spin.crosscheck
 add_test(NAME schema.scenario_examples
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/schema/check_schema.py ${PROJECT_SOURCE_DIR})
 
+# The independent checker (tools/pshield-check.py, Python standard library
+# only) agrees with certify on every small scenario of the suite and rejects
+# forged certificates and bad input.
+add_test(NAME tools.independent_checker
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/checker_test.py $<TARGET_FILE:pshield>
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(tools.independent_checker PROPERTIES TIMEOUT 900
+                     ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}")
+
 # pshield render end to end: the SVG parses as XML and agrees with the trace,
 # bad input exits 2; and the replay page in headless Chromium (skipped,
 # saying so, when chromium is not installed). Text in a PNG goes through

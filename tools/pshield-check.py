@@ -27,7 +27,17 @@ MAX_FILE_BYTES = 64 << 20
 
 
 class BadInput(Exception):
-    """Exit 2: the input cannot be checked."""
+    """Exit 2: the input cannot be checked (docs/errors.md, pshield.check.E001-E003)."""
+
+    id = "pshield.check.E001"  # unreadable or malformed file, invalid scenario
+
+
+class Unsupported(BadInput):
+    id = "pshield.check.E002"  # a feature this checker does not implement
+
+
+class Stale(BadInput):
+    id = "pshield.check.E003"  # a certificate for another scenario or other options
 
 
 class Beyond(Exception):
@@ -289,7 +299,7 @@ class Scenario:
         if len(m) != 1:
             raise BadInput(f"{path}/map: give exactly one of rows, file, floorplan")
         if "floorplan" in m:
-            raise BadInput(f"{path}/map/floorplan: unsupported by this checker (it does not rasterise floor plans)")
+            raise Unsupported(f"{path}/map/floorplan: unsupported by this checker (it does not rasterise floor plans)")
         if "rows" in m:
             rows = inline_rows(field(m, "rows", f"{path}/map", "list"), f"{path}/map/rows")
         else:
@@ -638,47 +648,47 @@ class System:
 
 def explore(system, initial, limit):
     """Breadth-first search of W_0 ⊆ W_1 ⊆ ... ("Safety property", "Joint state, for
-    counting"). Returns (verdict, level_sizes, transitions, violating state or None).
+    counting"). Returns (verdict, level_sizes, transitions, states).
 
-    A level with a violating state stops the search: the figures are then those of
-    W_0 ∪ ... ∪ W_d for that level d. Violations involve one agent or a pair, and every
-    combination of allowed actions is a joint action, so a state has a violating
-    transition exactly when one agent's choices include an impossible or hazardous
-    move, or two agents' attempted cells meet or swap. From a state without one the
-    attempted cells are where the agents end, so its successors are the product of
-    the agents' target sets, followed by the task step."""
-    seen = set(initial)
-    sizes, transitions, frontier, bad = [len(seen)], 0, list(initial), None
-    for s in frontier:
-        if not system.safe(s):
-            return "violated", sizes, 0, s
+    Violations involve one agent or a pair, and every combination of allowed actions
+    is a joint action, so a state has a violating transition exactly when one agent's
+    choices include an impossible or hazardous move, or two agents' attempted cells
+    meet or swap. From a state without one the attempted cells are where the agents
+    end, so its successors are the product of the agents' target sets, followed by
+    the task step. A level d with a violating state is still expanded in full, except
+    for its violating states, and then the search stops ("Joint state, for counting"):
+    level_sizes ends at |W_d|, transitions sums over W_d, states counts W_d and the
+    new states that level's other states reach."""
+    simple = not system.scn.coins and not system.vanish  # then a state is known by its cells
+    key = (lambda st: st[0]) if simple else (lambda st: st)
+    seen = {key(st) for st in initial}
+    sizes, transitions, frontier = [len(seen)], 0, list(initial)
+    if not all(system.safe(st) for st in frontier):
+        return "violated", sizes, 0, len(seen)
     while frontier:
-        expanded = []
-        for s in frontier:
-            acts = [system.choices(s, i) for i in range(system.n)]
+        nxt, violated = [], False
+        for st in frontier:
+            acts = [system.choices(st, i) for i in range(system.n)]
             transitions += prod(len(a) for a in acts)
-            if bad is None and has_violation(system, s, acts):
-                bad = s
-            expanded.append((s, acts))
-        nxt = []
-        for s, acts in expanded:
-            if bad is not None and has_violation(system, s, acts):
+            if has_violation(system, st, acts):
+                violated = True
                 continue
-            pos, coins, on = s
+            pos, coins, on = st
             targets = [[system.motion.target(system.agents[i].motion, pos[i], a) for a in acts[i]]
                        for i in range(system.n)]
-            if not system.scn.coins and not system.vanish:
-                succ = ((p, coins, on) for p in itertools.product(*targets))
+            if simple:
+                new = set(itertools.product(*targets)) - seen
+                seen |= new
+                nxt.extend((p, coins, on) for p in new)
             else:
-                was_active = [system.active(s, i) for i in range(system.n)]
-                succ = (system.tasks(p, coins, on, was_active) for p in itertools.product(*targets))
-            for t in succ:
-                if t not in seen:
-                    seen.add(t)
-                    nxt.append(t)
+                was_active = [system.active(st, i) for i in range(system.n)]
+                for t in (system.tasks(p, coins, on, was_active) for p in itertools.product(*targets)):
+                    if t not in seen:
+                        seen.add(t)
+                        nxt.append(t)
             if len(seen) > limit:
                 raise Beyond(f"more than {limit} joint states (--max-states)")
-        if bad is not None:
+        if violated:
             return "violated", sizes, transitions, len(seen)
         if nxt:
             sizes.append(len(seen))
@@ -715,7 +725,10 @@ def prod(values):
 # ---------------------------------------------------------------- the certificate
 
 def check_claim(claim, expected, found):
-    if expected != found:
+    if isinstance(expected, list) and isinstance(found, list) and len(expected) == len(found):
+        for k, (e, f) in enumerate(zip(expected, found)):
+            check_claim(f"{claim}[{k}]", e, f)
+    elif expected != found:
         raise Wrong(claim, json.dumps(expected), json.dumps(found))
 
 
@@ -782,8 +795,14 @@ def check_counterexample(system, cert, initial, depth):
 
 
 def encode(system, s):
+    """A state as the certificate writes it (positions, coins_present, on_grid)."""
     pos, coins, on = s
-    return [[list(system.grid.xy(c)) for c in pos], coins, on]
+    out = {"positions": [list(system.grid.xy(c)) for c in pos]}
+    if system.scn.coins:
+        out["coins_present"] = [coins >> j & 1 for j in range(len(system.scn.coins))]
+    if system.vanish:
+        out["on_grid"] = [on >> i & 1 for i in range(system.n)]
+    return out
 
 
 def check(cert_path, scn_path, limit, parked, rule, map_path):
@@ -802,14 +821,14 @@ def check(cert_path, scn_path, limit, parked, rule, map_path):
     mine = {"on_done": scn.on_done, "parked": scn.parked, "rule": scn.rule, "assumed_neighbour_model": "declared"}
     for key, value in mine.items():
         if opts.get(key) != value:
-            raise BadInput(f"{cert_path}: certificate for other options: semantics.options.{key} is "
+            raise Stale(f"{cert_path}: certificate for other options: semantics.options.{key} is "
                            f"{json.dumps(opts.get(key))}, the scenario gives {json.dumps(value)}")
     sha, map_sha = scn.canonical_digest()
     c = cert["scenario"]
     for key, value in (("name", scn.name), ("map_sha256", map_sha), ("sha256", sha),
                        ("agents", len(scn.agents)), ("coins", len(scn.coins))):
         if c.get(key) != value:
-            raise BadInput(f"{cert_path}: certificate for another scenario: scenario.{key} is "
+            raise Stale(f"{cert_path}: certificate for another scenario: scenario.{key} is "
                            f"{json.dumps(c.get(key))}, the scenario gives {json.dumps(value)}")
     if cert.get("method") == "compositional":
         raise Beyond("compositional certificates: only exhaustive ones are re-checked")
@@ -864,7 +883,7 @@ def main(argv):
     try:
         summary = check(args[0], args[1], int(opts["--max-states"]), opts["--parked"], opts["--rule"], map_path)
     except BadInput as e:
-        print(f"pshield-check: bad input: {e}", file=sys.stderr)
+        print(f"{e.id}: {e}", file=sys.stderr)
         return 2
     except Wrong as e:
         print(f"pshield-check: {e}")

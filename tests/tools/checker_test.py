@@ -157,7 +157,7 @@ check(write({}, "empty.json"), exp1, 2, label="empty object")
 with open(os.path.join(TMP, "broken.json"), "w") as f:
     f.write('{"format": "pshield-certificate/1",')
 check(os.path.join(TMP, "broken.json"), exp1, 2, contains="malformed JSON", label="malformed certificate")
-check(good_path, other, 2, contains="another scenario", label="certificate for another scenario")
+check(good_path, other, 2, contains="pshield.check.E003: ", label="certificate for another scenario")
 check(write({**good, "scenario": {**good["scenario"], "sha256": "0" * 64}}, "sha.json"), exp1, 2,
       contains="scenario.sha256", label="digest edited")
 check(good_path, exp1, 2, "--rule", "precedence", contains="other options", label="--rule on a paper certificate")
@@ -165,7 +165,7 @@ for path in sorted(glob.glob(os.path.join(REPO, "tests", "data", "bad", "*.json"
     text = check(good_path, path, 2, label=f"bad scenario {os.path.basename(path)}")
     if "another scenario" in text:
         FAILURES.append(f"bad scenario {os.path.basename(path)} was loaded: {text}")
-check(good_path, os.path.join(REPO, "examples", "warehouse.json"), 2, contains="unsupported", label="floor plan")
+check(good_path, os.path.join(REPO, "examples", "warehouse.json"), 2, contains="pshield.check.E002", label="floor plan")
 check(good_path, exp1, 2, "--max-states", "many", label="bad --max-states")
 check(good_path, exp1, 3, "--max-states", "100", contains="--max-states", label="beyond --max-states")
 exp3 = os.path.join(REPO, "examples", "exp3-crowded-passage.json")
