@@ -268,7 +268,7 @@ class Agent:
         self.rho, self.motion, self.shielded = rho, motion, shielded
 
 
-def cell_of(grid, xy, where, free=True):
+def cell_of(grid, xy, where):
     if (not isinstance(xy, list) or len(xy) != 2
             or not all(isinstance(v, int) and not isinstance(v, bool) for v in xy)):
         raise BadInput(f"{where}: expected [x, y] with integers")
@@ -732,7 +732,7 @@ def check_claim(claim, expected, found):
         raise Wrong(claim, json.dumps(expected), json.dumps(found))
 
 
-def state_of(system, step, k, where):
+def state_of(system, step, where):
     """A counterexample step as a state (certificate.md, `counterexample`)."""
     grid, n = system.grid, system.n
     pos = field(step, "positions", where, "list", required=True)
@@ -744,12 +744,16 @@ def state_of(system, step, k, where):
                 or not (0 <= xy[0] < grid.width and 0 <= xy[1] < grid.height)):
             raise Wrong(f"{where}/positions/{i}", json.dumps(xy), "a cell on the map")
         cells.append(xy[1] * grid.width + xy[0])
-    bits = lambda key, count, default: (
-        sum(1 << j for j, b in enumerate(field(step, key, where, "list")) if b == 1)
-        if key in step else default)
-    coins = bits("coins_present", len(system.scn.coins), system.all_coins)
-    on = bits("on_grid", n, (1 << n) - 1)
-    return tuple(cells), coins, on
+
+    def bits(key, count, default):
+        if key not in step:
+            return default
+        values = field(step, key, where, "list")
+        if len(values) != count or any(b not in (0, 1) for b in values):
+            raise Wrong(f"{where}/{key}", json.dumps(values), f"{count} bits")
+        return sum(b << j for j, b in enumerate(values))
+
+    return tuple(cells), bits("coins_present", len(system.scn.coins), system.all_coins), bits("on_grid", n, (1 << n) - 1)
 
 
 def check_counterexample(system, cert, initial, depth):
@@ -764,7 +768,7 @@ def check_counterexample(system, cert, initial, depth):
     if len(steps) < 2:
         raise Wrong("counterexample/steps", f"{len(steps)} steps", "at least 2")
     names = [a.name for a in system.agents]
-    states = [state_of(system, st, k, f"counterexample/steps/{k}") for k, st in enumerate(steps)]
+    states = [state_of(system, st, f"counterexample/steps/{k}") for k, st in enumerate(steps)]
     if states[0] not in set(initial):
         raise Wrong("counterexample/steps/0", "a state of W_0", "a state outside W_0")
     for k in range(len(steps) - 1):
@@ -842,6 +846,10 @@ def check(cert_path, scn_path, limit, parked, rule, map_path):
         raise Beyond(f"|W_0| = {len(w0)}, more than {limit} joint states (--max-states)")
     verdict, sizes, transitions, states = explore(system, w0, limit)
     st = cert["stats"]
+    for key in ("states", "transitions", "index_space", "depth"):
+        field(st, key, f"{cert_path}/stats", "int", required=True)
+    if not all(isinstance(v, int) for v in field(st, "level_sizes", f"{cert_path}/stats", "list", required=True)):
+        raise BadInput(f"{cert_path}/stats/level_sizes: expected a list of integers")
     free = sum(system.grid.free)
     index_space = free ** system.n * 2 ** len(scn.coins) * (2 ** system.n if system.vanish else 1)
     check_claim("verdict", cert.get("verdict"), verdict)

@@ -149,6 +149,23 @@ mutants(vanish_scn, vanish, [
     ("on_grid bit edited in W_0", setitem(steps + [0, "on_grid", 2], lambda v: 1 - v)),
 ], extra=("--rule", "precedence"))
 
+# Three agents entering one cell (semantics.md, "One step", 3): the first pair
+# is sent back and the third moves in. A hand-made counterexample ending so is
+# accepted, one ending with all three sent back is not, and the C++ replay
+# (check-cert, which also wants its own choice of counterexample) agrees.
+three = os.path.join(REPO, "tests", "tools", "data", "three_blind_agents_one_cell.json")
+base = certify(three, os.path.join(TMP, "three.json"))
+for final, want in (([[0, 1], [1, 0], [1, 1]], 0), ([[0, 1], [1, 0], [2, 1]], 1)):
+    cert = copy.deepcopy(base)
+    cert["counterexample"]["steps"][0]["proposals"] = ["right", "down", "left"]
+    cert["counterexample"]["steps"][0]["actions"] = ["right", "down", "left"]
+    cert["counterexample"]["steps"][1]["positions"] = final
+    path = write(cert, f"three-{want}.json")
+    check(path, three, want, label=f"three agents, one cell, ending {final}")
+    rc, text = run([PSHIELD, "check-cert", path, three])
+    if ("does not lead to the positions" in text) != (want == 1):
+        FAILURES.append(f"check-cert replays the three-agent step otherwise: {text}")
+
 # ---- 3. bad input exits 2, beyond the limit exits 3
 other = os.path.join(REPO, "tests", "data", "good", "two_agents_see_each_other.json")
 good_path = os.path.join(TMP, "exp1.json")
