@@ -1,19 +1,20 @@
 #!/usr/bin/env python3
-"""pshield-check: an independent checker of exhaustive pshield certificates.
+"""pshield-check: an independent checker of pshield certificates.
 
     python3 tools/pshield-check.py CERT SCENARIO [--max-states N]
                                    [--parked static|mobile] [--rule paper|precedence]
                                    [--map-path DIR]...
 
-Written from docs/semantics.md ("semantics" below) and docs/formats/*.md
-alone; it shares no code with the C++ (its own scenario loader, motion models,
-shield, step function and breadth-first search). Standard library only.
+Written from docs/semantics.md ("semantics" below), docs/verification.md and
+docs/formats/*.md alone; it shares no code with the C++ (its own scenario
+loader, motion models, shield, step function, breadth-first search and
+compositional pair checks). Standard library only.
 
 Exit codes: 0 every claim holds; 1 a claim is wrong (one line names it, with
-the certificate's value and the value found); 2 bad input (unreadable or
-malformed file, unsupported feature, or a certificate for another scenario);
-3 beyond the limit (more than --max-states joint states, default 10^6), or a
-compositional certificate (only exhaustive ones are re-checked).
+the certificate's value and the value found); 2 bad input (pshield.check.E001
+unreadable or malformed file, E002 unsupported feature, E003 a certificate for
+another scenario or other options); 3 beyond the limit (the exhaustive search
+would pass more than --max-states joint states, default 10^6).
 """
 
 import hashlib
@@ -497,12 +498,13 @@ class System:
                     if coins >> j & 1 or distance(me.motion, here, self.grid.xy(c)) > me.rho}
         return seen, believed
 
-    def forbids(self, i, p_i, j, p_j, parked, t):
-        """Does observed neighbour j forbid target t? The paper rule (monitor item 2),
-        parked neighbours (item 3 of "Parked neighbours"), the precedence rule (items 2, 3)."""
+    def forbids(self, p_i, model_j, p_j, parked, t):
+        """Does an observed neighbour at p_j, of declared model model_j, forbid target t?
+        The paper rule (monitor item 2), parked neighbours (item 3 of "Parked
+        neighbours"), the precedence rule (items 2, 3)."""
         if parked or t == p_j:
             return t == p_j
-        model = self.agents[j].motion if self.assumed == "declared" else self.assumed
+        model = model_j if self.assumed == "declared" else self.assumed
         if t not in self.motion.reach(model, p_j):
             return False
         if self.scn.rule == "paper":
@@ -521,7 +523,7 @@ class System:
         seen, believed = obs
         if any(self.scn.coins[j][0] == t and self.hazard(i, j) for j in believed):
             return False
-        return not any(self.forbids(i, pos[i], j, p_j, parked, t) for j, p_j, parked in seen)
+        return not any(self.forbids(pos[i], self.agents[j].motion, p_j, parked, t) for j, p_j, parked in seen)
 
     def choices(self, s, i):
         """The actions agent i can take in s: only stay when inactive; every action of
@@ -809,6 +811,104 @@ def encode(system, s):
     return out
 
 
+def check_compositional(system, cert):
+    """Re-derive a compositional certificate (docs/verification.md, "Compositional
+    method"): the kinds (motion model, sensing range); per pair of kinds that two
+    agents form, every ordered pair of free cells within Chebyshev distance 2, both
+    mobile (each seeing only the other, believing no coin present) and, when finished
+    agents park, with each one parked; per single-agent representative (kind and task
+    colour), every free cell under every presence of the coins at step distance 1
+    (walls and the corner rule do not matter for "next to it"). A pair
+    that fails is checked by its witness (its count depends on the search order). The
+    verdict is certified exactly when every agent is shielded and everything holds;
+    with an unshielded agent nothing is computed."""
+    scn, grid, motion = system.scn, system.grid, system.motion
+    comp = field(cert, "compositional", "certificate", "obj", required=True)
+    shielded = all(a.shielded for a in scn.agents)
+    kinds = []
+    for a in scn.agents if shielded else []:
+        same = [k for k in kinds if (k["motion"], k["sensing_range"]) == (a.motion, a.rho)]
+        if not same:
+            kinds.append({"motion": a.motion, "sensing_range": a.rho, "agents": []})
+        (same or kinds[-1:])[0]["agents"].append(a.name)
+    check_claim("compositional.kinds", comp.get("kinds"), kinds)
+    parking = scn.on_done == "stay" and scn.parked == "static"
+    free = [c for c, f in enumerate(grid.free) if f]
+
+    def targets(kind, p, other, q, other_parked):
+        """{action: target} allowed to an agent of `kind` at p beside one of `other` at q."""
+        model, rho = kind["motion"], kind["sensing_range"]
+        sees = distance(model, grid.xy(p), grid.xy(q)) <= rho
+        allowed = {a: t for a, t in motion.moves(model, p)
+                   if not (sees and system.forbids(p, other["motion"], q, other_parked, t))}
+        return {"stay": p, **allowed}
+
+    def clash(ka, p, kb, q, parked):
+        """The joint actions of the configuration that meet or swap."""
+        ta = {"stay": p} if parked[0] else targets(ka, p, kb, q, parked[1])
+        tb = {"stay": q} if parked[1] else targets(kb, q, ka, p, parked[0])
+        return [(x, y, "vertex_conflict" if t == u else "swap") for x, t in ta.items() for y, u in tb.items()
+                if t == u or (t == q and u == p)]
+
+    found_pairs = field(comp, "pairs", "compositional", "list", required=True)
+    pairs = [(a, b) for a, b in itertools.combinations_with_replacement(range(len(kinds)), 2)
+             if a != b or len(kinds[a]["agents"]) > 1]
+    check_claim("compositional.pairs (kinds)", [pr.get("kinds") for pr in found_pairs], [list(ab) for ab in pairs])
+    configurations, holds_all = 0, shielded
+    for k, ((a, b), claim) in enumerate(zip(pairs, found_pairs)):
+        ka, kb = kinds[a], kinds[b]
+        count, holds = 0, True
+        for p in free:
+            px, py = grid.xy(p)
+            for dx, dy in itertools.product(range(-2, 3), repeat=2):
+                if (dx or dy) and grid.is_free(px + dx, py + dy):
+                    q = (py + dy) * grid.width + px + dx
+                    count += 1
+                    modes = [(False, False)] + ([(True, False), (False, True)] if parking else [])
+                    holds = holds and not any(clash(ka, p, kb, q, m) for m in modes)
+        mine = {"kinds": [a, b], "configurations": count * (3 if parking else 1),
+                "parked_configurations": 2 * count if parking else 0, "result": "holds" if holds else "fails"}
+        if holds or claim.get("result") != "fails":
+            check_claim(f"compositional.pairs[{k}]", {x: claim.get(x) for x in mine}, mine)
+        else:  # the witness must be a configuration of these kinds that meets or swaps
+            w = field(claim, "witness", f"compositional.pairs[{k}]", "obj", required=True)
+            try:
+                (p, q), parked = (cell_of(grid, c, "witness") for c in w["cells"]), tuple(w["parked"])
+                ok = (max(abs(u - v) for u, v in zip(grid.xy(p), grid.xy(q))) <= 2 and p != q
+                      and (tuple(w["actions"]) + (w["kind"],)) in clash(ka, p, kb, q, parked))
+            except (BadInput, KeyError, TypeError, ValueError):
+                ok = False
+            if not ok:
+                raise Wrong(f"compositional.pairs[{k}].witness", json.dumps(w), "no conflict there")
+        configurations += claim.get("configurations", 0) if not holds else mine["configurations"]
+        holds_all &= holds
+
+    reps = {}
+    for i, a in enumerate(scn.agents if shielded else []):
+        reps.setdefault((a.motion, a.rho, a.colour), i)
+    singles = []
+    for i in reps.values():
+        me, count, holds = scn.agents[i], 0, True
+        for p in free:
+            near = [j for j, (c, _) in enumerate(scn.coins) if distance(me.motion, grid.xy(p), grid.xy(c)) == 1]
+            for present in itertools.product((0, 1), repeat=len(near)):
+                coins = sum(bit << j for bit, j in zip(present, near))
+                st = (tuple(p if k == i else 0 for k in range(system.n)), coins, 1 << i)
+                obs, count = system.observe(st, i), count + 1
+                holds &= not any(system.present_hazard_at(i, t, coins) for a, t in motion.moves(me.motion, p)
+                                 if system.monitor(st, i, obs, a))
+        singles.append({"agent": me.name, "configurations": count, "result": "holds" if holds else "fails"})
+        configurations += count
+        holds_all &= holds
+    found = [{k: v for k, v in sg.items() if k != "witness"} for sg in field(comp, "singles", "compositional", "list")]
+    check_claim("compositional.singles", found, singles)
+    verdict = "certified" if holds_all else "inconclusive"
+    check_claim("compositional.verdict", comp.get("verdict"), verdict)
+    check_claim("verdict", cert.get("verdict"), verdict)
+    check_claim("stats.configurations", cert["stats"].get("configurations"), configurations)
+    return f"compositional {verdict}, {len(pairs)} pairs of kinds, {len(singles)} single-agent checks"
+
+
 def check(cert_path, scn_path, limit, parked, rule, map_path):
     cert = read_json(cert_path)
     scn = Scenario(scn_path, map_path, parked, rule)
@@ -835,7 +935,7 @@ def check(cert_path, scn_path, limit, parked, rule, map_path):
             raise Stale(f"{cert_path}: certificate for another scenario: scenario.{key} is "
                            f"{json.dumps(c.get(key))}, the scenario gives {json.dumps(value)}")
     if cert.get("method") == "compositional":
-        raise Beyond("compositional certificates: only exhaustive ones are re-checked")
+        return check_compositional(System(scn), cert)
     if cert.get("method") != "exhaustive":
         raise BadInput(f"{cert_path}/method: {json.dumps(cert.get('method'))} is not a method")
     if cert.get("initial") not in ("given", "all"):

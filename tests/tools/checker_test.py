@@ -6,10 +6,11 @@
 1. Agreement: every scenario of the suite small enough for the checker,
    certified exhaustively from both initial sets, under both shield rules and
    both parked rules, is accepted (exit 0); violated ones are among them, so
-   counterexamples of every kind certify produces are replayed.
-2. Mutants: forged figures, verdicts and counterexamples are rejected (exit 1).
-3. Bad input exits 2; a compositional certificate or an instance beyond
-   --max-states exits 3.
+   counterexamples of every kind certify produces are replayed. Compositional
+   certificates of the same scenarios and of larger examples are accepted too.
+2. Mutants: forged figures, verdicts, counterexamples and compositional
+   pair results and witnesses are rejected (exit 1).
+3. Bad input exits 2; an instance beyond --max-states exits 3.
 """
 
 import copy
@@ -40,10 +41,13 @@ def run(cmd):
     return p.returncode, (p.stdout + p.stderr).strip()
 
 
-def certify(scenario, out, *extra):
-    rc, text = run([PSHIELD, "certify", scenario, "-o", out, "--method", "exhaustive",
+def certify(scenario, out, *extra, method="exhaustive"):
+    """certify's certificate (an inconclusive compositional one exits 2 but is written)."""
+    if os.path.exists(out):
+        os.remove(out)
+    rc, text = run([PSHIELD, "certify", scenario, "-o", out, "--method", method,
                     "--performance-episodes", "0", "-q", *extra])
-    if rc not in (0, 1):
+    if rc not in (0, 1, 2) or not os.path.exists(out):
         sys.exit(f"FATAL: pshield certify {scenario} {' '.join(extra)} exited {rc}: {text}")
     with open(out) as f:
         return json.load(f)
@@ -80,6 +84,22 @@ for scenario in SMALL:
 print(f"agreement: {n} certificates ({verdicts}), counterexample kinds {sorted(kinds)}")
 if verdicts["violated"] < 10 or verdicts["certified"] < 10 or not {"blocked_cell", "hazard", "vertex_conflict"} <= kinds:
     FAILURES.append(f"the agreement set is too narrow: {verdicts}, kinds {sorted(kinds)}")
+
+# ... and on every compositional certificate of those and the larger examples
+# (berlin-200 is left out for time: about a minute in Python)
+COMPOSITIONAL = SMALL + [os.path.join(REPO, "examples", f) for f in (
+    "exp2-symmetric.json", "exp3-crowded-passage.json", "exp3-crowded-passage-vanish.json",
+    "movingai/room-32-32-4-8.json", "movingai/random-32-32-10-20.json")]
+results = {"certified": 0, "inconclusive": 0}
+for scenario in COMPOSITIONAL:
+    for extra in OVERRIDES:
+        n += 1
+        out = os.path.join(TMP, f"agree-{n}.json")
+        results[certify(scenario, out, *extra, method="compositional")["verdict"]] += 1
+        check(out, scenario, 0, *extra, label=f"compositional {os.path.basename(scenario)} {extra}")
+print(f"compositional agreement: {results}")
+if min(results.values()) < 10:
+    FAILURES.append(f"the compositional agreement set is too narrow: {results}")
 
 # ---- 2. mutants: every forged claim is rejected with exit 1
 def mutants(scenario, base, edits, extra=()):
@@ -149,6 +169,31 @@ mutants(vanish_scn, vanish, [
     ("on_grid bit edited in W_0", setitem(steps + [0, "on_grid", 2], lambda v: 1 - v)),
 ], extra=("--rule", "precedence"))
 
+exp3 = os.path.join(REPO, "examples", "exp3-crowded-passage.json")
+comp = certify(exp3, os.path.join(TMP, "exp3.json"), method="compositional")
+pair = ["compositional", "pairs", 0]
+mutants(exp3, comp, [
+    ("configurations + 1", setitem(["stats", "configurations"], lambda v: v + 1)),
+    ("pair configurations + 1", setitem(pair + ["configurations"], lambda v: v + 1)),
+    ("parked configurations - 1", setitem(pair + ["parked_configurations"], lambda v: v - 1)),
+    ("pair result flipped", setitem(pair + ["result"], "fails")),
+    ("single configurations + 1", setitem(["compositional", "singles", 0, "configurations"], lambda v: v + 1)),
+    ("kind range changed", setitem(["compositional", "kinds", 0, "sensing_range"], lambda v: v + 1)),
+    ("certified flipped to inconclusive", setitem(["verdict"], "inconclusive")),
+])
+mixed = os.path.join(REPO, "tests", "data", "good", "mixed_motion_pair_collides.json")
+fails = certify(mixed, os.path.join(TMP, "mixed.json"), method="compositional")
+assert fails["verdict"] == "inconclusive", fails["verdict"]
+witness = pair + ["witness"]
+mutants(mixed, fails, [
+    ("inconclusive flipped to certified", lambda c: (c.__setitem__("verdict", "certified"),
+                                                     c["compositional"].__setitem__("verdict", "certified"))),
+    ("failing pair said to hold", setitem(pair + ["result"], "holds")),
+    ("witness cells moved", setitem(witness + ["cells", 1], lambda v: [v[0], v[1] + 1])),
+    ("witness action changed", setitem(witness + ["actions", 0], "stay")),
+    ("witness kind changed", setitem(witness + ["kind"], "swap")),
+])
+
 # Three agents entering one cell (semantics.md, "One step", 3): the first pair
 # is sent back and the third moves in. A hand-made counterexample ending so is
 # accepted, one ending with all three sent back is not, and the C++ replay
@@ -185,9 +230,8 @@ for path in sorted(glob.glob(os.path.join(REPO, "tests", "data", "bad", "*.json"
 check(good_path, os.path.join(REPO, "examples", "warehouse.json"), 2, contains="pshield.check.E002", label="floor plan")
 check(good_path, exp1, 2, "--max-states", "many", label="bad --max-states")
 check(good_path, exp1, 3, "--max-states", "100", contains="--max-states", label="beyond --max-states")
-exp3 = os.path.join(REPO, "examples", "exp3-crowded-passage.json")
-rc, text = run([PSHIELD, "certify", exp3, "-o", os.path.join(TMP, "exp3.json"), "--performance-episodes", "0", "-q"])
-check(os.path.join(TMP, "exp3.json"), exp3, 3, contains="compositional certificates", label="compositional")
+check(os.path.join(TMP, "exp3.json"), exp3, 2, "--parked", "mobile", contains="pshield.check.E003",
+      label="compositional, other options")
 
 for failure in FAILURES:
     print("FAIL:", failure)
