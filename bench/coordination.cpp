@@ -8,7 +8,9 @@
 //
 // Usage: pshield_coordination [--cases paper,headon,random] [--methods ours,mis,dynaq,dmps]
 //                             [--episodes 20] [--inits 45] [--ranges 2] [--seed 1] [--protocol priority|paper]
-//                             [--r-shield paper|collision] [--exact-pretrain]
+//                             [--r-shield paper|collision] [--rule paper|precedence]
+//                             [--actions paper|with_stay] [--straight] [--no-wait-ties] [--held-alone]
+//                             [--exact-pretrain]
 
 #include <algorithm>
 #include <cstdio>
@@ -50,6 +52,11 @@ struct Config {
   std::uint64_t seed = 1;
   bool exact_pretrain = false;
   Rule rule = Rule::paper;
+  ActionSet actions = ActionSet::paper;
+  bool drift = true;           // --straight: movers go straight on, then at the agent
+  int patience = -1;           // --patience N (< 0: the default)
+  bool wait_on_ties = true;    // --no-wait-ties: the first move among equal plans, stay last
+  bool blocked_by_any = true;  // --held-alone: a mover is held up by the agent only if nobody else holds it
   double decay = 0.7;
   int horizon = 0;    // best response horizon (0: the default)
   double block = -1;  // block penalty (< 0: the default)
@@ -87,6 +94,10 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
     os.protocol_kind = cfg.protocol;
     os.response.penalty_decay = cfg.decay;
     if (cfg.horizon > 0) os.response.horizon = cfg.horizon;
+    os.response.wait_on_ties = cfg.wait_on_ties;
+    if (cfg.patience >= 0) os.response.wait_patience = cfg.patience;
+    os.response.drift_targets = cfg.drift;
+    os.response.blocked_by_any = cfg.blocked_by_any;
     if (cfg.block >= 0) os.response.block_penalty = cfg.block;
     if (cfg.epoch > 0) os.epoch_steps = cfg.epoch;
     os.dyna.penalty = cfg.penalty;
@@ -103,23 +114,22 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
   std::exit(2);
 }
 
-// The scenario under another shield rule.
-Scenario with_rule(const Scenario& sc, Rule rule) {
+// The scenario under the configured shield rule and action set.
+Scenario configured(const Scenario& sc, const Config& cfg) {
   ShieldSpec spec = sc.shield();
-  spec.rule = rule;
-  return Scenario(sc.name(), sc.grid(), {sc.agents().begin(), sc.agents().end()},
-                  {sc.coins().begin(), sc.coins().end()}, sc.rewards(), sc.episode(), sc.horizons(), spec,
-                  sc.map_source());
+  spec.rule = cfg.rule;
+  return sc.with_shield(spec).with_actions(cfg.actions);
 }
 
 Tally run_set(const std::vector<Instance>& set, const std::string& method, const Config& cfg) {
   Tally t;
   for (const Instance& inst : set) {
-    const Shield shield(with_rule(*inst.scenario, cfg.rule));
+    const Scenario sc = configured(*inst.scenario, cfg);
+    const Shield shield(sc);
     PretrainSettings ps;
     ps.seed = inst.seed;
     const PretrainedFleet fleet =
-        pretrain_fleet(*inst.scenario, cfg.exact_pretrain ? PretrainMethod::exact : PretrainMethod::q_learning, ps, 1);
+        pretrain_fleet(sc, cfg.exact_pretrain ? PretrainMethod::exact : PretrainMethod::q_learning, ps, 1);
     auto controller = make_controller(method, shield, fleet, cfg);
     const Episode ep = run_episode(shield, *controller, {.seed = inst.seed});
     const EpisodeResult& r = ep.result;
@@ -258,6 +268,8 @@ int main(int argc, char** argv) {
     } else if (a == "--r-shield") {
       cfg.penalty =
           value() == "collision" ? DynamicGameSettings::Penalty::collision : DynamicGameSettings::Penalty::paper;
+    } else if (a == "--actions") {
+      cfg.actions = value() == "with_stay" ? ActionSet::with_stay : ActionSet::paper;
     } else if (a == "--rule") {
       cfg.rule = value() == "precedence" ? Rule::precedence : Rule::paper;
     } else if (a == "--horizon") {
@@ -273,14 +285,22 @@ int main(int argc, char** argv) {
       for (const std::string& r : split(value())) cfg.ranges.push_back(std::stoi(r));
     } else if (a == "--dump") {
       cfg.dump = value();
+    } else if (a == "--straight") {
+      cfg.drift = false;
+    } else if (a == "--patience") {
+      cfg.patience = std::stoi(value());
+    } else if (a == "--no-wait-ties") {
+      cfg.wait_on_ties = false;
+    } else if (a == "--held-alone") {
+      cfg.blocked_by_any = false;
     } else if (a == "--exact-pretrain") {
       cfg.exact_pretrain = true;
     } else {
       std::fprintf(stderr,
                    "usage: pshield_coordination [--cases paper,headon,random] [--methods ours,...] "
                    "[--episodes N] [--inits N] [--ranges 2,4,6] [--seed S] [--protocol priority|paper] [--r-shield "
-                   "paper|collision] "
-                   "[--exact-pretrain]\n");
+                   "paper|collision] [--rule paper|precedence] [--actions paper|with_stay] [--straight] "
+                   "[--no-wait-ties] [--held-alone] [--exact-pretrain]\n");
       return 2;
     }
   }
