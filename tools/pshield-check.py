@@ -335,9 +335,11 @@ class Scenario:
         only_keys(rewards, set(REWARDS), f"{path}/rewards")
         self.rewards = {k: float(field(rewards, k, f"{path}/rewards", "num", v)) for k, v in REWARDS.items()}
         ep = field(s, "episode", path, "obj", {})
-        only_keys(ep, {"max_steps", "on_done"}, f"{path}/episode")
+        only_keys(ep, {"max_steps", "on_done", "actions"}, f"{path}/episode")
         self.max_steps = field(ep, "max_steps", f"{path}/episode", "int", 200)
         self.on_done = field(ep, "on_done", f"{path}/episode", "str", "stay")
+        # What policies propose; the composed system is the same under both (semantics "Actions").
+        self.actions = field(ep, "actions", f"{path}/episode", "str", "paper")
         sh = field(s, "shield", path, "obj", {})
         only_keys(sh, {"k_stat", "k_dyna", "parked", "rule"}, f"{path}/shield")
         self.k_stat = field(sh, "k_stat", f"{path}/shield", "int", 7)
@@ -346,7 +348,8 @@ class Scenario:
         self.rule = rule or field(sh, "rule", f"{path}/shield", "str", "paper")
         if not 1 <= self.max_steps <= 10**7 or not 1 <= self.k_stat <= 64 or not 1 <= self.k_dyna <= 64:
             raise BadInput(f"{path}: max_steps, k_stat or k_dyna out of range")
-        for value, allowed in ((self.on_done, ("stay", "vanish")), (self.parked, ("static", "mobile")),
+        for value, allowed in ((self.on_done, ("stay", "vanish")), (self.actions, ("paper", "with_stay")),
+                               (self.parked, ("static", "mobile")),
                                (self.rule, ("paper", "precedence"))):
             if value not in allowed:
                 raise BadInput(f"{path}: {value!r} is not one of {', '.join(allowed)}")
@@ -438,7 +441,8 @@ class Scenario:
             agents.append(d)
         canon = {"format": "pshield-scenario/1", "name": self.name, "map": {"rows": rows},
                  "agents": agents, "coins": [{"at": xy(c), "color": col} for c, col in self.coins],
-                 "rewards": self.rewards, "episode": {"max_steps": self.max_steps, "on_done": self.on_done},
+                 "rewards": self.rewards,
+                 "episode": {"max_steps": self.max_steps, "on_done": self.on_done, "actions": self.actions},
                  "shield": {"k_stat": self.k_stat, "k_dyna": self.k_dyna, "parked": self.parked,
                             "rule": self.rule}}
         text = json.dumps(canon, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
