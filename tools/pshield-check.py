@@ -80,6 +80,15 @@ def read_json(path):
                           parse_float=finite)
     except json.JSONDecodeError as e:
         raise BadInput(f"{path}:{e.lineno}:{e.colno}: malformed JSON: {e.msg}") from None
+    except RecursionError:
+        raise BadInput(f"{path}: JSON nested too deeply") from None
+
+
+def check_name(name, where):
+    """docs/formats/scenario.md: a name holds no control character."""
+    if any(ord(c) < 0x20 or 0x7F <= ord(c) < 0xA0 for c in name):
+        raise BadInput(f"{where}: a name with a control character")
+    return name
 
 
 def read_text(path):
@@ -291,7 +300,7 @@ class Scenario:
                       "episode", "shield"}, path)
         if field(s, "format", path, "str", required=True) != "pshield-scenario/1":
             raise BadInput(f"{path}/format: not pshield-scenario/1")
-        self.name = field(s, "name", path, "str", required=True)
+        self.name = check_name(field(s, "name", path, "str", required=True), f"{path}: /name")
         if not self.name:
             raise BadInput(f"{path}/name: empty")
         here = os.path.dirname(os.path.abspath(path))
@@ -371,7 +380,7 @@ class Scenario:
                     raise BadInput(f"{where}/coins: {colour!r} is not a colour")
                 goal = (cell_of(self.grid, field(a, "goal", where, "list"), f"{where}/goal")
                         if "goal" in a else None)
-                agents.append(Agent(field(a, "name", where, "str", required=True),
+                agents.append(Agent(check_name(field(a, "name", where, "str", required=True), where),
                                     cell_of(self.grid, field(a, "start", where, "list", required=True),
                                             f"{where}/start"),
                                     goal, colour, *self.common(a, where)))

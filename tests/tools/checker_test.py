@@ -42,12 +42,12 @@ def run(cmd):
 
 
 def certify(scenario, out, *extra, method="exhaustive"):
-    """certify's certificate (an inconclusive compositional one exits 2 but is written)."""
+    """certify's certificate (an inconclusive compositional one exits 3 but is written)."""
     if os.path.exists(out):
         os.remove(out)
     rc, text = run([PSHIELD, "certify", scenario, "-o", out, "--method", method,
                     "--performance-episodes", "0", "-q", *extra])
-    if rc not in (0, 1, 2) or not os.path.exists(out):
+    if rc not in (0, 1, 3) or not os.path.exists(out):
         sys.exit(f"FATAL: pshield certify {scenario} {' '.join(extra)} exited {rc}: {text}")
     with open(out) as f:
         return json.load(f)
