@@ -22,12 +22,17 @@ count=0
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+# AddressSanitizer reserves terabytes of address space for its shadow memory,
+# so an ASan build cannot run under ulimit -v: there the address-space bound
+# is left to the Release run of the same test (timeouts still apply).
+if ldd "$bin" 2>/dev/null | grep -q libasan; then asan=1; else asan=0; fi
+vlimit() { [ "$asan" -eq 1 ] || ulimit -v "$1"; }
 
 check() { # check FILE EXPECTED_RC ARGS...
   local file=$1 want=$2
   shift 2
   count=$((count + 1))
-  (ulimit -v 4000000 && exec timeout 20 "$bin" "$@") >"$tmp/out" 2>"$tmp/err" </dev/null
+  (vlimit 4000000 && exec timeout 20 "$bin" "$@") >"$tmp/out" 2>"$tmp/err" </dev/null
   local rc=$?
   local name=${file#"$bad"/}
   if [ "$rc" -eq 124 ]; then

@@ -13,13 +13,19 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+# AddressSanitizer reserves terabytes of address space for its shadow memory,
+# so an ASan build cannot run under ulimit -v: there the address-space bound
+# (and the out-of-memory case, which needs it) is left to the Release run of
+# the same test; the timeouts still apply.
+if ldd "$bin" 2>/dev/null | grep -q libasan; then asan=1; else asan=0; fi
+vlimit() { [ "$asan" -eq 1 ] || ulimit -v "$1"; }
 
 # run EXPECTED_RC ARGS...: pshield under a 20 s timeout and 4 GB of address
 # space; stdout and stderr in $tmp/out and $tmp/err.
 run() {
   local want=$1
   shift
-  (ulimit -v 4000000 && exec timeout 20 "$bin" "$@") >"$tmp/out" 2>"$tmp/err" </dev/null
+  (vlimit 4000000 && exec timeout 20 "$bin" "$@") >"$tmp/out" 2>"$tmp/err" </dev/null
   local rc=$?
   if [ "$rc" -eq 124 ]; then
     fail "pshield $* timed out (blocked or unbounded)"
@@ -143,6 +149,7 @@ run 3 check-cert "$tmp/inc.cert" "$inc" && grep -q 'inconclusive' "$tmp/err" || 
 # pshield.verify.E001 and exit 3, never "terminate called" or a signal.
 # (Workers that throw mid-search: tests/verify/exhaustive_test.cpp.)
 for threads in 1 2; do
+  [ "$asan" -eq 1 ] && break
   (ulimit -v 3000000 && exec timeout 60 "$bin" certify "$src"/examples/exp3-crowded-passage.json --method exhaustive \
     --threads $threads --max-states 100000000000 --performance-episodes 0 -o "$tmp/oom.cert") >"$tmp/out" 2>"$tmp/err"
   rc=$?
