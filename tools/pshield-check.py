@@ -418,12 +418,12 @@ class Scenario:
         """Semantics, "Choices": every goal and own coin is reachable on the static map."""
         motion = Motion(self.grid)
         for a in self.agents:
-            seen, todo = {a.start}, [a.start]
-            while todo:
-                for _, t in motion.moves(a.motion, todo.pop()):
+            seen, stack = {a.start}, [a.start]
+            while stack:
+                for _, t in motion.moves(a.motion, stack.pop()):
                     if t not in seen:
                         seen.add(t)
-                        todo.append(t)
+                        stack.append(t)
             wanted = [a.goal] if a.goal is not None else [c for c, col in self.coins if col == a.colour]
             if any(c not in seen for c in wanted):
                 raise BadInput(f"{path}: agent {a.name!r} cannot reach its goal or a coin of its colour")
