@@ -5,31 +5,15 @@
 
 #include "command.hpp"
 #include "controllers.hpp"
+#include "format.hpp"
 #include "performance.hpp"
 #include "policy.hpp"
 #include "progress.hpp"
 #include "pshield/models/error.hpp"
 #include "pshield/models/scenario_io.hpp"
+#include "run_summary.hpp"
 
 namespace pshield::cli {
-
-namespace {
-// A name for the terminal: control characters shown as \xNN.
-std::string printable(const std::string& name) {
-  std::string out;
-  for (const char ch : name) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (c < 0x20 || c == 0x7F) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02X", c);
-      out += buf;
-    } else {
-      out += ch;
-    }
-  }
-  return out;
-}
-}  // namespace
 
 void register_run(CLI::App& app, Common& common, Action& action) {
   struct Options {
@@ -156,7 +140,9 @@ void register_run(CLI::App& app, Common& common, Action& action) {
       double sum_steps = 0;
       int finished = 0;
       std::uint64_t collisions = 0;
-      std::string stuck;  // the first unfinished episode, for people
+      std::uint64_t interventions = 0;
+      std::uint64_t activations = 0;
+      RunSummary summary(scenario, opts->method, controller->shielded(), t_pre);
       ProgressLine progress(common.quiet || opts->json);
       for (int e = 0; e < opts->episodes; ++e) {
         progress.update("run", static_cast<std::uint64_t>(e), static_cast<std::uint64_t>(opts->episodes), "episodes");
@@ -174,26 +160,13 @@ void register_run(CLI::App& app, Common& common, Action& action) {
             r.decision_seconds / static_cast<double>(std::max(1, r.steps.value_or(scenario.episode().max_steps)));
         figures["t_step_max_s"] = r.max_step_seconds;
         episodes.push_back(std::move(figures));
+        summary.add(opts->seed + static_cast<std::uint64_t>(e), r);
         sum_return += r.total_return;
         sum_success += success;
         sum_dep += r.decision_seconds;
         collisions += r.collisions;
-        if (!r.steps && stuck.empty()) {
-          // The first unfinished episode: who never arrived, and where.
-          const Grid& g = scenario.grid();
-          std::size_t count = 0;
-          for (std::size_t i = 0; i < r.success.size(); ++i) {
-            if (r.success[i]) continue;
-            if (++count <= 5) {
-              stuck += (count > 1 ? ", " : "") + printable(scenario.agents()[i].name) + " at " +
-                       to_string(g.coord(r.final_cells[i]));
-            }
-          }
-          if (count > 5) stuck += " and " + std::to_string(count - 5) + " more";
-          stuck = "seed " + std::to_string(opts->seed + static_cast<std::uint64_t>(e)) + ": " + std::to_string(count) +
-                  (count == 1 ? " agent" : " agents") + " never reached " + (count == 1 ? "its goal" : "their goals") +
-                  " within max_steps " + std::to_string(scenario.episode().max_steps) + ": " + stuck;
-        }
+        interventions += r.interventions;
+        activations += r.protocol_activations;
         if (r.steps) {
           sum_steps += *r.steps;
           ++finished;
@@ -206,34 +179,21 @@ void register_run(CLI::App& app, Common& common, Action& action) {
                                                                           : nlohmann::ordered_json(nullptr)},
                                      {"success", sum_success / n},
                                      {"collisions", static_cast<double>(collisions) / n},
+                                     {"interventions", static_cast<double>(interventions) / n},
+                                     {"protocol_activations", static_cast<double>(activations) / n},
                                      {"t_pre_s", t_pre},
                                      {"t_dep_s", sum_dep / n}};
       if (opts->json) {
-        std::cout << nlohmann::ordered_json{{"scenario", scenario.name()},
-                                            {"method", opts->method},
-                                            {"shielded", controller->shielded()},
-                                            {"episodes", episodes},
-                                            {"mean", mean}}
-                         .dump(2)
-                  << '\n';
+        nlohmann::ordered_json out{{"scenario", scenario.name()},
+                                   {"method", opts->method},
+                                   {"shielded", controller->shielded()},
+                                   {"episodes", episodes},
+                                   {"mean", mean}};
+        out.update(summary.json_extras());
+        tidy_numbers(out);
+        std::cout << out.dump(2) << '\n';
       } else if (!common.quiet) {
-        std::printf("%s, %s, %d episodes\n", scenario.name().c_str(), opts->method.c_str(), opts->episodes);
-        std::printf("  %-8s %10s %8s %8s %10s %10s\n", "seed", "return", "steps", "success", "collisions", "t_dep_s");
-        for (const auto& e : episodes) {
-          const std::string steps = e["steps"].is_null() ? "inf" : std::to_string(e["steps"].get<int>());
-          std::printf("  %-8llu %10.1f %8s %8.2f %10llu %10.4f\n",
-                      static_cast<unsigned long long>(e["seed"].get<std::uint64_t>()), e["return"].get<double>(),
-                      steps.c_str(), e["success"].get<double>(),
-                      static_cast<unsigned long long>(e["collisions"].get<std::uint64_t>()),
-                      e["t_dep_s"].get<double>());
-        }
-        std::printf("  mean: return %.1f, steps %s, success %.2f, collisions %.2f, T_pre %.4f s, T_dep %.4f s\n",
-                    mean["return"].get<double>(),
-                    mean["steps"].is_null() ? "inf" : std::to_string(mean["steps"].get<double>()).c_str(),
-                    mean["success"].get<double>(), mean["collisions"].get<double>(), t_pre, sum_dep / n);
-        if (!stuck.empty())
-          std::printf("  %d of %d episodes unfinished; first, %s\n", opts->episodes - finished, opts->episodes,
-                      stuck.c_str());
+        std::cout << summary.text();
       }
       return kExitOk;
     };

@@ -56,8 +56,14 @@ pshield_test_binary(pshield_verify_tests pshield::verify
   verify/winning_graph_test.cpp)
 pshield_test_binary(pshield_render_tests pshield::render
   render/render_test.cpp)
+# The CLI's header-only helpers (its number formatter).
+pshield_test_binary(pshield_cli_tests nlohmann_json::nlohmann_json
+  cli/format_test.cpp)
+target_include_directories(pshield_cli_tests PRIVATE ${PROJECT_SOURCE_DIR}/cli)
+target_compile_features(pshield_cli_tests PRIVATE cxx_std_20)
 
-foreach(binary pshield_models_tests pshield_synth_tests pshield_verify_tests pshield_render_tests pshield_floorplan_tests)
+foreach(binary pshield_models_tests pshield_synth_tests pshield_verify_tests pshield_render_tests pshield_floorplan_tests
+               pshield_cli_tests)
   gtest_discover_tests(${binary} PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}"
                        DISCOVERY_TIMEOUT 60)
 endforeach()

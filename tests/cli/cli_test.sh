@@ -220,10 +220,40 @@ run 2 export "$bad" --format xml
 run 0 run "$src"/examples/exp1-narrow-corridor.json --episodes 1 --json
 grep -q '"method": "ours"' "$tmp/out" || fail "run: the default method is not ours"
 run 0 run "$src"/examples/exp2-symmetric.json --method mis --episodes 2
-grep -q '2 of 2 episodes unfinished; first, seed 1: 4 agents never reached their goals within max_steps 200: west at \[5, 6\]' "$tmp/out" ||
-  fail "run: a stuck run does not say who never arrived: $(tail -2 "$tmp/out")"
+grep -q 'finished  *0 of 2 episodes: in 2 episodes some agents never reached their goals within max_steps 200' "$tmp/out" ||
+  fail "run: a stuck run does not say that agents never arrived: $(cat "$tmp/out")"
+grep -q 'stuck  *seed 1: 4 agents never reached their goals; west at \[5, 6\] (goal \[11, 6\])' "$tmp/out" ||
+  fail "run: a stuck run does not say who never arrived and where: $(cat "$tmp/out")"
+grep -q '^  1  *-800  *capped 200  *0/4  *0  *784 ' "$tmp/out" || fail "run: the row of a stuck episode: $(cat "$tmp/out")"
 run 0 run "$src"/examples/exp1-narrow-corridor.json --episodes 2
-grep -q 'unfinished' "$tmp/out" && fail "run: a finished run reports unfinished episodes"
+grep -q 'stuck\|never reached\|capped' "$tmp/out" && fail "run: a finished run reports unfinished episodes"
+# counts are integers, means of reals without float noise, nouns agree with their numbers
+grep -q '^    finished  *2 of 2 episodes: every agent reached its goal$' "$tmp/out" || fail "run: finished line: $(cat "$tmp/out")"
+grep -q '^    steps  *16 (min 16, median 16, max 16, sd 0)$' "$tmp/out" || fail "run: steps spread: $(cat "$tmp/out")"
+grep -q '^    collisions  *0$' "$tmp/out" || fail "run: collisions is not an integer count: $(cat "$tmp/out")"
+grep -q '^    protocol  *[0-9,]* activations\? (' "$tmp/out" || fail "run: protocol activations: $(cat "$tmp/out")"
+grep -q '^    interventions  *[0-9,]* (' "$tmp/out" || fail "run: interventions: $(cat "$tmp/out")"
+grep -q '[0-9]\.[0-9]\{5,\}\|0\.00\b\|e-0' "$tmp/out" && fail "run: float noise or a count as a real: $(cat "$tmp/out")"
+run 0 run "$src"/examples/exp1-narrow-corridor.json --episodes 1
+grep -q ', 1 episode, seed 1$' "$tmp/out" || fail "run: '1 episode' in the singular: $(head -1 "$tmp/out")"
+run 0 run "$src"/examples/exp2-symmetric.json --method mis --episodes 2 --json
+"$py" - "$tmp/out" <<'PY' || fail "run --json: finished, spread and stuck"
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["finished"] == 0 and r["spread"]["steps"] is None, r
+assert r["spread"]["return"] == {"min": -800, "median": -800, "max": -800, "sd": 0}, r["spread"]
+assert r["stuck"]["seed"] == 1 and r["stuck"]["agents"][0] == {"name": "west", "at": [5, 6]}, r["stuck"]
+assert r["mean"]["interventions"] > 0 and r["mean"]["protocol_activations"] == 0, r["mean"]
+# no float noise: every real is its own shortest 15-digit form
+def reals(j):
+    if isinstance(j, float): yield j
+    elif isinstance(j, dict):
+        for v in j.values(): yield from reals(v)
+    elif isinstance(j, list):
+        for v in j: yield from reals(v)
+noisy = [x for x in reals(r) if float("%.15g" % x) != x]
+assert not noisy, noisy
+PY
 
 # run: a summary per episode and the means; --json is one object; same seed, same trace
 run 0 run "$src"/examples/exp1-narrow-corridor.json --method mis --episodes 2 --json
