@@ -4,6 +4,8 @@
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
+#include "explain.hpp"
+#include "format.hpp"
 #include "performance.hpp"
 #include "progress.hpp"
 #include "pshield/models/error.hpp"
@@ -12,6 +14,13 @@
 #include "pshield/verify/certificate.hpp"
 
 namespace pshield::cli {
+
+namespace {
+std::string line_for_file(const std::string& path) {
+  return "  certificate  written to " + escape_control(path) + "; pshield explain " + escape_control(path) +
+         " says this again\n";
+}
+}  // namespace
 
 void register_certify(CLI::App& app, Common& common, Action& action) {
   struct Options {
@@ -70,18 +79,20 @@ void register_certify(CLI::App& app, Common& common, Action& action) {
       options.exhaustive.threads = opts->threads;
       ProgressLine progress(common.quiet || opts->json);
       options.exhaustive.progress = [&progress](const Progress& p) {
-        progress.update("certify: level " + std::to_string(p.level) + ", frontier " + std::to_string(p.frontier) + ",",
-                        p.states, 0, "states");
+        progress.update("certify: level " + grouped(p.level) + ", frontier " + grouped(p.frontier) + ",", p.states, 0,
+                        "states");
       };
       const CertifyRun run = certify(shield, options);
       progress.finish();
       nlohmann::ordered_json cert = make_certificate(shield, options, run);
       if (opts->performance_episodes > 0) {
-        progress.update("certify: " + std::to_string(opts->performance_episodes) + " evidence episodes of Ours");
+        progress.update("certify: " +
+                        count(static_cast<std::uint64_t>(opts->performance_episodes), "evidence episode") + " of Ours");
         cert["performance"] =
             performance_evidence(shield, {.episodes = opts->performance_episodes, .seed = opts->performance_seed});
         progress.finish();
       }
+      tidy_numbers(cert);
       const std::string text = cert.dump(2) + "\n";
       write_output(opts->out, text);
       if (opts->json) {
@@ -101,15 +112,11 @@ void register_certify(CLI::App& app, Common& common, Action& action) {
         }
         std::cout << summary.dump(2) << '\n';
       } else if (!common.quiet) {
-        std::cerr << scenario.name() << ": " << to_string(run.verdict) << " (" << to_string(run.method);
-        if (run.exhaustive) {
-          std::cerr << ", " << run.exhaustive->states << " states, " << run.exhaustive->transitions << " transitions";
-        }
-        std::cerr << ", " << run.seconds << " s)\n";
-        if (run.verdict == Verdict::inconclusive && run.compositional) {
-          std::cerr << "inconclusive: " << run.compositional->reason
-                    << "; the joint space is beyond --max-states for the exhaustive check\n";
-        }
+        // Beside a certificate on stdout, the description goes to stderr.
+        ExplainOptions explain;
+        for (const auto& a : scenario.agents()) explain.agent_names.push_back(a.name);
+        (opts->out.empty() ? std::cerr : std::cout) << explain_certificate(nlohmann::json(cert), explain);
+        if (!opts->out.empty()) std::cout << line_for_file(opts->out);
       }
       switch (run.verdict) {
         case Verdict::certified:

@@ -65,6 +65,7 @@ void register_rasterize(CLI::App& app, Common& common, Action& action);
 void register_render(CLI::App& app, Common& common, Action& action);
 void register_optimal(CLI::App& app, Common& common, Action& action);
 void register_experiment(CLI::App& app, Common& common, Action& action);
+void register_explain(CLI::App& app, Common& common, Action& action);
 
 // True when stdout is a terminal that takes ANSI colour (and NO_COLOR is unset).
 [[nodiscard]] bool stdout_wants_colour();

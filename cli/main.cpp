@@ -93,6 +93,7 @@ int main(int argc, char** argv) {
   register_scen_gen(app, common, action);
   register_certify(app, common, action);
   register_check_cert(app, common, action);
+  register_explain(app, common, action);
   register_export(app, common, action);
   register_run(app, common, action);
   register_train(app, common, action);

@@ -1,5 +1,7 @@
 #include "performance.hpp"
 
+#include "format.hpp"
+
 #include <algorithm>
 
 #include "pshield/models/error.hpp"
@@ -74,6 +76,8 @@ std::vector<std::string> check_performance(const Shield& shield, const nlohmann:
   for (nlohmann::json* j : {&again, &given}) {
     j->erase("t_pre_s");
     j->erase("t_dep_s");
+    // certify writes reals tidied (cli/format.hpp); older files may not be.
+    tidy_numbers(*j);
   }
   if (again != given) {
     for (const auto& [key, value] : again.items()) {

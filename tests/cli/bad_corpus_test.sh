@@ -9,7 +9,7 @@
 #   scen/*.scen         a scenario with an inline 4 x 2 map and agents_from (count 2)
 #   policies/*.json     pshield run GOOD --policy
 #   traces/*.json       pshield render GOOD --trace
-#   certificates/*      pshield check-cert CERT GOOD
+#   certificates/*      pshield check-cert CERT GOOD, and pshield explain CERT
 #   floorplans/*.json   pshield rasterize
 # Usage: bad_corpus_test.sh PSHIELD_BINARY SOURCE_DIR
 set -u
@@ -71,6 +71,22 @@ for f in "$bad"/certificates/*; do
   esac
 done
 for f in "$bad"/floorplans/*.json; do check "$f" 2 rasterize "$f" -o "$tmp/x.map"; done
+# pshield explain validates a certificate alone: every malformed one is bad
+# input (exit 2, an id); a forged one is well-formed enough to describe, or
+# refused with an id, never a crash (check-cert, above, refutes its claims).
+explained=0
+for f in "$bad"/certificates/*; do
+  case $(basename "$f") in
+    forged_*)
+      (vlimit 4000000 && exec timeout 20 "$bin" explain "$f") >"$tmp/out" 2>"$tmp/err" </dev/null
+      rc=$?
+      [ "$rc" -le 3 ] || fail "explain $(basename "$f"): exit $rc: $(head -c 300 "$tmp/err")"
+      [ "$rc" -ne 2 ] || grep -q 'pshield\.cert\.E001' "$tmp/err" || fail "explain $(basename "$f"): exit 2 without an id"
+      ;;
+    *) check "$f" 2 explain "$f" && explained=$((explained + 1)) ;;
+  esac
+done
+count=$((count - explained))
 
 files=$(find "$bad" -type f ! -name '*.tsv' ! -name '*.md' ! -name '*.py' | wc -l)
 [ "$count" -eq "$files" ] || fail "ran $count files, the corpus has $files (a file in no known folder?)"

@@ -29,7 +29,7 @@ run() {
 # --version and --help everywhere
 run 0 --version && grep -q '^pshield [0-9]\+\.[0-9]\+\.[0-9]\+$' "$tmp/out" || fail "--version output: $(cat "$tmp/out")"
 run 0 --help && grep -q 'validate' "$tmp/out" || fail "--help lists no subcommands"
-for sub in validate show scen-gen certify check-cert export run train render rasterize optimal; do
+for sub in validate show scen-gen certify check-cert explain export run train render rasterize optimal; do
   run 0 "$sub" --help && grep -qi 'usage' "$tmp/out" || fail "$sub --help prints no usage"
 done
 run 2 no-such-command
@@ -107,6 +107,61 @@ PY
 run 0 check-cert "$tmp/bad.cert" "$bad"
 # without -o the certificate goes to stdout
 run 1 certify "$bad" --quiet && "$py" -c 'import json,sys; json.load(open(sys.argv[1]))' "$tmp/out" || fail "certify to stdout"
+# certify for people: verdict, property, method and why, states and
+# transitions, time, memory, and a violation's counterexample step by step
+run 1 certify "$bad" -o "$tmp/bad2.cert"
+for want in '^VIOLATED: in scenario "blind-agents-two-apart-collide"' '^  property  ' 'no_vertex_conflict: no two agents' \
+  '^  method  *exhaustive: auto tried the compositional check first; it was inconclusive' \
+  '1 state and 4 transitions' '^  cost  *[0-9.]* [mun]*s, peak memory [0-9.]* [KMG]iB$' '^    step 0: a \[1, 1\], b \[3, 1\]$' \
+  '^      a proposes right; b proposes left$' '^      -> breaks no_vertex_conflict at \[2, 1\]: agents "a" and "b" are both on \[2, 1\]$' \
+  'shield rule  *paper' 'finished  *an agent that is done stays (on_done stay) and forbids only its cell (parked static)' \
+  'agents  *2 agents, 4-connected, sensing range 1 (a, b)'; do
+  grep -q -- "$want" "$tmp/out" || fail "certify output lacks /$want/: $(cat "$tmp/out")"
+done
+grep -q '1 states\|1 transitions\|e-0[0-9]' "$tmp/out" && fail "certify output: plural or exponent noise: $(cat "$tmp/out")"
+run 0 certify "$src"/examples/exp1-narrow-corridor.json --method exhaustive --performance-episodes 0 -o "$tmp/e1.cert"
+grep -q '1,806 states and 26,000 transitions' "$tmp/out" && grep -q 'method  *exhaustive: asked for (--method exhaustive)' "$tmp/out" ||
+  fail "certify exhaustive output: $(cat "$tmp/out")"
+run 0 certify "$src"/examples/exp2-symmetric.json --performance-episodes 0 -o "$tmp/e2.cert"
+grep -q 'compositional: auto tries the compositional check first, and its premises held' "$tmp/out" ||
+  fail "certify: auto does not say why compositional: $(cat "$tmp/out")"
+# the certificate's reals carry no float noise
+"$py" - "$tmp/exp1.cert" <<'PY' || fail "certificate reals with float noise"
+import json, sys
+def reals(j):
+    if isinstance(j, float): yield j
+    elif isinstance(j, dict):
+        for v in j.values(): yield from reals(v)
+    elif isinstance(j, list):
+        for v in j: yield from reals(v)
+noisy = [x for x in reals(json.load(open(sys.argv[1]))) if float("%.15g" % x) != x]
+assert not noisy, noisy
+PY
+# explain: any certificate in plain words, exit by its verdict; bad input exit 2 with an id, never echoed
+run 1 explain "$tmp/bad.cert" && grep -q '^VIOLATED' "$tmp/out" && grep -q -- '-> breaks no_vertex_conflict' "$tmp/out" ||
+  fail "explain of a violated certificate: $(cat "$tmp/out")"
+run 0 explain "$tmp/exp1.cert" && grep -q '^CERTIFIED' "$tmp/out" && grep -q 'performance  *3 seeded episodes of ours' "$tmp/out" ||
+  fail "explain of a certified certificate: $(cat "$tmp/out")"
+run 0 explain "$tmp/e1.cert" && grep -q "agents  *each agent's declared motion model" "$tmp/out" ||
+  fail "explain: no motion assumption: $(cat "$tmp/out")"
+run 3 certify "$bad" --method compositional --performance-episodes 0 -o "$tmp/inc.cert" --quiet
+run 3 explain "$tmp/inc.cert" && grep -q '^INCONCLUSIVE: nothing was proved' "$tmp/out" && grep -q 'to decide' "$tmp/out" ||
+  fail "explain of an inconclusive certificate: $(cat "$tmp/out")"
+run 0 explain "$tmp/e2.cert" --quiet && [ ! -s "$tmp/out" ] || fail "explain --quiet prints"
+"$py" - "$tmp/e1.cert" "$tmp/secret.cert" <<'PY'
+import json, sys
+c = json.load(open(sys.argv[1]))
+c["stats"]["states"] = "SECRET-CONTENT-\u001b[31m"
+json.dump(c, open(sys.argv[2], "w"))
+PY
+run 2 explain "$tmp/secret.cert" && grep -q '^pshield.cert.E001: .*secret.cert: /stats/states: expected an integer' "$tmp/err" ||
+  fail "explain: a malformed field: $(cat "$tmp/err")"
+grep -q 'SECRET' "$tmp/err" "$tmp/out" && fail "explain echoed the file's content"
+echo '[1, 2]' >"$tmp/junk.cert"
+run 2 explain "$tmp/junk.cert" && grep -q 'pshield.cert.E001' "$tmp/err" || fail "explain: a JSON array"
+run 2 explain "$tmp" && grep -q 'pshield.io.E002' "$tmp/err" || fail "explain: a directory"
+run 2 explain "$tmp/no-such.cert" && grep -q 'pshield.io.E001' "$tmp/err" || fail "explain: a missing file"
+run 2 explain
 # a tampered certificate, or one for another scenario, is rejected with exit 1
 sed 's/"verdict": "violated"/"verdict": "certified"/' "$tmp/bad.cert" >"$tmp/tampered.cert"
 run 1 check-cert "$tmp/tampered.cert" "$bad"
