@@ -79,8 +79,10 @@ void register_certify(CLI::App& app, Common& common, Action& action) {
       options.exhaustive.threads = opts->threads;
       ProgressLine progress(common.quiet || opts->json);
       options.exhaustive.progress = [&progress](const Progress& p) {
-        progress.update("certify: level " + grouped(p.level) + ", frontier " + grouped(p.frontier) + ",", p.states, 0,
-                        "states");
+        // The share of the index space seen: the reachable states are at most
+        // the index space, so the bar and the time left are upper bounds.
+        progress.update("certify: level " + grouped(p.level) + ", frontier " + grouped(p.frontier) + ",", p.states,
+                        p.index_space, "states");
       };
       const CertifyRun run = certify(shield, options);
       progress.finish();
@@ -110,6 +112,7 @@ void register_certify(CLI::App& app, Common& common, Action& action) {
                                     {"mean_success", cert["performance"]["mean_success"]},
                                     {"collisions", cert["performance"]["collisions"]}};
         }
+        tidy_numbers(summary);
         std::cout << summary.dump(2) << '\n';
       } else if (!common.quiet) {
         // Beside a certificate on stdout, the description goes to stderr.

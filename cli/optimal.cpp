@@ -184,21 +184,23 @@ void register_optimal(CLI::App& app, Common& common, Action& action) {
           }
           j["compare"] = cmp;
         }
+        tidy_numbers(j);
         std::cout << j.dump(2) << '\n';
       } else if (!common.quiet) {
         std::ostringstream out;
-        out << scenario.name() << ": the optimum under the shield (" << scenario.agents().size()
-            << " agents, max_steps " << grouped(static_cast<std::uint64_t>(max_steps)) << ")\n";
+        out << escape_control(scenario.name()) << ": the optimum under the shield ("
+            << count(scenario.agents().size(), "agent") << ", max_steps "
+            << grouped(static_cast<std::uint64_t>(max_steps)) << ")\n";
         if (solved) {
           if (opt.fastest) {
-            out << "  best makespan    " << grouped(static_cast<std::uint64_t>(opt.fastest->steps())) << " steps"
+            out << "  best makespan    " << count(static_cast<std::uint64_t>(opt.fastest->steps()), "step")
                 << (opt.fastest->steps() > max_steps ? " (beyond max_steps: no episode finishes)" : "") << '\n';
           } else {
             out << "  best makespan    none: no joint plan finishes every task under the shield\n";
           }
           const JointPlan& b = *opt.best_return;
           out << "  best return      " << fixed(b.total_return) << " in "
-              << grouped(static_cast<std::uint64_t>(b.steps())) << " steps"
+              << count(static_cast<std::uint64_t>(b.steps()), "step")
               << (b.finished ? "" : " (the episode ends at max_steps unfinished)") << '\n';
         }
         out << "  states explored  " << grouped(opt.states_explored) << '\n';

@@ -6,11 +6,15 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <iostream>
 #include <string>
+
+#include "format.hpp"
 
 namespace pshield::cli {
 
@@ -26,7 +30,7 @@ class ProgressLine {
   // Free text, with the time elapsed.
   void update(const std::string& text) {
     if (!due()) return;
-    std::cerr << "\r\x1b[2K" << text << "  [" << static_cast<long>(elapsed()) << " s]" << std::flush;
+    std::cerr << "\r\x1b[2K" << text << "  [" << duration(std::round(elapsed())) << "]" << std::flush;
   }
 
   // `done` of `total` (0: unknown) `unit`s: a bar, the rate and the time left.
@@ -37,22 +41,19 @@ class ProgressLine {
     std::string line = label + " ";
     if (total > 0) {
       constexpr int kWidth = 24;
-      const auto filled = static_cast<int>(kWidth * static_cast<double>(done) / static_cast<double>(total));
+      const auto filled =
+          static_cast<int>(kWidth * static_cast<double>(std::min(done, total)) / static_cast<double>(total));
       line += "[" + std::string(static_cast<std::size_t>(filled), '#') +
               std::string(static_cast<std::size_t>(kWidth - filled), '.') + "] ";
-      line += std::to_string(done) + "/" + std::to_string(total) + " " + unit;
+      line += grouped(done) + "/" + grouped(total) + " " + unit;
     } else {
-      line += std::to_string(done) + " " + unit;
+      line += grouped(done) + " " + unit;
     }
-    char buf[96];
-    std::snprintf(buf, sizeof buf, ", %.3g %s/s", rate, unit.c_str());
-    line += buf;
+    line += ", " + number(rate) + " " + unit + "/s";
     if (total > 0 && rate > 0 && done < total) {
-      std::snprintf(buf, sizeof buf, ", %.0f s left", static_cast<double>(total - done) / rate);
-      line += buf;
+      line += ", " + duration(std::round(static_cast<double>(total - done) / rate)) + " left";
     }
-    std::snprintf(buf, sizeof buf, "  [%ld s]", static_cast<long>(s));
-    std::cerr << "\r\x1b[2K" << line << buf << std::flush;
+    std::cerr << "\r\x1b[2K" << line << "  [" << duration(std::round(s)) << "]" << std::flush;
   }
 
   void finish() {

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
+#include "format.hpp"
 #include "pshield/floorplan/floorplan.hpp"
 #include "pshield/models/movingai.hpp"
 
@@ -41,9 +42,12 @@ void register_rasterize(CLI::App& app, Common& common, Action& action) {
       if (opts->json) {
         std::cout << summary.dump(2) << '\n';
       } else if (!common.quiet && !opts->out.empty()) {
-        std::printf("%s: %lld x %lld cells of %g m, %zu free, %zu blocked by obstacles (radius %g m), %zu outside\n",
-                    opts->out.c_str(), static_cast<long long>(r.grid.width()), static_cast<long long>(r.grid.height()),
-                    plan.cell_size, r.grid.free_count(), obstacle, plan.robot_radius, outside);
+        std::cout << escape_control(opts->out) << ": " << grouped(static_cast<std::int64_t>(r.grid.width())) << " x "
+                  << grouped(static_cast<std::int64_t>(r.grid.height())) << " cells of " << number(plan.cell_size)
+                  << " m, " << grouped(static_cast<std::uint64_t>(r.grid.free_count())) << " free, "
+                  << grouped(static_cast<std::uint64_t>(obstacle)) << " blocked by obstacles (radius "
+                  << number(plan.robot_radius) << " m), " << grouped(static_cast<std::uint64_t>(outside))
+                  << " outside\n";
       }
       return kExitOk;
     };

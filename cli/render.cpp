@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
+#include "format.hpp"
 #include "pshield/models/error.hpp"
 #include "pshield/models/scenario_io.hpp"
 #include "pshield/render/render.hpp"
@@ -99,8 +100,9 @@ void register_render(CLI::App& app, Common& common, Action& action) {
                          .dump(2)
                   << '\n';
       } else if (!common.quiet) {
-        std::printf("wrote %s: %lldx%lld px, %zu bytes, %.2f s\n", opts->out.c_str(),
-                    static_cast<long long>(size.width), static_cast<long long>(size.height), bytes.size(), seconds);
+        std::cout << "wrote " << escape_control(opts->out) << ": " << grouped(static_cast<std::int64_t>(size.width))
+                  << " x " << grouped(static_cast<std::int64_t>(size.height)) << " px, "
+                  << cli::bytes(static_cast<std::uint64_t>(bytes.size())) << ", " << duration(seconds) << '\n';
       }
       return kExitOk;
     };

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
+#include "format.hpp"
 #include "pshield/models/error.hpp"
 #include "pshield/models/movingai.hpp"
 
@@ -40,7 +41,7 @@ void register_scen_gen(CLI::App& app, Common& common, Action& action) {
                          .dump(2)
                   << '\n';
       } else if (!opts->out.empty() && !common.quiet) {
-        std::cerr << "wrote " << entries.size() << " agents to " << escape_control(opts->out) << '\n';
+        std::cerr << "wrote " << count(entries.size(), "agent") << " to " << escape_control(opts->out) << '\n';
       }
       return kExitOk;
     };

@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "command.hpp"
+#include "format.hpp"
 #include "policy.hpp"
 #include "progress.hpp"
 #include "pshield/models/scenario_io.hpp"
@@ -61,10 +62,13 @@ void register_train(CLI::App& app, Common& common, Action& action) {
                                            {"agents", scenario.agents().size()},
                                            {"t_pre_s", policy.seconds()}};
       if (opts->json) {
-        std::cout << summary.dump(2) << '\n';
+        nlohmann::ordered_json tidied = summary;
+        tidy_numbers(tidied);
+        std::cout << tidied.dump(2) << '\n';
       } else if (!common.quiet) {
-        std::printf("%s: trained %zu agents (%s) in %.4f s, wrote %s\n", scenario.name().c_str(),
-                    scenario.agents().size(), opts->request.method.c_str(), policy.seconds(), opts->out.c_str());
+        std::cout << escape_control(scenario.name()) << ": trained " << count(scenario.agents().size(), "agent") << " ("
+                  << opts->request.method << ") in " << duration(policy.seconds()) << ", wrote "
+                  << escape_control(opts->out) << '\n';
       }
       return kExitOk;
     };

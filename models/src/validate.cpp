@@ -6,12 +6,18 @@
 
 namespace pshield {
 
+namespace {
+std::string counted(std::size_t n, const char* singular, const char* plural) {
+  return std::to_string(n) + " " + (n == 1 ? singular : plural);
+}
+}  // namespace
+
 FileSummary validate_file(const std::filesystem::path& file, const MapSearchPath& search) {
   const std::string ext = file.extension().string();
   if (ext == ".map") {
     const Grid g = read_movingai_map(file);
     return {"map", std::to_string(g.width()) + " x " + std::to_string(g.height()) + " map, " +
-                       std::to_string(g.free_count()) + " free cells"};
+                       counted(g.free_count(), "free cell", "free cells")};
   }
   if (ext == ".scen") {
     const auto entries = read_movingai_scen(file);
@@ -19,12 +25,12 @@ FileSummary validate_file(const std::filesystem::path& file, const MapSearchPath
     const auto map_path = search.resolve(entries.front().map, file.parent_path(), file.string(), {});
     const Grid g = read_movingai_map(map_path);
     check_scen_against(entries, entries.size(), g, file.string());
-    return {"scen", std::to_string(entries.size()) + " agents on " + map_path.string()};
+    return {"scen", counted(entries.size(), "agent", "agents") + " on " + map_path.string()};
   }
   const Scenario s = load_scenario(file, search);
   return {"scenario", "\"" + s.name() + "\", " + std::to_string(s.grid().width()) + " x " +
-                          std::to_string(s.grid().height()) + ", " + std::to_string(s.agents().size()) + " agents, " +
-                          std::to_string(s.coins().size()) + " coins"};
+                          std::to_string(s.grid().height()) + ", " + counted(s.agents().size(), "agent", "agents") +
+                          ", " + counted(s.coins().size(), "coin", "coins")};
 }
 
 }  // namespace pshield

@@ -31,6 +31,7 @@ struct Progress {
   std::size_t level = 0;
   std::uint64_t states = 0;
   std::uint64_t frontier = 0;
+  std::uint64_t index_space = 0;  // the size of the joint state index: an upper bound on states
 };
 
 struct ExhaustiveOptions {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <limits>
 #include <mutex>
@@ -14,6 +15,23 @@
 #include "pshield/models/error.hpp"
 
 namespace pshield::detail {
+
+// A state count for a message: an integer with grouped thousands
+// ("10,556,001"), or "about 1.23e+25" beyond 64 bits.
+inline std::string state_count_text(long double n) {
+  if (n >= 1.8e19L) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "about %.3Lg", n);
+    return buf;
+  }
+  const std::string digits = std::to_string(static_cast<std::uint64_t>(n));
+  std::string out;
+  for (std::size_t i = 0; i < digits.size(); ++i) {
+    if (i > 0 && (digits.size() - i) % 3 == 0) out += ',';
+    out += digits[i];
+  }
+  return out;
+}
 
 // The perfect mixed-radix numbering of joint states.
 class StateCodec {
@@ -325,8 +343,8 @@ ExhaustiveResult Exhaustive<S>::run() {
   ExhaustiveResult res;
   if (codec_.space() > static_cast<long double>(opt_.max_states)) {
     throw Error(errc::verify_budget, {},
-                "the joint state space has " + std::to_string(static_cast<double>(codec_.space())) +
-                    " states, beyond the budget of " + std::to_string(opt_.max_states) +
+                "the joint state space has " + state_count_text(codec_.space()) + " states, beyond the budget of " +
+                    state_count_text(static_cast<long double>(opt_.max_states)) +
                     " (--max-states); use --method compositional, or raise --max-states (about 1.25 bytes each)");
   }
   const auto space = static_cast<std::uint64_t>(codec_.space());
@@ -336,7 +354,7 @@ ExhaustiveResult Exhaustive<S>::run() {
     level_.assign(space, kUnseen);
   } catch (const std::bad_alloc&) {
     throw Error(errc::verify_budget, {},
-                "not enough memory for " + std::to_string(space) +
+                "not enough memory for " + state_count_text(static_cast<long double>(space)) +
                     " joint states; lower --max-states or use --method compositional");
   }
   if (!codec_.has_flags() && opt_.skip_complete_layers) {
@@ -405,7 +423,7 @@ ExhaustiveResult Exhaustive<S>::run() {
   std::vector<Workspace> ws(threads);
   std::uint64_t frontier_size = visited_count_.load();
   for (std::size_t level = 0;; ++level) {
-    if (opt_.progress) opt_.progress({level, visited_count_.load(), frontier_size});
+    if (opt_.progress) opt_.progress({level, visited_count_.load(), frontier_size, space});
     const auto byte = static_cast<std::uint8_t>((level + 1) % kUnseen);
     const std::uint64_t before = visited_count_.load();
     overflow_ = false;
