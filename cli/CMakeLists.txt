@@ -1,7 +1,15 @@
 configure_file(pshield_version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/pshield_version.hpp @ONLY)
 add_executable(pshield main.cpp validate.cpp show.cpp scen_gen.cpp certify.cpp explain.cpp export.cpp run.cpp run_summary.cpp controllers.cpp optimal.cpp train.cpp policy.cpp performance.cpp render.cpp rasterize.cpp
-                       experiment.cpp experiment_support.cpp experiment_table1.cpp experiment_sweep.cpp)
+                       experiment.cpp experiment_support.cpp experiment_table1.cpp experiment_sweep.cpp version.cpp)
 target_include_directories(pshield PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+# The commit, re-read at every build; the header changes only with it, and
+# only version.cpp includes it.
+add_custom_target(pshield_git_version
+                  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                          -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/pshield_git.hpp -P ${PROJECT_SOURCE_DIR}/cmake/PshieldGitVersion.cmake
+                  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/pshield_git.hpp
+                  COMMENT "Reading the git commit" VERBATIM)
+add_dependencies(pshield pshield_git_version)
 # pshield experiment finds the paper's scenarios and its plotting script in the source tree by default.
 target_compile_definitions(pshield PRIVATE PSHIELD_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
                                            PSHIELD_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
@@ -9,3 +17,4 @@ target_link_libraries(pshield PRIVATE pshield::models pshield::synth pshield::ru
                                       CLI11::CLI11 pshield_warnings)
 # CLI11 is header-only and slow to parse; every subcommand file includes it.
 target_precompile_headers(pshield PRIVATE <CLI/CLI.hpp>)
+

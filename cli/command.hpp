@@ -67,6 +67,9 @@ void register_optimal(CLI::App& app, Common& common, Action& action);
 void register_experiment(CLI::App& app, Common& common, Action& action);
 void register_explain(CLI::App& app, Common& common, Action& action);
 
+// "pshield X.Y.Z" and, on a second line, the git commit it was built from.
+[[nodiscard]] std::string version_text();
+
 // True when stdout is a terminal that takes ANSI colour (and NO_COLOR is unset).
 [[nodiscard]] bool stdout_wants_colour();
 

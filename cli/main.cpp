@@ -1,10 +1,12 @@
+#include <algorithm>
 #include <fstream>
 #include <iostream>
+#include <optional>
+#include <string_view>
 
 #include "command.hpp"
 #include "pshield/floorplan/floorplan.hpp"
 #include "pshield/models/error.hpp"
-#include "pshield_version.hpp"
 
 namespace pshield::cli {
 
@@ -75,12 +77,53 @@ void write_output(const std::string& path, const std::string& text) {
   if (!f) throw pshield::Error(pshield::errc::io_read, {path, {}, 0, 0}, "cannot write the file");
 }
 
+namespace {
+
+// Levenshtein distance, for suggesting the subcommand nearest a typo.
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+}  // namespace
+
+// The first argument, when it is neither an option nor a subcommand: an
+// error naming the nearest subcommand (none when nothing is near).
+std::optional<std::string> unknown_subcommand_message(const CLI::App& app, std::string_view given) {
+  if (given.empty() || given.front() == '-') return std::nullopt;
+  std::string best;
+  std::size_t best_distance = SIZE_MAX;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+    if (sub->get_name() == given) return std::nullopt;
+    const std::size_t d = edit_distance(given.substr(0, 64), sub->get_name());
+    if (d < best_distance) {
+      best_distance = d;
+      best = sub->get_name();
+    }
+  }
+  const std::string shown = pshield::escape_control(given.substr(0, 64)) + (given.size() > 64 ? "..." : "");
+  std::string text = std::string(pshield::errc::cli_unknown_command) + ": unknown subcommand \"" + shown + "\"";
+  // Near: at most a third of the letters wrong (certfy, valdiate, expain).
+  if (best_distance <= std::max<std::size_t>(2, best.size() / 3)) text += "; did you mean \"" + best + "\"?";
+  return text + " (pshield --help lists the subcommands)";
+}
+
 }  // namespace pshield::cli
 
 int main(int argc, char** argv) {
   using namespace pshield::cli;
   CLI::App app{"pshield: certified decentralized shields for multi-agent grid worlds"};
-  app.set_version_flag("--version", std::string("pshield ") + PSHIELD_VERSION);
+  app.set_version_flag("--version", version_text(), "Print the version and the git commit pshield was built from");
   app.require_subcommand(1);
   app.footer(
       "Exit codes: 0 certified / right / done, 1 violated / wrong, 2 bad input (an error id names the file and "
@@ -101,6 +144,12 @@ int main(int argc, char** argv) {
   register_render(app, common, action);
   register_optimal(app, common, action);
   register_experiment(app, common, action);
+  if (argc > 1) {
+    if (const auto message = unknown_subcommand_message(app, argv[1])) {
+      std::cerr << *message << '\n';
+      return kExitBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

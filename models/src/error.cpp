@@ -110,7 +110,7 @@ Error Error::relocated(SourceLocation where) const {
 }
 
 std::span<const ErrorInfo> error_catalogue() {
-  static constexpr std::array<ErrorInfo, 51> kCatalogue{{
+  static constexpr std::array<ErrorInfo, 52> kCatalogue{{
       {errc::io_read, "a file cannot be opened or read"},
       {errc::io_not_regular, "an input path that is not a regular file"},
       {errc::json_syntax, "the file is not well-formed JSON"},
@@ -160,6 +160,7 @@ std::span<const ErrorInfo> error_catalogue() {
       {errc::render_png, "a PNG that librsvg or cairo cannot make"},
       {errc::experiment_args, "pshield experiment arguments that cannot be run"},
       {errc::experiment_csv, "an experiment CSV that pshield experiment cannot read"},
+      {errc::cli_unknown_command, "a subcommand pshield does not have (a typo?)"},
       {errc::internal, "an internal error (a bug in pshield)"},
       {errc::out_of_memory, "pshield ran out of memory outside a verification"},
   }};

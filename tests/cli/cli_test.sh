@@ -32,7 +32,16 @@ run 0 --help && grep -q 'validate' "$tmp/out" || fail "--help lists no subcomman
 for sub in validate show scen-gen certify check-cert explain export run train render rasterize optimal; do
   run 0 "$sub" --help && grep -qi 'usage' "$tmp/out" || fail "$sub --help prints no usage"
 done
-run 2 no-such-command
+run 2 no-such-command && grep -q '^pshield.cli.E001: unknown subcommand "no-such-command" (pshield --help' "$tmp/err" ||
+  fail "an unknown subcommand: $(cat "$tmp/err")"
+# a typo gets the nearest subcommand, by edit distance; nothing far is suggested
+run 2 certfy x && grep -q '^pshield.cli.E001: unknown subcommand "certfy"; did you mean "certify"?' "$tmp/err" ||
+  fail "certfy: $(cat "$tmp/err")"
+run 2 chek-cert a b && grep -q 'did you mean "check-cert"?' "$tmp/err" || fail "chek-cert: $(cat "$tmp/err")"
+run 2 expain a && grep -q 'did you mean "explain"?' "$tmp/err" || fail "expain: $(cat "$tmp/err")"
+run 2 xyzzy && grep -q 'did you mean' "$tmp/err" && fail "xyzzy is near no subcommand: $(cat "$tmp/err")"
+run 2 "$(printf 'cert\033[31mify')" && grep -q $'\033' "$tmp/err" && fail "a control character echoed raw"
+run 2 --no-such-option
 run 2
 
 # validate: good files

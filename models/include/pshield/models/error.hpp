@@ -98,6 +98,8 @@ inline constexpr std::string_view render_png = "pshield.render.E002";
 inline constexpr std::string_view experiment_args = "pshield.experiment.E001";
 inline constexpr std::string_view experiment_csv = "pshield.experiment.E002";
 // not bad input: a bug or the machine (exit code 4)
+inline constexpr std::string_view cli_unknown_command = "pshield.cli.E001";
+
 inline constexpr std::string_view internal = "pshield.internal.E001";
 inline constexpr std::string_view out_of_memory = "pshield.internal.E002";
 }  // namespace errc
