@@ -13,6 +13,7 @@ option(PSHIELD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(PSHIELD_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
 include(PshieldWarnings)
 include(PshieldDependencies)
 
@@ -23,6 +24,25 @@ add_subdirectory(verify)
 add_subdirectory(render)
 add_subdirectory(floorplan)
 add_subdirectory(cli)
+
+# cmake --install: the binary, its man page and bash completion (cli/), and
+# under share/pshield the formats' JSON Schemas, the examples and the maps
+# they name.
+install(FILES ${PROJECT_SOURCE_DIR}/docs/formats/scenario.schema.json ${PROJECT_SOURCE_DIR}/docs/formats/certificate.schema.json
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/pshield/schemas)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pshield/examples)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/movingai/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pshield/data/movingai)
+
+# cpack -G DEB in the build folder: a Debian package of the same files.
+set(CPACK_PACKAGE_NAME pshield)
+set(CPACK_PACKAGE_CONTACT "pshield maintainers <pshield@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
+set(CPACK_GENERATOR DEB)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_STRIP_FILES ON)
+include(CPack)
 
 if(PSHIELD_BUILD_TESTS)
   enable_testing()

@@ -18,3 +18,16 @@ target_link_libraries(pshield PRIVATE pshield::models pshield::synth pshield::ru
 # CLI11 is header-only and slow to parse; every subcommand file includes it.
 target_precompile_headers(pshield PRIVATE <CLI/CLI.hpp>)
 
+# The man page and the bash completion, generated from the CLI's --help.
+set(_man ${CMAKE_CURRENT_BINARY_DIR}/pshield.1)
+set(_completion ${CMAKE_CURRENT_BINARY_DIR}/pshield.bash-completion)
+add_custom_command(OUTPUT ${_man} ${_completion}
+                   COMMAND ${CMAKE_COMMAND} -DPSHIELD=$<TARGET_FILE:pshield> -DVERSION=${PROJECT_VERSION} -DMAN=${_man}
+                           -DCOMPLETION=${_completion} -P ${PROJECT_SOURCE_DIR}/cmake/PshieldManPage.cmake
+                   DEPENDS pshield ${PROJECT_SOURCE_DIR}/cmake/PshieldManPage.cmake
+                   COMMENT "Generating pshield.1 and the bash completion from --help" VERBATIM)
+add_custom_target(pshield_man ALL DEPENDS ${_man} ${_completion})
+
+install(TARGETS pshield RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${_man} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(FILES ${_completion} DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions RENAME pshield)
