@@ -109,7 +109,12 @@ nlohmann::ordered_json RunSummary::json_extras() const {
     for (std::size_t k = 0; k < stuck_->agents.size(); ++k) {
       const auto& a = scenario_.agents()[stuck_->agents[k]];
       const Coord at = g.coord(stuck_->cells[k]);
-      agents.push_back({{"name", a.name}, {"at", {at.x, at.y}}});
+      nlohmann::ordered_json agent{{"name", a.name}, {"at", {at.x, at.y}}};
+      if (const auto* goal = std::get_if<GoalTask>(&a.task)) {
+        const Coord gc = g.coord(goal->goal);
+        agent["goal"] = {gc.x, gc.y};
+      }
+      agents.push_back(std::move(agent));
     }
     j["stuck"] = {{"seed", stuck_->seed}, {"agents", agents}};
   } else {

@@ -146,6 +146,12 @@ def reals(j):
 noisy = [x for x in reals(json.load(open(sys.argv[1]))) if float("%.15g" % x) != x]
 assert not noisy, noisy
 PY
+# on a terminal, the exhaustive check draws a bar over the index space (script gives a pseudo-terminal)
+if command -v script >/dev/null; then
+  script -qec "'$bin' certify '$src/examples/exp1-narrow-corridor.json' --method exhaustive --performance-episodes 0 -o '$tmp/tty.cert'" /dev/null >"$tmp/tty" 2>&1
+  tr '\r' '\n' <"$tmp/tty" | grep -q 'certify: level 0, frontier 1, \[\.*\] 1/1,849 states, [0-9,.]* states/s' ||
+    fail "certify on a terminal draws no bar over the index space: $(tr '\r' '\n' <"$tmp/tty" | head -3)"
+fi
 # explain: any certificate in plain words, exit by its verdict; bad input exit 2 with an id, never echoed
 run 1 explain "$tmp/bad.cert" && grep -q '^VIOLATED' "$tmp/out" && grep -q -- '-> breaks no_vertex_conflict' "$tmp/out" ||
   fail "explain of a violated certificate: $(cat "$tmp/out")"
@@ -306,7 +312,7 @@ import json, sys
 r = json.load(open(sys.argv[1]))
 assert r["finished"] == 0 and r["spread"]["steps"] is None, r
 assert r["spread"]["return"] == {"min": -800, "median": -800, "max": -800, "sd": 0}, r["spread"]
-assert r["stuck"]["seed"] == 1 and r["stuck"]["agents"][0] == {"name": "west", "at": [5, 6]}, r["stuck"]
+assert r["stuck"]["seed"] == 1 and r["stuck"]["agents"][0] == {"name": "west", "at": [5, 6], "goal": [11, 6]}, r["stuck"]
 assert r["mean"]["interventions"] > 0 and r["mean"]["protocol_activations"] == 0, r["mean"]
 # no float noise: every real is its own shortest 15-digit form
 def reals(j):
