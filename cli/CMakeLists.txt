@@ -1,6 +1,7 @@
 configure_file(pshield_version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/pshield_version.hpp @ONLY)
 add_executable(pshield main.cpp validate.cpp show.cpp scen_gen.cpp certify.cpp export.cpp run.cpp controllers.cpp optimal.cpp train.cpp policy.cpp performance.cpp render.cpp rasterize.cpp
-                       experiment.cpp experiment_support.cpp experiment_table1.cpp experiment_sweep.cpp)
+                       experiment.cpp experiment_support.cpp experiment_table1.cpp experiment_sweep.cpp
+                       experiment_fleet.cpp)
 target_include_directories(pshield PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 # pshield experiment finds the paper's scenarios and its plotting script in the source tree by default.
 target_compile_definitions(pshield PRIVATE PSHIELD_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"

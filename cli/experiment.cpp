@@ -127,6 +127,42 @@ void register_experiment(CLI::App& app, Common& common, Action& action) {
   sweep->callback(
       [sw, &common, &action] { action = [sw, &common] { return experiment::run_sweep(*sw, common.quiet); }; });
 
+  auto fl = std::make_shared<experiment::FleetOptions>();
+  auto* fleet = sub->add_subcommand(
+      "fleet",
+      "The MAPF benchmark view of a MovingAI map: for each fleet size and method, success, makespan and the sum "
+      "of the agents' steps beside the sum of their shortest paths; writes DIR/fleet.csv (one row per episode) and "
+      "fleet.md");
+  fleet->add_option("--map", fl->map, "MovingAI .map (searched like scen-gen's map)")->required();
+  fleet->add_option("--scen", fl->scen,
+                    "MovingAI .scen: each fleet is its first N agents (default: N random agents drawn with --seed, "
+                    "as scen-gen draws them)");
+  fleet->add_option("--agents", fl->agents, "Fleet sizes, comma-separated")->capture_default_str();
+  fleet->add_option("--methods", fl->methods, "Methods: ours, mis, dynaq, dmps, greedy")->capture_default_str();
+  fleet->add_option("--episodes", fl->episodes, "Episodes per fleet size and method (seeds seed, seed + 1, ..)")
+      ->capture_default_str();
+  fleet->add_option("--seed", fl->seed, "Seed of the random agents, the training and episode 0")->capture_default_str();
+  fleet->add_option("--sensing-range", fl->sensing, "Every agent's sensing range")->capture_default_str();
+  fleet->add_option("--max-steps", fl->max_steps, "The episodes' max_steps")->capture_default_str();
+  fleet->add_option("--k-stat", fl->k_stat, "The static horizon of Ours, Dyna-Q and DMPS")->capture_default_str();
+  fleet->add_option("--k-dyna", fl->k_dyna, "Ours' dynamic horizon")->capture_default_str();
+  fleet->add_option("--pretrain", fl->pretrain, "How Q^tr is learned: auto, q-learning or exact (as pshield run)")
+      ->capture_default_str();
+  fleet->add_option("-o,--out", fl->out, "Output folder")->capture_default_str();
+  fleet->add_option("--jobs", fl->jobs,
+                    "Threads (default: every local core); the figures but the times do not depend on it");
+  fleet->add_option("--rule", fl->rule, "shield.rule: paper (default) or precedence");
+  fleet->add_option("--parked", fl->parked, "shield.parked: static (default) or mobile");
+  fleet->add_option("--actions", fl->actions, "episode.actions: paper (default) or with_stay");
+  fleet->add_option("--protocol", fl->protocol, "Ours' conflict protocol: priority or paper (Algorithm 2)")
+      ->capture_default_str();
+  fleet->add_flag("--no-timings", fl->no_timings,
+                  "Leave the time columns empty, so that the same arguments write the same bytes");
+  add_common_options(*fleet, common);
+  fleet->callback([fl, &common, &action] {
+    action = [fl, &common] { return experiment::run_fleet(*fl, common.search_path(), common.quiet); };
+  });
+
   auto merge_dir = std::make_shared<std::string>();
   auto merge_out = std::make_shared<std::string>();
   auto* merge = sub->add_subcommand("merge",

@@ -5,6 +5,8 @@
 
 #include <string>
 
+#include "pshield/models/map_search.hpp"
+
 namespace pshield::cli::experiment {
 
 struct Table1Options {
@@ -46,6 +48,28 @@ struct SweepOptions {
   bool no_timings = false;
 };
 [[nodiscard]] int run_sweep(const SweepOptions& options, bool quiet);
+
+struct FleetOptions {
+  std::string map;
+  std::string scen;  // empty: random agents drawn with --seed (as scen-gen)
+  std::string agents = "50,100,200";
+  std::string methods = "ours,mis,dynaq,dmps";
+  std::string episodes = "1";
+  std::string seed = "1";
+  std::string sensing = "2";
+  std::string max_steps = "2000";
+  std::string k_stat = "7";
+  std::string k_dyna = "2";
+  std::string pretrain = "auto";
+  std::string out = "experiment";
+  std::string jobs;  // empty: every local core
+  std::string rule;
+  std::string parked;
+  std::string protocol = "priority";
+  std::string actions;
+  bool no_timings = false;
+};
+[[nodiscard]] int run_fleet(const FleetOptions& options, const MapSearchPath& search, bool quiet);
 
 // Joins the parts that emitted jobs wrote under DIR into the files one run
 // writes, in OUT.

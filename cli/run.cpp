@@ -52,11 +52,35 @@ void register_run(CLI::App& app, Common& common, Action& action) {
     std::string parked;
     std::string rule;
     std::string actions;
+    std::string map;   // --map: a fleet from a MovingAI map instead of a scenario file
+    std::string scen;  // --scen: its agents (default: random, drawn with --seed)
+    std::size_t agents = 0;
+    int sensing_range = 2;
+    int max_steps = 2000;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand(
       "run", "Run shielded episodes in the simulator and report return, steps, success, collisions, T_pre and T_dep");
-  sub->add_option("scenario", opts->scenario, "Scenario file (.json)")->required();
+  auto* scenario_opt = sub->add_option("scenario", opts->scenario, "Scenario file (.json); or --map and --agents");
+  auto* map_opt =
+      sub->add_option("--map", opts->map,
+                      "Run a fleet on this MovingAI .map instead of a scenario file (searched like scen-gen's map)")
+          ->excludes(scenario_opt);
+  sub->add_option("--scen", opts->scen, "With --map: take the first --agents agents of this MovingAI .scen")
+      ->needs(map_opt);
+  sub->add_option("--agents", opts->agents,
+                  "With --map: the fleet's size (without --scen, that many random agents, drawn with --seed as "
+                  "scen-gen --seed draws them)")
+      ->needs(map_opt)
+      ->check(CLI::Range(1, 1000000));
+  sub->add_option("--sensing-range", opts->sensing_range, "With --map: every agent's sensing range")
+      ->needs(map_opt)
+      ->check(CLI::Range(0, AgentSpec::kMaxSensingRange))
+      ->capture_default_str();
+  sub->add_option("--max-steps", opts->max_steps, "With --map: the episode's max_steps")
+      ->needs(map_opt)
+      ->check(CLI::Range(1, EpisodeSettings::kMaxSteps))
+      ->capture_default_str();
   sub->add_option("--method", opts->method,
                   "ours (predictive shield with MB-FH-IQL and the conflict protocol), mis (greedy on the pretrained "
                   "Q-table, shield with stay), dynaq (Dyna-Q shield: re-plan on the local frame when the greedy "
@@ -105,10 +129,23 @@ void register_run(CLI::App& app, Common& common, Action& action) {
   add_actions_option(*sub, opts->actions);
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
+    if (opts->scenario.empty() && opts->map.empty()) throw CLI::RequiredError("a scenario file or --map");
+    if (!opts->map.empty() && opts->agents == 0) throw CLI::RequiredError("--agents (with --map)");
     action = [opts, &common]() -> int {
+      const MapSearchPath search = common.search_path();
+      auto load = [&]() -> Scenario {
+        if (opts->map.empty()) return load_scenario(opts->scenario, search);
+        FleetSpec spec;
+        spec.map = search.resolve(opts->map, ".", "<command line>", "--map");
+        if (!opts->scen.empty()) spec.scen = search.resolve(opts->scen, ".", "<command line>", "--scen");
+        spec.count = opts->agents;
+        spec.seed = opts->seed;
+        spec.sensing_range = opts->sensing_range;
+        spec.max_steps = opts->max_steps;
+        return fleet_scenario(spec);
+      };
       // --actions changes the tables, so a policy belongs to the scenario with it.
-      const Scenario as_written =
-          with_actions_override(load_scenario(opts->scenario, common.search_path()), opts->actions);
+      const Scenario as_written = with_actions_override(load(), opts->actions);
       const Scenario scenario = with_rule_override(with_parked_override(as_written, opts->parked), opts->rule);
       const Shield shield(scenario);
       std::optional<TrainedPolicy> policy;

@@ -4,7 +4,8 @@
 # nothing is missing it does not call apt-get at all. librsvg2-dev and
 # libcairo2-dev rasterise `pshield render -o x.png`; chromium only runs the
 # replay page's browser test (render.replay_chromium skips without it);
-# python3-matplotlib draws `pshield experiment plot` (tools/plot_experiments.py).
+# python3-matplotlib draws `pshield experiment plot` (tools/plot_experiments.py);
+# GNU parallel runs the jobs `pshield experiment sweep --emit-jobs` writes.
 set -euo pipefail
 
 packages=(
@@ -17,6 +18,7 @@ packages=(
   libcli11-dev
   libssl-dev
   python3 python3-jsonschema python3-matplotlib
+  parallel
   z3 libz3-dev spin
   librsvg2-dev libcairo2-dev
   chromium

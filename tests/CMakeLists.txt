@@ -115,7 +115,7 @@ add_test(NAME docs.no_outside_refs
 # pshield experiment on tiny runs: schemas, determinism over --jobs, the
 # regret on a hand-made CSV, the plots' independent regret check, emitted
 # jobs merged, bad arguments.
-foreach(part table1 sweep)
+foreach(part table1 sweep fleet)
   add_test(NAME cli.experiment_${part}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/experiment_test.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR} ${part})
   set_tests_properties(cli.experiment_${part} PROPERTIES TIMEOUT 120)

@@ -3,7 +3,7 @@
 
 Usage: plot_experiments.py DIR [--quiet]
 
-Reads DIR/sweep.csv and DIR/table1.csv (whichever exist) and writes, in DIR,
+Reads DIR/sweep.csv, DIR/table1.csv and DIR/fleet.csv (whichever exist) and writes, in DIR,
 SVG and PNG files:
   success-agents    mean success vs the number of agents (free space): one line
                     per method (sweep agents) and per k_dyna of Ours (sweep k-dyna)
@@ -11,6 +11,8 @@ SVG and PNG files:
   success-sensing   the same vs the sensing range (sweep sensing)
   regret            the cumulative regret R per variant and family
   table1-return     mean return per scenario and method (table1.csv)
+  fleet             success and the sum of steps / sum of shortest paths vs
+                    the number of agents, one line per method (fleet.csv)
 Error bars are 95 % Wilson intervals of the mean success over the instances.
 
 The regret is computed here again from sweep.csv, independently of the C++
@@ -165,8 +167,9 @@ def main(argv):
     ok = True
     sweep_csv = os.path.join(directory, "sweep.csv")
     table1_csv = os.path.join(directory, "table1.csv")
-    if not os.path.exists(sweep_csv) and not os.path.exists(table1_csv):
-        print(f"pshield.experiment.E002: {directory}: neither sweep.csv nor table1.csv", file=sys.stderr)
+    fleet_csv = os.path.join(directory, "fleet.csv")
+    if not any(os.path.exists(p) for p in (sweep_csv, table1_csv, fleet_csv)):
+        print(f"pshield.experiment.E002: {directory}: no sweep.csv, table1.csv or fleet.csv", file=sys.stderr)
         return 2
     if os.path.exists(sweep_csv):
         rows = read_rows(sweep_csv, ["sweep", "family", "config", "method", "k_dyna", "success"])
@@ -230,6 +233,42 @@ def main(argv):
         ax.grid(axis="y", alpha=0.3)
         fig.tight_layout()
         save(fig, directory, "table1-return", written)
+        plt.close(fig)
+    if os.path.exists(fleet_csv):
+        rows = read_rows(fleet_csv, ["agents", "method", "arrived", "sum_of_steps", "sum_of_shortest_paths"])
+        by = {}
+        for r in rows:
+            try:
+                key = (r["method"], int(r["agents"]))
+                cell = by.setdefault(key, [0, 0, 0.0, 0])
+                cell[0] += int(r["arrived"])
+                cell[1] += int(r["agents"])
+                cell[2] += float(r["sum_of_steps"]) / float(r["sum_of_shortest_paths"] or "nan")
+                cell[3] += 1
+            except (ValueError, ZeroDivisionError):
+                print(f"pshield.experiment.E002: {fleet_csv}: a malformed row", file=sys.stderr)
+                return 2
+        fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+        methods = sorted({m for m, _ in by}, key=lambda s: (s != "ours", s))
+        for m in methods:
+            points = sorted((n, c) for (m2, n), c in by.items() if m2 == m)
+            xs = [n for n, _ in points]
+            ps = [c[0] / c[1] for _, c in points]
+            lo = [max(0.0, p - wilson(p, c[1])[0]) for p, (_, c) in zip(ps, points)]
+            hi = [max(0.0, wilson(p, c[1])[1] - p) for p, (_, c) in zip(ps, points)]
+            axes[0].errorbar(xs, ps, yerr=[lo, hi], marker="o", markersize=3, capsize=2, linewidth=1, label=m)
+            axes[1].plot(xs, [c[2] / c[3] for _, c in points], marker="o", markersize=3, linewidth=1, label=m)
+        axes[0].set_ylabel("fraction of agents at their goals")
+        axes[0].set_ylim(-0.02, 1.05)
+        axes[1].set_ylabel("sum of steps / sum of shortest paths")
+        axes[1].set_yscale("log")
+        axes[1].axhline(1, color="black", linewidth=0.5)
+        for ax in axes:
+            ax.set_xlabel("number of agents")
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7)
+        fig.tight_layout()
+        save(fig, directory, "fleet", written)
         plt.close(fig)
     if not quiet:
         for p in written:

@@ -485,6 +485,40 @@ Scenario parse_scenario(std::string_view text, const std::string& file, const st
                   shield, std::move(map.source), in_file);
 }
 
+Scenario fleet_scenario(const FleetSpec& spec) {
+  const std::string map_file = spec.map.string();
+  json doc = {{"format", kScenarioFormat},
+              {"name", spec.name.empty() ? spec.map.stem().string() + "-" + std::to_string(spec.count) : spec.name},
+              {"map", {{"file", std::filesystem::absolute(spec.map).string()}}},
+              {"episode", {{"max_steps", spec.max_steps}}}};
+  if (!spec.scen.empty()) {
+    const std::string scen_file = spec.scen.string();
+    const auto entries = read_movingai_scen(spec.scen);
+    if (entries.size() < spec.count) {
+      throw Error(
+          errc::scen_too_short, {scen_file, {}, 0, 0},
+          "has " + std::to_string(entries.size()) + " agents; " + std::to_string(spec.count) + " were asked for");
+    }
+    doc["agents_from"] = {{"scen", std::filesystem::absolute(spec.scen).string()},
+                          {"count", spec.count},
+                          {"sensing_range", spec.sensing_range}};
+  } else {
+    const Grid grid = read_movingai_map(spec.map);
+    const auto entries = generate_scen(grid, spec.map.filename().string(), spec.count, spec.seed);
+    json agents = json::array();
+    for (std::size_t i = 0; i < entries.size(); ++i) {
+      agents.push_back({{"name", "a" + std::to_string(i)},
+                        {"start", {entries[i].start.x, entries[i].start.y}},
+                        {"goal", {entries[i].goal.x, entries[i].goal.y}},
+                        {"sensing_range", spec.sensing_range}});
+    }
+    doc["agents"] = std::move(agents);
+  }
+  // The map and .scen are named by absolute path; errors about them name
+  // those files, and the rest can only be about the options.
+  return parse_scenario(doc.dump(), "<command line>", std::filesystem::current_path(), {});
+}
+
 Scenario load_scenario(const std::filesystem::path& file, const MapSearchPath& search) {
   const std::string text = read_input_file(file);
   return parse_scenario(text, file.string(), file.parent_path(), search);

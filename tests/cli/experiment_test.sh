@@ -5,7 +5,7 @@
 # mutant it must notice), the plotting script's independent regret check
 # (and a corrupted regret.csv it must refuse), emitted jobs merged into the
 # same files as one run, and bad arguments (exit 2 with an id).
-# Usage: experiment_test.sh PSHIELD_BINARY SOURCE_DIR [table1|sweep|all]
+# Usage: experiment_test.sh PSHIELD_BINARY SOURCE_DIR [table1|sweep|fleet|all]
 set -u
 bin=$1
 src=$2
@@ -35,7 +35,7 @@ rows() { echo $(($(wc -l <"$1") - 1)); }
 py=/usr/bin/python3
 [ -x "$py" ] || py=$(command -v python3)
 
-if [ "$part" != sweep ]; then
+if [ "$part" = table1 ] || [ "$part" = all ]; then
 # --- table1: schema and row counts ---------------------------------------
 t1_header='scenario,method,k,episode,seed,return,steps,finished,success,collisions,interventions,activations,t_pre_s,t_dep_s'
 run 0 experiment table1 --episodes 2 --no-optimal -o "$tmp/t1" --quiet
@@ -89,8 +89,7 @@ if "$py" -c 'import matplotlib' 2>/dev/null; then
 fi
 fi
 
-if [ "$part" != table1 ]; then
-
+if [ "$part" = sweep ] || [ "$part" = all ]; then
 # --- sweep: schema, row counts, determinism --------------------------------
 sw_header='sweep,family,config,instance,instance_seed,size,agents,density,sensing,rule,parked,protocol,actions,method,k_stat,k_dyna,seed,lower_bound,return,steps,finished,success,interventions,activations,collisions,t_pre_s,t_dep_s'
 small=(--vary all --inits 2 --agents 2,4 --densities 0,0.2 --k-dyna 1,3 --ranges 2,4)
@@ -148,10 +147,11 @@ fi
 # --- emitted jobs, merged: the same files as one run ------------------------
 run 0 experiment sweep "${small[@]}" --no-timings --emit-jobs "$tmp/jobs.txt" --parts 3 -o "$tmp/parts"
 [ "$(wc -l <"$tmp/jobs.txt")" -eq 3 ] || fail "--emit-jobs --parts 3 wrote $(wc -l <"$tmp/jobs.txt") lines"
+# GNU parallel (Debian's parallel; scripts/install-deps.sh installs it) runs them.
 if command -v parallel >/dev/null; then
   parallel --will-cite -j 2 <"$tmp/jobs.txt" || fail "the emitted jobs failed under GNU parallel"
 else
-  while IFS= read -r line; do bash -c "$line" || fail "job failed: $line"; done <"$tmp/jobs.txt"
+  fail "GNU parallel is not installed (scripts/install-deps.sh installs it)"
 fi
 run 0 experiment merge "$tmp/parts" -o "$tmp/merged" --quiet
 for f in sweep.csv regret.csv sweep.md; do
@@ -161,6 +161,62 @@ rm -rf "$tmp/parts/part-00001"
 run 2 experiment merge "$tmp/parts" -o "$tmp/merged2" --quiet && grep -q 'pshield.experiment.E002' "$tmp/err" ||
   fail "merge with a part missing: $(cat "$tmp/err")"
 
+fi
+
+if [ "$part" = fleet ] || [ "$part" = all ]; then
+# --- fleet: schema, row counts, determinism, the lower bound ---------------
+fl_header='map,scen,agents,sensing,max_steps,rule,parked,protocol,actions,method,k_stat,k_dyna,episode,seed,sum_of_shortest_paths,return,steps,finished,success,arrived,sum_of_steps,interventions,activations,collisions,t_pre_s,t_dep_s'
+maps=$src/data/movingai
+fl=(experiment fleet --map "$maps/random-32-32-10.map" --scen "$maps/random-32-32-10-random-1.scen" --agents 4,8
+  --methods ours,mis,greedy --episodes 2 --max-steps 300 --no-timings)
+run 0 "${fl[@]}" -o "$tmp/f1" --jobs 1
+grep -q '^| 8 | ours |' "$tmp/out" || fail "fleet prints no report: $(head -c 300 "$tmp/out")"
+[ "$(head -1 "$tmp/f1/fleet.csv")" = "$fl_header" ] || fail "fleet.csv header: $(head -1 "$tmp/f1/fleet.csv")"
+[ "$(rows "$tmp/f1/fleet.csv")" -eq 12 ] || fail "fleet.csv: $(rows "$tmp/f1/fleet.csv") rows, expected 2 x 3 x 2"
+cat >"$tmp/check_fleet.py" <<'EOF'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+for r in rows:
+    n, arrived = int(r["agents"]), int(r["arrived"])
+    assert 0 <= arrived <= n and abs(float(r["success"]) - arrived / n) < 1e-9, r
+    assert (r["steps"] == "inf") == (r["finished"] == "0") == (arrived < n), r
+    assert r["collisions"] == "0", r  # every method here is shielded
+    lb, total = int(r["sum_of_shortest_paths"]), int(r["sum_of_steps"])
+    # no policy beats the sum of shortest paths; an agent that never arrives counts every step
+    assert total >= lb > 0, r
+    if arrived < n:
+        assert total >= (n - arrived) * int(r["max_steps"]), r
+assert any(r["method"] == "ours" and r["finished"] == "1" for r in rows), "Ours finished no fleet"
+EOF
+"$py" "$tmp/check_fleet.py" "$tmp/f1/fleet.csv" || fail "fleet.csv values"
+# a mutant: one sum of steps below the sum of shortest paths must be refused
+awk -F, -v OFS=, 'NR == 2 { $21 = 1 } { print }' "$tmp/f1/fleet.csv" >"$tmp/fleet.bad.csv"
+"$py" "$tmp/check_fleet.py" "$tmp/fleet.bad.csv" 2>/dev/null && fail "the fleet.csv check accepted a mutant"
+run 0 "${fl[@]}" -o "$tmp/f2" --jobs 2 --quiet
+cmp -s "$tmp/f1/fleet.csv" "$tmp/f2/fleet.csv" || fail "fleet.csv differs between --jobs 1 and 2"
+cmp -s "$tmp/f1/fleet.md" "$tmp/f2/fleet.md" || fail "fleet.md differs between --jobs 1 and 2"
+# without --scen the agents are random, drawn with --seed: another seed, other agents
+run 0 experiment fleet --map "$maps/random-32-32-10.map" --agents 6 --methods ours --no-timings -o "$tmp/f3" --quiet
+run 0 experiment fleet --map "$maps/random-32-32-10.map" --agents 6 --methods ours --no-timings -o "$tmp/f4" --quiet --seed 2
+cmp -s "$tmp/f3/fleet.csv" "$tmp/f4/fleet.csv" && fail "fleet.csv is the same for seeds 1 and 2 (the check cannot fail)"
+if "$py" -c 'import matplotlib' 2>/dev/null; then
+  run 0 experiment plot "$tmp/f1" --quiet && [ -s "$tmp/f1/fleet.svg" ] && [ -s "$tmp/f1/fleet.png" ] ||
+    fail "plot did not draw fleet.svg and fleet.png"
+fi
+# run --map: the same fleet without a scenario file
+run 0 run --map "$maps/random-32-32-10.map" --scen "$maps/random-32-32-10-random-1.scen" --agents 8 --episodes 1 \
+  --max-steps 300 --json
+"$py" -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["scenario"]=="random-32-32-10-8" and len(d["episodes"])==1, d' "$tmp/out" ||
+  fail "run --map --json: $(head -c 300 "$tmp/out")"
+id=pshield.scenario.E021
+run 2 run --map "$maps/random-32-32-10.map" --scen "$maps/random-32-32-10-random-1.scen" --agents 100000 &&
+  grep -q "$id.*random-32-32-10-random-1.scen" "$tmp/err" || fail "run --agents beyond the .scen: $(cat "$tmp/err")"
+id=pshield.map.E006
+run 2 run --map "$tmp/no-such.map" --agents 3 && grep -q "$id" "$tmp/err" || fail "run --map missing: $(cat "$tmp/err")"
+run 2 run --map "$maps/random-32-32-10.map" || fail "run --map without --agents"
+run 2 run --agents 3 || fail "run --agents without --map"
+run 2 run "$src/examples/exp1-narrow-corridor.json" --map "$maps/random-32-32-10.map" --agents 3 ||
+  fail "run with a scenario and --map"
 fi
 
 # --- bad arguments: exit 2 with an id ---------------------------------------
@@ -186,6 +242,9 @@ bad table1 --scenarios exp9 -o "$tmp/x"
 bad table1 --parked floating -o "$tmp/x"
 : >"$tmp/file"
 bad table1 --episodes 1 -o "$tmp/file/sub"
+bad fleet --map "$src/data/movingai/random-32-32-10.map" --agents 0 -o "$tmp/x"
+bad fleet --map "$src/data/movingai/random-32-32-10.map" --agents 4 --methods ours,iql -o "$tmp/x"
+bad fleet --map "$src/data/movingai/random-32-32-10.map" --agents 4 --pretrain guess -o "$tmp/x"
 id=pshield.experiment.E002
 printf 'sweep,family\nk-dyna\n' >"$tmp/short.csv"
 bad regret "$tmp/short.csv"

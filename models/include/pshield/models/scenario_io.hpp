@@ -27,6 +27,24 @@ inline constexpr std::string_view kScenarioFormat = "pshield-scenario/1";
 [[nodiscard]] Scenario parse_scenario(std::string_view text, const std::string& file,
                                       const std::filesystem::path& base_dir, const MapSearchPath& search = {});
 
+// A fleet on a MovingAI map without a scenario file, as `pshield run --map`
+// and `pshield experiment fleet` build it: the first `count` agents of a
+// .scen, or (scen empty) `count` random ones drawn with `seed` as
+// `pshield scen-gen` draws them; agents a0, a1, .. with goals, the default
+// rewards and shield, on_done stay.
+struct FleetSpec {
+  std::filesystem::path map;   // a .map file
+  std::filesystem::path scen;  // a .scen file; empty: random agents
+  std::size_t count = 0;
+  std::uint64_t seed = 1;
+  int sensing_range = 2;
+  int max_steps = 2000;
+  std::string name;  // empty: "<map stem>-<count>"
+};
+// Throws the loader's errors, naming the map and .scen files; a .scen with
+// fewer than `count` agents is pshield.scenario.E021 naming the .scen.
+[[nodiscard]] Scenario fleet_scenario(const FleetSpec& spec);
+
 enum class MapStyle {
   as_loaded,    // a map read from a file is saved as {"file": ...}, inline maps as rows
   inline_rows,  // always {"rows": [...]}

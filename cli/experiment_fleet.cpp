@@ -1,0 +1,241 @@
+// pshield experiment fleet: the usual MAPF benchmark view of a MovingAI map.
+// For each fleet size, every method: the share of agents that reach their
+// goals, the makespan, and the sum of the agents' steps beside the sum of
+// their shortest paths (the lower bound no policy beats).
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <optional>
+
+#include "command.hpp"
+#include "controllers.hpp"
+#include "experiment.hpp"
+#include "experiment_commands.hpp"
+#include "format.hpp"
+#include "policy.hpp"
+#include "progress.hpp"
+#include "pshield/models/error.hpp"
+#include "pshield/models/motion.hpp"
+#include "pshield/models/scenario_io.hpp"
+
+namespace pshield::cli::experiment {
+
+namespace {
+
+const std::vector<std::string> kFleetMethods{"ours", "mis", "dynaq", "dmps", "greedy"};
+
+const std::vector<std::string> kFleetHeader{
+    "map",          "scen",          "agents",      "sensing",    "max_steps",
+    "rule",         "parked",        "protocol",    "actions",    "method",
+    "k_stat",       "k_dyna",        "episode",     "seed",       "sum_of_shortest_paths",
+    "return",       "steps",         "finished",    "success",    "arrived",
+    "sum_of_steps", "interventions", "activations", "collisions", "t_pre_s",
+    "t_dep_s"};
+
+// The sum over agents of the shortest start-goal path on the map, ignoring
+// the other agents; nullopt when some goal is unreachable.
+std::optional<std::uint64_t> sum_of_shortest_paths(const Scenario& s) {
+  std::uint64_t sum = 0;
+  for (std::size_t i = 0; i < s.agents().size(); ++i) {
+    const AgentSpec& a = s.agents()[i];
+    const auto* goal = std::get_if<GoalTask>(&a.task);
+    if (goal == nullptr) return std::nullopt;
+    const auto d = bfs_distances(s.grid(), a.motion, a.start);
+    if (d[goal->goal] < 0) return std::nullopt;
+    sum += static_cast<std::uint64_t>(d[goal->goal]);
+  }
+  return sum;
+}
+
+struct Group {
+  std::size_t episodes = 0;
+  std::size_t finished = 0;
+  std::size_t agents = 0;  // agents x episodes
+  std::size_t arrived = 0;
+  double sum_of_steps = 0;
+  double makespan = 0;
+  std::uint64_t collisions = 0;
+  std::uint64_t activations = 0;
+  double t_dep = 0;
+};
+
+std::string fleet_report(const Csv& csv, const std::string& file, const std::string& command) {
+  const std::size_t c_agents = csv.column("agents", file);
+  const std::size_t c_method = csv.column("method", file);
+  const std::size_t c_sosp = csv.column("sum_of_shortest_paths", file);
+  const std::size_t c_steps = csv.column("steps", file);
+  const std::size_t c_arrived = csv.column("arrived", file);
+  const std::size_t c_sum = csv.column("sum_of_steps", file);
+  const std::size_t c_coll = csv.column("collisions", file);
+  const std::size_t c_act = csv.column("activations", file);
+  const std::size_t c_dep = csv.column("t_dep_s", file);
+  std::vector<std::pair<std::string, std::string>> order;
+  std::map<std::pair<std::string, std::string>, Group> groups;
+  std::map<std::string, std::string> sosp;
+  for (const auto& row : csv.rows) {
+    const auto key = std::make_pair(row[c_agents], row[c_method]);
+    if (!groups.contains(key)) order.push_back(key);
+    Group& g = groups[key];
+    const auto n = static_cast<std::size_t>(parse_integer("agents", row[c_agents], 1, 1LL << 40));
+    ++g.episodes;
+    g.agents += n;
+    g.arrived += static_cast<std::size_t>(parse_integer("arrived", row[c_arrived], 0, 1LL << 40));
+    g.sum_of_steps += parse_real("sum_of_steps", row[c_sum], 0, 1e18);
+    if (row[c_steps] != "inf") {
+      ++g.finished;
+      g.makespan += parse_real("steps", row[c_steps], 0, 1e18);
+    }
+    g.collisions += static_cast<std::uint64_t>(parse_integer("collisions", row[c_coll], 0, 1LL << 62));
+    g.activations += static_cast<std::uint64_t>(parse_integer("activations", row[c_act], 0, 1LL << 62));
+    if (!row[c_dep].empty()) g.t_dep += parse_real("t_dep_s", row[c_dep], 0, 1e18);
+    sosp[row[c_agents]] = row[c_sosp];
+  }
+  std::string md = "# Fleet, measured\n\n`" + command +
+                   "`\n\nPer fleet size and method: the share of agents at their goals when the episode ended "
+                   "(95 % Wilson interval over agents and episodes), episodes in which every agent arrived, the "
+                   "mean makespan of those, the agents' steps summed (an agent that never arrives counts every "
+                   "step of the episode) against the sum of their shortest paths on the empty-of-agents map, "
+                   "collisions, protocol activations and the decision time per episode.\n\n"
+                   "| agents | method | success | finished | makespan | sum of steps | x shortest | collisions | "
+                   "activations | T_dep |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  for (const auto& key : order) {
+    const Group& g = groups[key];
+    const double p = static_cast<double>(g.arrived) / static_cast<double>(g.agents);
+    const Interval w = wilson(p, g.agents);
+    const double mean_sum = g.sum_of_steps / static_cast<double>(g.episodes);
+    const std::string& lb = sosp[key.first];
+    std::string ratio = "-";
+    if (!lb.empty() && lb != "0") ratio = fixed(mean_sum / parse_real("sum_of_shortest_paths", lb, 0, 1e18), 2);
+    md += "| " + key.first + " | " + key.second + " | " + fixed(p, 3) + " [" + fixed(w.low, 3) + ", " +
+          fixed(w.high, 3) + "] | " + std::to_string(g.finished) + "/" + std::to_string(g.episodes) + " | " +
+          (g.finished > 0 ? fixed(g.makespan / static_cast<double>(g.finished), 1) : std::string("inf")) + " | " +
+          fixed(mean_sum, 0) + " (" +
+          (lb.empty() ? std::string("-")
+                      : grouped(static_cast<std::uint64_t>(parse_integer("sum_of_shortest_paths", lb, 0, 1LL << 62)))) +
+          ") | " + ratio + " | " + grouped(g.collisions) + " | " + grouped(g.activations) + " | " +
+          seconds(g.t_dep / static_cast<double>(g.episodes)) + " |\n";
+  }
+  return md;
+}
+
+}  // namespace
+
+int run_fleet(const FleetOptions& o, const MapSearchPath& search, bool quiet) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  if (o.map.empty()) throw Error(errc::experiment_args, {"--map", {}, 0, 0}, "give a MovingAI .map");
+  std::vector<std::size_t> counts;
+  for (const std::string& t : split_list("--agents", o.agents))
+    counts.push_back(static_cast<std::size_t>(parse_integer("--agents", t, 1, 1000000)));
+  const std::vector<std::string> methods = split_list("--methods", o.methods);
+  for (const std::string& m : methods) check_member("--methods", m, kFleetMethods);
+  const int episodes = static_cast<int>(parse_integer("--episodes", o.episodes, 1, 100000));
+  const auto seed = static_cast<std::uint64_t>(parse_integer("--seed", o.seed, 0, 1LL << 62));
+  const int sensing = static_cast<int>(parse_integer("--sensing-range", o.sensing, 0, AgentSpec::kMaxSensingRange));
+  const int max_steps = static_cast<int>(parse_integer("--max-steps", o.max_steps, 1, EpisodeSettings::kMaxSteps));
+  const int k_stat = static_cast<int>(parse_integer("--k-stat", o.k_stat, 1, Horizons::kMax));
+  const int k_dyna = static_cast<int>(parse_integer("--k-dyna", o.k_dyna, 0, Horizons::kMax));
+  check_member("--pretrain", o.pretrain, {"auto", "q-learning", "exact"});
+  check_member("--protocol", o.protocol, {"priority", "paper"});
+  if (!o.rule.empty()) check_member("--rule", o.rule, {"paper", "precedence"});
+  if (!o.parked.empty()) check_member("--parked", o.parked, {"static", "mobile"});
+  if (!o.actions.empty()) check_member("--actions", o.actions, {"paper", "with_stay"});
+  const int jobs = o.jobs.empty() ? local_cores() : static_cast<int>(parse_integer("--jobs", o.jobs, 1, 256));
+  make_folder("-o", o.out);
+
+  FleetSpec spec;
+  spec.map = search.resolve(o.map, ".", "<command line>", "--map");
+  if (!o.scen.empty()) spec.scen = search.resolve(o.scen, ".", "<command line>", "--scen");
+  spec.seed = seed;
+  spec.sensing_range = sensing;
+  spec.max_steps = max_steps;
+  const std::string map_name = spec.map.filename().string();
+  const std::string scen_name = o.scen.empty() ? "random:" + std::to_string(seed) : spec.scen.filename().string();
+
+  Csv csv;
+  csv.header = kFleetHeader;
+  ProgressLine progress(quiet);
+  for (std::size_t ci = 0; ci < counts.size(); ++ci) {
+    spec.count = counts[ci];
+    const Scenario scenario = with_actions_override(
+        with_rule_override(with_parked_override(fleet_scenario(spec), o.parked), o.rule), o.actions);
+    const Shield shield(scenario);
+    const std::optional<std::uint64_t> sosp = sum_of_shortest_paths(scenario);
+    const std::string label = "experiment fleet, " + grouped(spec.count) + " agents";
+    PolicyRequest request;
+    request.pretrain = o.pretrain;
+    request.seed = seed;
+    request.threads = jobs;
+    const TrainedPolicy policy = train_policy(scenario, request, [&](std::size_t done, std::size_t total, const char*) {
+      progress.update(label + ": training", done, total, "agents");
+    });
+    // Every (method, episode) run is independent: its row goes to its slot.
+    const std::size_t runs = methods.size() * static_cast<std::size_t>(episodes);
+    std::vector<std::vector<std::string>> rows(runs);
+    run_pool(
+        runs, jobs,
+        [&](std::size_t k) {
+          const std::string& method = methods[k / static_cast<std::size_t>(episodes)];
+          const auto e = static_cast<std::uint64_t>(k % static_cast<std::size_t>(episodes));
+          const int ks = method == "mis" ? 1 : k_stat;
+          const auto controller =
+              make_controller(method, shield, &policy,
+                              {.k_stat = ks,
+                               .k_dyna = k_dyna,
+                               .protocol_kind = o.protocol == "paper" ? ProtocolKind::paper : ProtocolKind::priority});
+          const EpisodeResult r = run_episode(shield, *controller, {.seed = seed + e}).result;
+          const auto arrived = static_cast<std::size_t>(std::count(r.success.begin(), r.success.end(), true));
+          rows[k] = {map_name,
+                     scen_name,
+                     std::to_string(spec.count),
+                     std::to_string(sensing),
+                     std::to_string(max_steps),
+                     std::string(to_string(scenario.shield().rule)),
+                     std::string(to_string(scenario.shield().parked)),
+                     method == "ours" ? o.protocol : "",
+                     std::string(to_string(scenario.episode().actions)),
+                     method,
+                     method == "greedy" ? "" : std::to_string(ks),
+                     method == "ours" ? std::to_string(k_dyna) : "",
+                     std::to_string(e),
+                     std::to_string(seed + e),
+                     sosp ? std::to_string(*sosp) : "",
+                     value_text(r.total_return),
+                     r.steps ? std::to_string(*r.steps) : "inf",
+                     r.steps ? "1" : "0",
+                     value_text(r.success_share()),
+                     std::to_string(arrived),
+                     std::to_string(r.agent_steps),
+                     std::to_string(r.interventions),
+                     std::to_string(r.protocol_activations),
+                     std::to_string(r.collisions),
+                     o.no_timings ? "" : time_text(policy.seconds()),
+                     o.no_timings ? "" : time_text(r.decision_seconds)};
+        },
+        [&](std::size_t done) { progress.update(label, done, runs, "episodes"); });
+    for (auto& r : rows) csv.rows.push_back(std::move(r));
+  }
+  progress.finish();
+
+  std::string command = "pshield experiment fleet --map " + o.map + (o.scen.empty() ? "" : " --scen " + o.scen) +
+                        " --agents " + o.agents + " --methods " + o.methods + " --episodes " + o.episodes + " --seed " +
+                        o.seed + " --max-steps " + o.max_steps + " --sensing-range " + o.sensing;
+  if (!o.rule.empty()) command += " --rule " + o.rule;
+  if (!o.parked.empty()) command += " --parked " + o.parked;
+  if (!o.actions.empty()) command += " --actions " + o.actions;
+  const std::string file = o.out + "/fleet.csv";
+  write_output(file, csv_text(csv));
+  const std::string md = fleet_report(csv, file, escape_control(command));
+  write_output(o.out + "/fleet.md", md);
+  if (!quiet) {
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    std::cout << md << "\nwrote " << escape_control(o.out) << "/fleet.csv, fleet.md";
+    if (!o.no_timings) std::cout << " (" << grouped(csv.rows.size()) << " episodes in " << seconds(wall) << ")";
+    std::cout << '\n';
+  }
+  return kExitOk;
+}
+
+}  // namespace pshield::cli::experiment
