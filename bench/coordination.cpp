@@ -10,6 +10,7 @@
 //                             [--episodes 20] [--inits 45] [--ranges 2] [--seed 1] [--protocol priority|paper]
 //                             [--r-shield paper|collision] [--rule paper|precedence]
 //                             [--actions paper|with_stay] [--drift] [--wait-ties] [--held-by-any] [--patience N]
+//                             [--stale N] [--forget-parked]
 //                             [--exact-pretrain]
 
 #include <algorithm>
@@ -58,10 +59,12 @@ struct Config {
   bool wait_on_ties = false;    // --wait-ties: equal plans wait in place (rule paper, with the patience)
   bool blocked_by_any = false;  // --held-by-any: a mover is held up by the agent if the agent alone would hold it
   double decay = 0.7;
-  int horizon = 0;    // best response horizon (0: the default)
-  double block = -1;  // block penalty (< 0: the default)
-  int epoch = 0;      // epoch length (0: the default)
-  std::string dump;   // write the scenarios of unfinished episodes here
+  int horizon = 0;             // best response horizon (0: the default)
+  double block = -1;           // block penalty (< 0: the default)
+  int epoch = 0;               // epoch length (0: the default)
+  bool forget_parked = false;  // --forget-parked: only parked agents in view are frame obstacles
+  int stale = -1;              // --stale N: steps held after which a heading goes stale (< 0: the default; 0: never)
+  std::string dump;            // write the scenarios of unfinished episodes here
   ProtocolKind protocol = ProtocolKind::priority;
   DynamicGameSettings::Penalty penalty = DynamicGameSettings::Penalty::paper;
 };
@@ -100,6 +103,8 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
     os.response.blocked_by_any = cfg.blocked_by_any;
     if (cfg.block >= 0) os.response.block_penalty = cfg.block;
     if (cfg.epoch > 0) os.epoch_steps = cfg.epoch;
+    if (cfg.stale >= 0) os.stale_heading_steps = cfg.stale;
+    os.remember_parked = !cfg.forget_parked;
     os.dyna.penalty = cfg.penalty;
     return std::make_unique<OursController>(shield, fleet, os);
   }
@@ -251,6 +256,10 @@ int main(int argc, char** argv) {
       cfg.block = std::stod(value());
     } else if (a == "--epoch") {
       cfg.epoch = std::stoi(value());
+    } else if (a == "--forget-parked") {
+      cfg.forget_parked = true;
+    } else if (a == "--stale") {
+      cfg.stale = std::stoi(value());
     } else if (a == "--decay") {
       cfg.decay = std::stod(value());
     } else if (a == "--ranges") {

@@ -65,7 +65,8 @@ OursStats OursController::stats() const {
   return s;
 }
 
-bool OursController::static_trigger(std::size_t agent, std::size_t state, const Observation& o) const {
+bool OursController::static_trigger(std::size_t agent, std::size_t state, const Observation& o,
+                                    std::span<const Cell> parked) const {
   const Scenario& sc = shield_.scenario();
   const AgentMdp& mdp = fleet_.mdps[agent];
   const QTable& q = fleet_.tables[agent].q;
@@ -76,8 +77,7 @@ bool OursController::static_trigger(std::size_t agent, std::size_t state, const 
     const std::size_t a = q.argmax(s);
     const auto target = m.step(sc.grid(), c, mdp.action(a));
     if (!target) return true;  // a wall the table never saw
-    if (std::any_of(o.neighbours.begin(), o.neighbours.end(),
-                    [&](const Neighbour& n) { return n.parked && n.cell == *target; })) {
+    if (std::find(parked.begin(), parked.end(), *target) != parked.end()) {
       return true;  // a parked agent: a static obstacle from now on
     }
     if (const auto coin = sc.coin_at(*target);
@@ -136,6 +136,9 @@ std::vector<Mover> OursController::movers(std::size_t agent, const Observation& 
       heading = it->heading;
       drift_x = it->drift_x;
       drift_y = it->drift_y;
+      // Held in place: its last heading is where it came from, not where it
+      // is trying to go (a neighbour free to go on along it would have).
+      if (settings_.stale_heading_steps > 0 && it->held >= settings_.stale_heading_steps) heading = {0, 0};
     }
     if (heading.x == 0 && heading.y == 0) {
       // Never seen moving: expect it to come towards the agent, along the
@@ -172,6 +175,7 @@ void OursController::remember(std::size_t agent, const Observation& o) {
       // A neighbour held in place keeps its drift: it still means to go there.
       s.drift_x = moved ? kDriftDecay * it->drift_x + static_cast<double>(b.x - a.x) : it->drift_x;
       s.drift_y = moved ? kDriftDecay * it->drift_y + static_cast<double>(b.y - a.y) : it->drift_y;
+      s.held = it->cell == nb.cell && it->age == 0 ? it->held + 1 : 0;
     }
     next.push_back(s);
   }
@@ -218,15 +222,29 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
   const auto moves = sc.policy_actions(agent);  // the policy actions, the Q-tables' columns
   const bool priority = settings_.protocol && settings_.protocol_kind == ProtocolKind::priority;
 
-  // Steps 1 and 2: Q^st.
-  const bool needs_static = static_trigger(agent, state, o);
-  const bool second_conservative = st.pending == Pending::conservative;
-  const bool needs_game = !o.neighbours.empty();
-  // Parked neighbours are static obstacles of the frame: they never move again.
+  // Parked neighbours are static obstacles of the frame: they never move
+  // again, so those seen before count as well (within reach of the frame).
   std::vector<Cell> parked;
   for (const Neighbour& n : o.neighbours) {
-    if (n.parked) parked.push_back(n.cell);
+    if (!n.parked) continue;
+    parked.push_back(n.cell);
+    if (!settings_.remember_parked) continue;
+    const auto at = std::lower_bound(st.parked_seen.begin(), st.parked_seen.end(), n.cell);
+    if (at == st.parked_seen.end() || *at != n.cell) st.parked_seen.insert(at, n.cell);
   }
+  if (settings_.remember_parked) {
+    const Grid& g = sc.grid();
+    const MotionModel m = sc.agents()[agent].motion;
+    parked.clear();
+    for (const Cell c : st.parked_seen) {
+      if (m.distance(g.coord(c), g.coord(o.self)) <= settings_.stat.horizon + 1) parked.push_back(c);
+    }
+  }
+
+  // Steps 1 and 2: Q^st.
+  const bool needs_static = static_trigger(agent, state, o, parked);
+  const bool second_conservative = st.pending == Pending::conservative;
+  const bool needs_game = !o.neighbours.empty();
   std::optional<StaticFrameProblem> frame;
   if (needs_static || needs_game) frame.emplace(sc, agent, mdp, q_tr, state, o, parked, settings_.stat);
   const FrameQ* frame_q = needs_static ? static_table(agent, state, o, *frame) : nullptr;

@@ -580,3 +580,76 @@ TEST(Pretrain, ThreadsGiveTheSameTables) {
 
 }  // namespace
 }  // namespace pshield
+
+namespace pshield {
+namespace {
+// The first n agents of the shipped random-32-32-10 benchmark scenario.
+Scenario random32(std::size_t n) {
+  FleetSpec spec;
+  spec.map = std::filesystem::path(PSHIELD_SOURCE_DIR) / "data/movingai/random-32-32-10.map";
+  spec.scen = std::filesystem::path(PSHIELD_SOURCE_DIR) / "data/movingai/random-32-32-10-random-1.scen";
+  spec.count = n;
+  spec.max_steps = 2000;
+  return fleet_scenario(spec);
+}
+
+EpisodeResult run_ours(const Scenario& sc, const PretrainedFleet& fleet, const OursSettings& os, std::uint64_t seed) {
+  const Shield shield(sc);
+  OursController c(shield, fleet, os);
+  return run_episode(shield, c, {.seed = seed}).result;
+}
+
+// As pshield run pretrains a map this large: exact, with the walls.
+PretrainedFleet pretrain_with_walls(const Scenario& sc) {
+  PretrainSettings s;
+  s.with_obstacles = true;
+  return pretrain_fleet(sc, PretrainMethod::exact, s);
+}
+
+OursSettings ours_at(const Scenario& sc) {
+  OursSettings os;
+  os.stat.horizon = sc.horizons().stat;
+  os.dyna.horizon = sc.horizons().dyna;
+  return os;
+}
+}  // namespace
+
+// 30 agents of the benchmark's random-32-32-10 scenario, seed 1: two agents
+// meet head-on at a one-cell gap after walking side by side. Each remembers
+// the other's last move (sideways), which it no longer makes: it is held.
+// With headings that never go stale each models the other as leaving, and
+// both wait for good; once a held neighbour's heading goes stale it is
+// expected to come through, the lower-ranked one makes way and all arrive.
+TEST(Coordination, AHeldNeighboursOldHeadingGoesStale) {
+  const Scenario sc = random32(30);
+  const PretrainedFleet fleet = pretrain_with_walls(sc);
+  OursSettings os = ours_at(sc);
+  const EpisodeResult fresh = run_ours(sc, fleet, os, 1);
+  EXPECT_TRUE(fresh.steps.has_value()) << "success " << fresh.success_share();
+  EXPECT_EQ(fresh.collisions, 0u);
+  os.stale_heading_steps = 0;  // the negative control: headings never go stale
+  const EpisodeResult stale = run_ours(sc, fleet, os, 1);
+  EXPECT_FALSE(stale.steps.has_value());
+  EXPECT_LT(stale.success_share(), 1.0);
+}
+
+// 30 agents again, seed 3: a20 passes a parked agent at [29, 20] that it
+// sees only from [30, 19] (sensing range 2). Forgetting it one step later,
+// it goes back down and oscillates between [30, 18] and [30, 19] for good;
+// remembering it (a parked agent never moves again) it takes the way round.
+TEST(Coordination, AParkedAgentSeenOnceStaysAnObstacle) {
+  const Scenario sc = random32(30);
+  const PretrainedFleet fleet = pretrain_with_walls(sc);
+  OursSettings os = ours_at(sc);
+  const EpisodeResult remembered = run_ours(sc, fleet, os, 3);
+  EXPECT_TRUE(remembered.steps.has_value()) << "success " << remembered.success_share();
+  os.remember_parked = false;  // the negative control
+  const EpisodeResult forgotten = run_ours(sc, fleet, os, 3);
+  EXPECT_FALSE(forgotten.steps.has_value());
+  const Grid& g = sc.grid();
+  const Coord at = g.coord(forgotten.final_cells[20]);
+  EXPECT_EQ(at.x, 30);
+  EXPECT_TRUE(at.y == 18 || at.y == 19) << to_string(at);
+}
+
+}  // namespace pshield

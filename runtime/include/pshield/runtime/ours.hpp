@@ -61,6 +61,16 @@ struct OursSettings {
   ProtocolKind protocol_kind = ProtocolKind::priority;
   ResponseSettings response;
   int epoch_steps = 16;  // priority: the ranks change every this many steps
+  // priority: a neighbour seen standing still this many steps in a row no
+  // longer keeps its last heading in the movers' model; it is expected to
+  // come towards the agent, as one never seen moving (0: headings never go
+  // stale). Its old heading is where it went, not where it is held from.
+  int stale_heading_steps = 2;
+  // Parked agents seen once stay obstacles of the agent's static frame after
+  // they go out of sight (they never move again; the agent's own memory, no
+  // message). Off: only the parked agents in view count, and an agent can
+  // oscillate at the edge of its sensing range beside one.
+  bool remember_parked = true;
 };
 
 // Counters over an episode, summed over agents.
@@ -98,12 +108,14 @@ class OursController final : public Controller {
     bool parked;         // seen parked: it will not move again
     double drift_x = 0;  // its observed moves, discounted by kDriftDecay per move (Mover::drift)
     double drift_y = 0;
+    int held = 0;  // observations in a row in which it stood on the same cell
   };
   static constexpr int kMemory = 3;  // steps a neighbour out of sight is remembered
   struct AgentState {
     Rng rng;
     std::uint64_t clock = 0;                            // steps this agent has decided: the episode's step count
     std::vector<Seen> seen;                             // the neighbours of the last step
+    std::vector<Cell> parked_seen;                      // sorted: cells of parked agents seen so far
     Cell last_cell = std::numeric_limits<Cell>::max();  // where it stood at its last decision
     int still = 0;                                      // consecutive decisions on the same cell
     std::uint64_t coordination = 0;                     // c_i
@@ -116,7 +128,9 @@ class OursController final : public Controller {
   // Q^st for the agent's frame (null: Q^tr serves, no static trigger).
   const FrameQ* static_table(std::size_t agent, std::size_t state, const Observation& o,
                              const StaticFrameProblem& frame);
-  [[nodiscard]] bool static_trigger(std::size_t agent, std::size_t state, const Observation& o) const;
+  // `parked`: the parked agents' cells the agent knows of (static obstacles).
+  [[nodiscard]] bool static_trigger(std::size_t agent, std::size_t state, const Observation& o,
+                                    std::span<const Cell> parked) const;
   // The priority protocol's movers (higher-ranked neighbours near enough to
   // meet within the plan's horizon), from the neighbours' observed headings.
   [[nodiscard]] std::vector<Mover> movers(std::size_t agent, const Observation& o) const;
