@@ -254,14 +254,16 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
 
   // Step 3: MB-FH-IQL when the greedy rollout of Q^st meets the worst case
   // within k_dyna + 1 moves (always in the protocol's conservative steps,
-  // which act on Q^0).
+  // which act on Q^0). Under the priority protocol such a step is a
+  // conflict, which best_response decides, so Q^0 is not solved there: the
+  // prediction alone is used.
   std::optional<TimedQTables> q0;
   bool predicted = false;
   if (needs_game) {
     const DynamicGame game(shield_, *frame, q_st, o, atlases_, settings_.dyna);
     predicted = game.greedy_rollout_violates();
-    if (second_conservative || refused || predicted) {
-      ++st.stats.dynamic_triggers;
+    if (second_conservative || refused || predicted) ++st.stats.dynamic_triggers;
+    if (!priority && (second_conservative || refused || predicted)) {
       q0.emplace(settings_.exact ? game.solve_exact() : game.solve_sampled(st.rng));
       st.stats.game_iterations += static_cast<std::uint64_t>(q0->iterations);
     }
