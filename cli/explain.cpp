@@ -451,6 +451,7 @@ std::string explain_certificate(const json& c, const ExplainOptions& options) {
 void register_explain(CLI::App& app, Common& common, Action& action) {
   struct Options {
     std::string cert;
+    bool json = false;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand(
@@ -459,12 +460,29 @@ void register_explain(CLI::App& app, Common& common, Action& action) {
       "evidence, and replay its counterexample step by step (exit 0 certified, 1 violated, 2 bad input, 3 "
       "inconclusive); check-cert re-checks the claims against the scenario");
   sub->add_option("certificate", opts->cert, "Certificate file (pshield-certificate/1)")->required();
+  sub->add_flag("--json", opts->json,
+                "Print one JSON object: the verdict, scenario, property, initial set, method, assumptions and figures");
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
       const json cert = parse_json_text(read_input_file(opts->cert), opts->cert);
       validate_certificate_shape(cert, opts->cert);
-      if (!common.quiet) std::cout << explain_certificate(cert);
+      if (opts->json) {
+        nlohmann::ordered_json out{
+            {"certificate", opts->cert},
+            {"verdict", cert["verdict"]},
+            {"scenario", cert["scenario"]["name"]},
+            {"property", cert["property"]["clauses"]},
+            {"initial", cert["initial"]},
+            {"method", cert["method"]},
+            {"method_requested", cert.value("method_requested", cert["method"].get<std::string>())},
+            {"assumptions", cert["semantics"]["options"]},
+            {"stats", cert["stats"]}};
+        if (cert.contains("counterexample")) out["violation"] = cert["counterexample"]["violation"];
+        std::cout << out.dump(2) << '\n';
+      } else if (!common.quiet) {
+        std::cout << explain_certificate(cert);
+      }
       const std::string verdict = cert["verdict"];
       return verdict == "certified" ? kExitOk : verdict == "violated" ? kExitViolated : kExitLimit;
     };

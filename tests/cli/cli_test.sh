@@ -162,6 +162,13 @@ run 0 explain "$tmp/e1.cert" && grep -q "agents  *each agent's declared motion m
 run 3 certify "$bad" --method compositional --performance-episodes 0 -o "$tmp/inc.cert" --quiet
 run 3 explain "$tmp/inc.cert" && grep -q '^INCONCLUSIVE: nothing was proved' "$tmp/out" && grep -q 'to decide' "$tmp/out" ||
   fail "explain of an inconclusive certificate: $(cat "$tmp/out")"
+run 1 explain "$tmp/bad.cert" --json
+"$py" - "$tmp/out" <<'PY' || fail "explain --json"
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["verdict"] == "violated" and r["method"] == "exhaustive" and r["violation"]["kind"] == "vertex_conflict", r
+assert r["assumptions"]["rule"] == "paper" and r["stats"]["states"] == 1, r
+PY
 run 0 explain "$tmp/e2.cert" --quiet && [ ! -s "$tmp/out" ] || fail "explain --quiet prints"
 "$py" - "$tmp/e1.cert" "$tmp/secret.cert" <<'PY'
 import json, sys
