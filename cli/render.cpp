@@ -96,7 +96,7 @@ void register_render(CLI::App& app, Common& common, Action& action) {
                                             {"width_px", size.width},
                                             {"height_px", size.height},
                                             {"bytes", bytes.size()},
-                                            {"seconds", seconds}}
+                                            {"seconds", tidy(seconds)}}
                          .dump(2)
                   << '\n';
       } else if (!common.quiet) {
