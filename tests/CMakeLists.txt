@@ -106,6 +106,9 @@ set_tests_properties(render.replay_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEO
 # scripts/fetch-maps.sh against a fake local server and an unreachable one.
 add_test(NAME scripts.fetch_maps COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/fetch_maps_test.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(scripts.fetch_maps PROPERTIES TIMEOUT 120)
+# Every random draw of the tool goes through models/rng.hpp (and the check
+# notices the ones that do not).
+add_test(NAME scripts.one_generator COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/one_generator_test.sh ${PROJECT_SOURCE_DIR})
 
 # The repository stands alone: nothing points at a file outside it (and the
 # check catches injected references).

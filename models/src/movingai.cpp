@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <charconv>
 #include <numeric>
-#include <random>
 #include <sstream>
+#include "pshield/models/rng.hpp"
 
 #include "pshield/models/error.hpp"
 #include "pshield/models/input_file.hpp"
@@ -224,14 +224,13 @@ std::vector<ScenEntry> generate_scen(const Grid& grid, const std::string& map_na
                 std::to_string(count) + " agents do not fit in the largest component (" + std::to_string(cells.size()) +
                     " cells)");
   }
-  std::mt19937_64 rng(seed);
+  Rng rng(seed);
   std::vector<Cell> starts = cells;
   std::vector<Cell> goals = cells;
   // Partial Fisher-Yates: the first `count` entries are a uniform sample.
   auto sample = [&](std::vector<Cell>& v) {
     for (std::size_t i = 0; i < count; ++i) {
-      std::uniform_int_distribution<std::size_t> pick(i, v.size() - 1);
-      std::swap(v[i], v[pick(rng)]);
+      std::swap(v[i], v[i + rng.below(v.size() - i)]);
     }
   };
   sample(starts);

@@ -4,7 +4,7 @@
 #include <cstdio>
 
 #include "pshield/models/motion.hpp"
-#include "pshield/runtime/rng.hpp"
+#include "pshield/models/rng.hpp"
 
 namespace pshield {
 

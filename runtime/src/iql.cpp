@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
-#include <random>
+#include "pshield/models/rng.hpp"
 
 namespace pshield {
 
@@ -55,8 +55,7 @@ IqlPolicy train_iql(const Shield& shield, const IqlSettings& settings,
   std::vector<AgentMdp> mdps;
   for (std::size_t i = 0; i < n; ++i) mdps.emplace_back(sc, i, true);
   const auto t0 = std::chrono::steady_clock::now();
-  std::mt19937_64 rng(settings.seed);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  Rng rng(settings.seed);
   const int max_steps = settings.max_steps > 0 ? settings.max_steps : sc.episode().max_steps;
   ObservationBuffer buf;
   std::vector<std::string> keys(n);
@@ -82,9 +81,8 @@ IqlPolicy train_iql(const Shield& shield, const IqlSettings& settings,
         const Observation o = shield.observe(i, s, buf);
         keys[i] = iql_key(sc, o, own_state(sc, mdps[i], s, i));
         const std::vector<float>& q = table_of(i, keys[i]);
-        std::uniform_int_distribution<std::size_t> pick(0, q.size() - 1);
-        chosen[i] =
-            unit(rng) < eps ? pick(rng) : static_cast<std::size_t>(std::max_element(q.begin(), q.end()) - q.begin());
+        chosen[i] = rng.unit() < eps ? rng.below(q.size())
+                                     : static_cast<std::size_t>(std::max_element(q.begin(), q.end()) - q.begin());
         actions[i] = mdps[i].action(chosen[i]);
       }
       if (!any) break;

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <random>
+#include "pshield/models/rng.hpp"
 
 #include "pshield/models/error.hpp"
 
@@ -119,9 +119,7 @@ std::size_t SampleModel::size() const {
 Pretrained pretrain_q_learning(const AgentMdp& mdp, const PretrainSettings& settings) {
   Pretrained out{QTable(mdp.state_count(), mdp.action_count()), SampleModel(mdp.state_count(), mdp.action_count()), 0,
                  false};
-  std::mt19937_64 rng(settings.seed);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::uniform_int_distribution<std::size_t> any(0, mdp.action_count() - 1);
+  Rng rng(settings.seed);
   const int max_steps = settings.max_steps > 0 ? settings.max_steps : static_cast<int>(4 * mdp.state_count());
   int calm = 0;
   for (int e = 0; e < settings.episodes; ++e) {
@@ -130,7 +128,7 @@ Pretrained pretrain_q_learning(const AgentMdp& mdp, const PretrainSettings& sett
     std::size_t s = mdp.start();
     double biggest = 0;
     for (int t = 0; t < max_steps && !mdp.terminal(s); ++t) {
-      const std::size_t a = unit(rng) < eps ? any(rng) : out.q.argmax(s);
+      const std::size_t a = rng.unit() < eps ? rng.below(mdp.action_count()) : out.q.argmax(s);
       const auto [next, reward] = mdp.step(s, a);
       out.model->record(s, a, reward, next);
       const double target = reward + (mdp.terminal(next) ? 0.0 : settings.gamma * out.q.max(next));

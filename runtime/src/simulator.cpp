@@ -14,8 +14,7 @@ void RandomController::reset(const Scenario& scenario, std::uint64_t seed) {
 
 Action RandomController::propose(std::size_t agent, const Observation& /*observation*/) {
   const auto moves = motion_[agent].moves();
-  std::uniform_int_distribution<std::size_t> pick(0, moves.size());
-  const std::size_t k = pick(rng_);
+  const std::size_t k = rng_.below(moves.size() + 1);
   return k == moves.size() ? Action::stay : moves[k];
 }
 
@@ -60,8 +59,7 @@ Action GreedyController::propose(std::size_t agent, const Observation& o) {
     if (t && distance_[agent][best_target][*t] == best - 1) downhill.push_back(m);
   }
   if (downhill.empty()) return Action::stay;
-  std::uniform_int_distribution<std::size_t> pick(0, downhill.size() - 1);
-  return downhill[pick(rng_)];
+  return downhill[rng_.below(downhill.size())];
 }
 
 namespace {

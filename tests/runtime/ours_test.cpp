@@ -420,7 +420,7 @@ TEST(MbFhIql, IndexedWorstCaseCheckEqualsTheReferenceLoopOverTildeR) {
   const auto path = std::filesystem::path(PSHIELD_EXAMPLES_DIR) / "exp2-symmetric.json";
   const Scenario base = load_scenario(path, {});
   const Shield shield(base);
-  std::mt19937_64 rng(7);
+  Rng rng(7);
   const PretrainedFleet fleet = pretrain_fleet(base, PretrainMethod::exact, {});
   std::vector<std::unique_ptr<ReachAtlas>> atlas;
   atlas.push_back(std::make_unique<ReachAtlas>(base.grid(), MotionModel{}, 4));
@@ -433,7 +433,7 @@ TEST(MbFhIql, IndexedWorstCaseCheckEqualsTheReferenceLoopOverTildeR) {
   std::uint64_t shielded = 0;
   for (int trial = 0; trial < 300; ++trial) {
     JointState s = initial_state(base);
-    std::shuffle(free.begin(), free.end(), rng);
+    for (std::size_t k = free.size(); k > 1; --k) std::swap(free[k - 1], free[rng.below(k)]);
     for (std::size_t i = 0; i < s.positions.size(); ++i) s.positions[i] = free[i];
     ObservationBuffer buf;
     const Observation o = shield.observe(0, s, buf);

@@ -19,10 +19,10 @@
 #include <limits>
 #include <map>
 #include <memory>
-#include <random>
 #include <span>
 #include <tuple>
 #include <vector>
+#include "pshield/models/rng.hpp"
 
 #include "pshield/runtime/baselines.hpp"
 #include "pshield/runtime/coordination.hpp"

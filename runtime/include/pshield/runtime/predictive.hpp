@@ -24,9 +24,9 @@
 
 #include <cstdint>
 #include <optional>
-#include <random>
 #include <span>
 #include <vector>
+#include "pshield/models/rng.hpp"
 
 #include "pshield/runtime/static_shield.hpp"
 #include "pshield/synth/reach.hpp"

@@ -11,8 +11,8 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
-#include <random>
 #include <vector>
+#include "pshield/models/rng.hpp"
 
 #include "pshield/models/world.hpp"
 #include "pshield/synth/shield.hpp"
@@ -50,7 +50,7 @@ class RandomController final : public Controller {
 
  private:
   std::vector<MotionModel> motion_;
-  std::mt19937_64 rng_;
+  Rng rng_;
 };
 
 // Follows a shortest path to the goal (or the nearest own coin) on the static
@@ -67,7 +67,7 @@ class GreedyController final : public Controller {
   const Scenario* scenario_ = nullptr;
   std::vector<std::vector<std::vector<std::int32_t>>> distance_;  // per agent, per target: BFS distances
   std::vector<std::vector<Cell>> targets_;                        // per agent: goal or own coins
-  std::mt19937_64 rng_;
+  Rng rng_;
 };
 
 struct EpisodeResult {

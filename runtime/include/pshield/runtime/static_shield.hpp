@@ -14,12 +14,12 @@
 //     tolerance (the paper's Q^st).
 
 #include <cstdint>
-#include <random>
 #include <span>
 #include <vector>
+#include "pshield/models/rng.hpp"
 
+#include "pshield/models/rng.hpp"
 #include "pshield/runtime/pretrain.hpp"
-#include "pshield/runtime/rng.hpp"
 #include "pshield/synth/shield.hpp"
 
 namespace pshield {
