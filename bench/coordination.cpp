@@ -10,7 +10,7 @@
 //                             [--episodes 20] [--inits 45] [--ranges 2] [--seed 1] [--protocol priority|paper]
 //                             [--r-shield paper|collision] [--rule paper|precedence]
 //                             [--actions paper|with_stay] [--drift] [--wait-ties] [--held-by-any] [--patience N]
-//                             [--stale N] [--forget-parked]
+//                             [--stale N] [--forget-parked] [--held-after N]
 //                             [--exact-pretrain]
 
 #include <algorithm>
@@ -63,8 +63,10 @@ struct Config {
   double block = -1;           // block penalty (< 0: the default)
   int epoch = 0;               // epoch length (0: the default)
   bool forget_parked = false;  // --forget-parked: only parked agents in view are frame obstacles
-  int stale = -1;              // --stale N: steps held after which a heading goes stale (< 0: the default; 0: never)
-  std::string dump;            // write the scenarios of unfinished episodes here
+  int stale = -1;
+  int held_after = -1;  // --held-after N: a mover held N steps is held by any one blocker (< 0: the default; 0: never)
+                        // // --stale N: steps held after which a heading goes stale (< 0: the default; 0: never)
+  std::string dump;     // write the scenarios of unfinished episodes here
   ProtocolKind protocol = ProtocolKind::priority;
   DynamicGameSettings::Penalty penalty = DynamicGameSettings::Penalty::paper;
 };
@@ -104,6 +106,7 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
     if (cfg.block >= 0) os.response.block_penalty = cfg.block;
     if (cfg.epoch > 0) os.epoch_steps = cfg.epoch;
     if (cfg.stale >= 0) os.stale_heading_steps = cfg.stale;
+    if (cfg.held_after >= 0) os.response.blocked_by_any_after = cfg.held_after;
     os.remember_parked = !cfg.forget_parked;
     os.dyna.penalty = cfg.penalty;
     return std::make_unique<OursController>(shield, fleet, os);
@@ -258,6 +261,8 @@ int main(int argc, char** argv) {
       cfg.epoch = std::stoi(value());
     } else if (a == "--forget-parked") {
       cfg.forget_parked = true;
+    } else if (a == "--held-after") {
+      cfg.held_after = std::stoi(value());
     } else if (a == "--stale") {
       cfg.stale = std::stoi(value());
     } else if (a == "--decay") {

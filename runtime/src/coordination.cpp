@@ -156,7 +156,9 @@ class Model {
     }
     if (!move) return {from, false, heading};
     if (shield_.is_safe(observe(true), *move)) return {g_.index(t), false, dir};
-    if (!settings_.blocked_by_any) return {from, shield_.is_safe(observe(false), *move), dir};
+    const bool any =
+        settings_.blocked_by_any || (settings_.blocked_by_any_after > 0 && mv.held >= settings_.blocked_by_any_after);
+    if (!any) return {from, shield_.is_safe(observe(false), *move), dir};
     return {from, agent_alone_refuses(*move), dir};
   }
 

@@ -154,7 +154,7 @@ std::vector<Mover> OursController::movers(std::size_t agent, const Observation& 
         heading = {0, sign(dy)};
       }
     }
-    out.push_back({n, heading, drift_x, drift_y});
+    out.push_back({n, heading, drift_x, drift_y, it != st.seen.end() ? it->held : 0});
   }
   return out;
 }

@@ -221,6 +221,34 @@ TEST(Coordination, BestResponseIsAllowedAndMakesWay) {
 // down beside it. Predicted straight on, it would walk into green below it;
 // predicted along its drift it turns east through the door, so green holds
 // nobody up and waits where it stands instead of wandering off and back.
+// A mover held by two agents at once: m at [1, 1] heading east to [2, 1],
+// which both the agent a at [3, 1] and c at [2, 2] can reach. Freed of a
+// alone m is still held (by c), so while m is moving a does not count as
+// holding it; once m has been seen standing still (held), a counts as
+// holding it whenever its own cell alone would refuse m's move, so that in
+// a jam the agents around a held mover make way instead of each waiting
+// for the others.
+TEST(Coordination, AHeldMoverIsHeldByAnyOneOfItsBlockers) {
+  const Scenario sc = parse(R"({"format": "pshield-scenario/1", "name": "flanked",
+      "map": {"rows": [".....", ".....", "....."]},
+      "agents": [{"name": "a", "start": [3, 1], "goal": [0, 1]}, {"name": "m", "start": [1, 1], "goal": [4, 1]},
+                 {"name": "c", "start": [2, 2], "goal": [2, 0]}]})");
+  const Shield shield(sc);
+  ObservationBuffer buf;
+  const JointState s = initial_state(sc);
+  const Observation o = shield.observe(0, s, buf);  // a sees m and c
+  ASSERT_EQ(o.neighbours.size(), 2u);
+  const std::size_t m = o.neighbours[0].agent == 1 ? 0 : 1;
+  Mover moving{m, {1, 0}};
+  EXPECT_FALSE(blocks_mover(shield, o, moving));  // c holds m too
+  Mover held = moving;
+  held.held = 1;
+  EXPECT_TRUE(blocks_mover(shield, o, held));  // held: a alone would hold it
+  ResponseSettings never;
+  never.blocked_by_any_after = 0;  // the negative control: the earlier model
+  EXPECT_FALSE(blocks_mover(shield, o, held, never));
+}
+
 TEST(Coordination, AMoverIsPredictedThroughTheDoorAndTheYielderWaitsBesideIt) {
   const Scenario sc = load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / "exp1-narrow-corridor.json", {});
   const Shield shield(sc);

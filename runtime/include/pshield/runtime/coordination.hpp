@@ -47,6 +47,7 @@ struct Mover {
   Coord heading;
   double drift_x = 0;
   double drift_y = 0;
+  int held = 0;  // observations in a row in which it stood on the same cell
 };
 
 inline constexpr double kDriftDecay = 0.7;
@@ -56,7 +57,11 @@ struct ResponseSettings {
   bool drift_targets = false;  // movers head for their drift's far cell (default: straight on, then at the agent)
   bool wait_on_ties = false;   // among plans of equal value, the first step whose cell is worth most (Ours: rule paper)
   int wait_patience = 6;       // decisions held on one cell after which ties no longer favour waiting
-  bool blocked_by_any = false;    // a mover is held up by the agent when the agent alone would hold it
+  bool blocked_by_any = false;  // a mover is held up by the agent when the agent alone would hold it
+  // The same for a mover seen held on its cell at least this many steps in
+  // a row (0: never): in a jam several agents hold a mover at once, and none
+  // of them alone frees it, so without this none makes way.
+  int blocked_by_any_after = 1;
   double block_penalty = 5.0;     // per step a mover is refused because of the agent
   double reversal_penalty = 2.0;  // for stepping straight back to the cell just left
   double penalty_decay = 0.7;     // block_penalty x decay^t at plan step t (later predictions are less sure)
