@@ -76,9 +76,15 @@ add_test(NAME cli.end_to_end
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.end_to_end PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}")
 
-add_test(NAME docs.readme
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_test.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})
-set_tests_properties(docs.readme PROPERTIES TIMEOUT 1800)
+# The README's commands in order, as a new user runs them: a walkthrough of
+# the Release tool (minutes of training and sweeps). The sanitizer build
+# runs every other test, whose commands cover the same code paths, but not
+# this one: under AddressSanitizer it alone would take most of CI's time.
+if(NOT PSHIELD_SANITIZE)
+  add_test(NAME docs.readme
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_test.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(docs.readme PROPERTIES TIMEOUT 1800)
+endif()
 add_test(NAME cli.install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/install_test.sh ${CMAKE_BINARY_DIR})
 add_test(NAME cli.version COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/version_test.sh $<TARGET_FILE:pshield>
                                   ${PROJECT_SOURCE_DIR})
