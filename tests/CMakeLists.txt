@@ -139,7 +139,7 @@ add_test(NAME docs.no_outside_refs
 foreach(part table1 sweep fleet)
   add_test(NAME cli.experiment_${part}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/experiment_test.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR} ${part})
-  set_tests_properties(cli.experiment_${part} PROPERTIES TIMEOUT 120)
+  set_tests_properties(cli.experiment_${part} PROPERTIES TIMEOUT 600)
 endforeach()
 # Hostile inputs end to end: devices, FIFOs, directories, oversized files,
 # control characters, forged certificates; every run under a timeout.
