@@ -73,6 +73,33 @@ nlohmann::ordered_json xy(const Grid& g, Cell c) {
 
 }  // namespace
 
+bool agent_active(const Scenario& scenario, const JointState& s, std::size_t i) {
+  return s.on_grid[i] != 0 && !agent_done(scenario, s, i);
+}
+
+Action deployed_action(const Shield& shield, const Observation& o, Action proposal, bool shielded_controller) {
+  return shielded_controller && shield.scenario().agents()[o.agent].shielded ? shield.filter(o, proposal) : proposal;
+}
+
+ShieldedStep shielded_step(const Shield& shield, const JointState& s, std::span<const Action> proposals,
+                           ObservationBuffer& buf, bool shielded_controller) {
+  const Scenario& sc = shield.scenario();
+  const std::size_t n = sc.agents().size();
+  ShieldedStep out;
+  out.actions.assign(n, Action::stay);
+  out.active.assign(n, 0);
+  out.intervened.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!agent_active(sc, s, i)) continue;
+    out.active[i] = 1;
+    const Observation o = shield.observe(i, s, buf);
+    out.actions[i] = deployed_action(shield, o, proposals[i], shielded_controller);
+    out.intervened[i] = out.actions[i] != proposals[i] ? 1 : 0;
+  }
+  out.world = step(sc, s, out.actions);
+  return out;
+}
+
 Episode run_episode(const Shield& shield, Controller& controller, const EpisodeOptions& options) {
   const Scenario& sc = shield.scenario();
   const Grid& g = sc.grid();
@@ -88,7 +115,7 @@ Episode run_episode(const Shield& shield, Controller& controller, const EpisodeO
   int t = 0;
   auto all_done = [&] {
     for (std::size_t i = 0; i < n; ++i) {
-      if (s.on_grid[i] != 0 && !agent_done(sc, s, i)) return false;
+      if (agent_active(sc, s, i)) return false;
     }
     return true;
   };
@@ -106,11 +133,11 @@ Episode run_episode(const Shield& shield, Controller& controller, const EpisodeO
     for (std::size_t i = lo; i < hi; ++i) {
       proposals[i] = actions[i] = Action::stay;
       activated[i] = 0;
-      if (s.on_grid[i] == 0 || agent_done(sc, s, i)) continue;
+      if (!agent_active(sc, s, i)) continue;
       ++k.agent_steps;
       const Observation o = shield.observe(i, s, b);
       proposals[i] = controller.propose(i, o);
-      actions[i] = shielded && sc.agents()[i].shielded ? shield.filter(o, proposals[i]) : proposals[i];
+      actions[i] = deployed_action(shield, o, proposals[i], shielded);
       if (actions[i] != proposals[i]) ++k.interventions;
       if (controller.protocol_activated(i)) {
         activated[i] = 1;

@@ -70,6 +70,31 @@ class GreedyController final : public Controller {
   std::mt19937_64 rng_;
 };
 
+// Whether agent i decides in state s: it is on the grid and not done
+// (finished agents stay, vanished ones are gone).
+[[nodiscard]] bool agent_active(const Scenario& scenario, const JointState& s, std::size_t i);
+
+// The action the runtime applies for a proposal of agent o.agent: phi_i(o, a)
+// (Shield::filter) for a shielded agent when the controller runs shielded,
+// the proposal itself otherwise. run_episode and shielded_step apply actions
+// only through it.
+[[nodiscard]] Action deployed_action(const Shield& shield, const Observation& o, Action proposal,
+                                     bool shielded_controller = true);
+
+// One joint step with proposals made outside a Controller (the Python
+// environment's): every active agent's proposal passes deployed_action on
+// the agent's own observation, exactly as in run_episode; inactive agents
+// stay; then T (models/world.hpp). `proposals` has one entry per agent, the
+// entries of inactive agents are ignored.
+struct ShieldedStep {
+  StepResult world;
+  std::vector<Action> actions;           // what was applied, per agent
+  std::vector<std::uint8_t> active;      // 1: the agent decided in this step
+  std::vector<std::uint8_t> intervened;  // 1: the shield replaced its proposal
+};
+[[nodiscard]] ShieldedStep shielded_step(const Shield& shield, const JointState& s, std::span<const Action> proposals,
+                                         ObservationBuffer& buf, bool shielded_controller = true);
+
 struct EpisodeResult {
   double total_return = 0;
   std::optional<int> steps;         // until all done; none when max_steps was reached
