@@ -26,13 +26,19 @@ if(NOT TARGET pshield_deps::graphblas)
                                                            INTERFACE_INCLUDE_DIRECTORIES "${GRAPHBLAS_INCLUDE_DIR}")
 endif()
 
+# The schema checks use Debian's python3-jsonschema and the Python module is
+# built against Debian's python3-numpy and pybind11, so prefer Debian's python3
+# (a pyenv python3 on the PATH does not see Debian's packages).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+if(PSHIELD_BUILD_PYTHON)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.10 CONFIG REQUIRED)
+endif()
 if(PSHIELD_BUILD_TESTS)
   find_package(GTest REQUIRED)
   find_package(rapidcheck REQUIRED)
-  # The schema checks use Debian's python3-jsonschema, so prefer Debian's python3.
-  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
-    set(Python3_EXECUTABLE /usr/bin/python3)
-  endif()
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
 endif()
 if(PSHIELD_BUILD_BENCH)

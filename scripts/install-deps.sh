@@ -4,7 +4,9 @@
 # nothing is missing it does not call apt-get at all. librsvg2-dev and
 # libcairo2-dev rasterise `pshield render -o x.png`; chromium only runs the
 # replay page's browser test (render.replay_chromium skips without it);
-# python3-matplotlib draws `pshield experiment plot` (tools/plot_experiments.py).
+# python3-matplotlib draws `pshield experiment plot` (tools/plot_experiments.py);
+# pybind11-dev, python3-pybind11, python3-dev and python3-numpy build the Python
+# module `import pshield` (python/), python3-pytest runs its tests.
 set -euo pipefail
 
 packages=(
@@ -17,6 +19,7 @@ packages=(
   libcli11-dev
   libssl-dev
   python3 python3-jsonschema python3-matplotlib
+  python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest
   z3 libz3-dev spin
   librsvg2-dev libcairo2-dev
   chromium
