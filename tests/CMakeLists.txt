@@ -128,3 +128,24 @@ set_tests_properties(cli.hardening PROPERTIES TIMEOUT 600 ENVIRONMENT "PSHIELD_M
 add_test(NAME cli.bad_corpus
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_corpus_test.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.bad_corpus PROPERTIES TIMEOUT 900 ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}")
+
+# The Python package (python/): pytest suites over the build tree's package,
+# with Debian's python3 (the one the module is built for).
+if(PSHIELD_BUILD_PYTHON)
+  set(_python_env "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}" "PYTHONPATH=${CMAKE_BINARY_DIR}/python"
+                  "PSHIELD_CLI=$<TARGET_FILE:pshield>" "PSHIELD_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "PYTHONDONTWRITEBYTECODE=1")
+  foreach(part api env)
+    add_test(NAME python.${part}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${part}.py)
+    set_tests_properties(python.${part} PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 600)
+  endforeach()
+  add_test(NAME python.docs
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/python_doc_test.sh $<TARGET_FILE:pshield> ${CMAKE_BINARY_DIR}/python
+                   ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(python.docs PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}" TIMEOUT 300)
+  # The benchmark script on a tiny fleet: it runs, and the three ways give the same episode.
+  add_test(NAME python.bench
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/bench/python_env.py --cli $<TARGET_FILE:pshield>
+                   --agents 20 --steps 5 --repeat 1)
+  set_tests_properties(python.bench PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 300)
+endif()
