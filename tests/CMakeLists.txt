@@ -143,6 +143,8 @@ if(PSHIELD_BUILD_PYTHON)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/python_doc_test.sh $<TARGET_FILE:pshield> ${CMAKE_BINARY_DIR}/python
                    ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR})
   set_tests_properties(python.docs PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}" TIMEOUT 300)
+  add_test(NAME python.install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python/install_test.sh ${CMAKE_BINARY_DIR}
+                                       ${Python3_EXECUTABLE})
   # The benchmark script on a tiny fleet: it runs, and the three ways give the same episode.
   add_test(NAME python.bench
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/bench/python_env.py --cli $<TARGET_FILE:pshield>

@@ -420,9 +420,19 @@ class PolicyCore {
           bad(row + ": neighbour " + std::to_string(q) + " names agent " + std::to_string(j));
         }
         if (o(r, col + 3) != 0 && o(r, col + 3) != 1) bad(row + ": a parked flag is not 0 or 1");
-        neighbours.push_back({static_cast<std::uint32_t>(j),
-                              cell_at(g, o(r, col + 1), o(r, col + 2), row + " neighbour " + std::to_string(q)),
-                              o(r, col + 3) == 1});
+        const Cell cell = cell_at(g, o(r, col + 1), o(r, col + 2), row + " neighbour " + std::to_string(q));
+        // What the shield could have observed: within sensing range, one
+        // agent per cell, each agent once.
+        const AgentSpec& me = sc_->agents()[i];
+        if (cell == ob.self || me.motion.distance(g.coord(cell), g.coord(ob.self)) > me.sensing_range) {
+          bad(row + ": neighbour " + std::to_string(q) + " is not within the agent's sensing range");
+        }
+        for (const Neighbour& seen : neighbours) {
+          if (seen.agent == static_cast<std::uint32_t>(j) || seen.cell == cell) {
+            bad(row + ": neighbour " + std::to_string(q) + " repeats an agent or a cell");
+          }
+        }
+        neighbours.push_back({static_cast<std::uint32_t>(j), cell, o(r, col + 3) == 1});
       }
       for (std::size_t c = 0; c < layout_.coins; ++c) {
         const std::int64_t b = o(r, static_cast<py::ssize_t>(layout_.coin_offset() + c));

@@ -287,6 +287,17 @@ def test_policy_rejects_bad_input():
     forged["red"][5] = 99  # more neighbours than slots
     with pytest.raises(pshield.ArgumentError):
         pol.act(forged)
+    # neighbours the shield could not have observed
+    for slot in ([1, 7, 7, 0],   # green, but out of range
+                 [0, 1, 1, 0],   # itself
+                 [1, 1, 1, 0],   # on its own cell
+                 [7, 2, 1, 0],   # no such agent
+                 [1, 2, 1, 2]):  # parked is 0 or 1
+        forged["red"] = obs["red"].copy()
+        forged["red"][5] = 1
+        forged["red"][6:10] = slot
+        with pytest.raises(pshield.ArgumentError):
+            pol.act(forged)
 
 
 def test_array_fast_path_matches_dicts():
