@@ -6,7 +6,7 @@
 #   PYTHONPATH=build/python python3 -c "import pshield"
 
 # The static libraries go into a shared module.
-foreach(lib pshield_models pshield_synth pshield_runtime pshield_verify)
+foreach(lib pshield_models pshield_synth pshield_runtime pshield_verify pshield_floorplan)
   set_target_properties(${lib} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endforeach()
 
@@ -16,11 +16,12 @@ pybind11_add_module(_pshield MODULE NO_EXTRAS src/module.cpp ${PROJECT_SOURCE_DI
                     ${PROJECT_SOURCE_DIR}/cli/controllers.cpp ${PROJECT_SOURCE_DIR}/cli/performance.cpp)
 target_include_directories(_pshield PRIVATE ${PROJECT_SOURCE_DIR}/cli)
 target_compile_definitions(_pshield PRIVATE PSHIELD_VERSION_STRING="${PROJECT_VERSION}")
-target_link_libraries(_pshield PRIVATE pshield::models pshield::synth pshield::runtime pshield::verify pshield_warnings)
+target_link_libraries(_pshield PRIVATE pshield::models pshield::synth pshield::runtime pshield::verify pshield::floorplan
+                                       pshield_warnings)
 set(PSHIELD_PYTHON_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/pshield)
 set_target_properties(_pshield PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PSHIELD_PYTHON_PACKAGE_DIR})
 
-set(PSHIELD_PYTHON_SOURCES __init__.py _errors.py spaces.py env.py policy.py)
+set(PSHIELD_PYTHON_SOURCES __init__.py _errors.py _numpy.py spaces.py env.py policy.py)
 foreach(f ${PSHIELD_PYTHON_SOURCES})
   configure_file(pshield/${f} ${PSHIELD_PYTHON_PACKAGE_DIR}/${f} COPYONLY)
 endforeach()

@@ -12,7 +12,10 @@ action passes that same shield (docs/python.md).
 import os
 from dataclasses import dataclass, field
 
-import numpy as np
+from . import _numpy
+from ._numpy import LazyNumpy, is_integer
+
+np = LazyNumpy(globals())
 
 from . import _pshield
 from ._errors import ArgumentError, CertificateError, Error, LimitError, PolicyError, ScenarioError
@@ -82,6 +85,7 @@ class Shield:
 
     def __init__(self, scenario):
         self.scenario = _check_scenario(scenario)
+        _numpy.require()
 
     def filter(self, positions, actions, coins=None, on_grid=None):
         """phi_i for every agent: int64 array (n,), the action where it is
@@ -118,7 +122,7 @@ def certify(scenario, method="auto", initial="given", max_states=2**32, threads=
     for name, v, lo, hi in (("max_states", max_states, 1, 2**64 - 1), ("threads", threads, 1, 256),
                             ("performance_episodes", performance_episodes, 0, 1000),
                             ("performance_seed", performance_seed, 0, 2**64 - 1)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not lo <= v <= hi:
+        if not is_integer(v) or not lo <= v <= hi:
             raise ArgumentError(f"{name}: expected an integer in [{lo}, {hi}], got {v!r}")
     for name, v in (("method", method), ("initial", initial)):
         if not isinstance(v, str):

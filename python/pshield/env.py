@@ -9,7 +9,10 @@ function T. Nothing here can move an agent otherwise.
 
 from collections.abc import Mapping
 
-import numpy as np
+from . import _numpy
+from ._numpy import LazyNumpy, is_integer
+
+np = LazyNumpy(globals())
 
 from . import _pshield
 from ._errors import ArgumentError
@@ -36,7 +39,7 @@ def _check_scenario(scenario):
 def _as_action(name, a):
     if isinstance(a, (bool, np.bool_)):
         raise ArgumentError(f"actions[{name!r}]: expected an integer action, got a bool")
-    if isinstance(a, (int, np.integer)):
+    if is_integer(a):
         return int(a)
     if isinstance(a, np.ndarray) and a.shape == () and a.dtype.kind in "iu":
         return int(a)
@@ -72,9 +75,10 @@ class ParallelEnv:
 
     def __init__(self, scenario, max_steps=None, spaces="pshield"):
         self.scenario = _check_scenario(scenario)
+        _numpy.require()
         if max_steps is None:
             max_steps = scenario.max_steps
-        if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 1:
+        if not is_integer(max_steps) or max_steps < 1:
             raise ArgumentError(f"max_steps: expected a positive integer, got {max_steps!r}")
         if spaces not in ("pshield", "gymnasium"):
             raise ArgumentError(f"spaces: expected 'pshield' or 'gymnasium', got {spaces!r}")

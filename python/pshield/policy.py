@@ -2,7 +2,10 @@
 
 from collections.abc import Mapping
 
-import numpy as np
+from . import _numpy
+from ._numpy import LazyNumpy, is_integer
+
+np = LazyNumpy(globals())
 
 from . import _pshield
 from ._errors import ArgumentError
@@ -32,13 +35,14 @@ class Policy:
                  no_protocol=False, r_shield="paper", pretrain="auto", with_obstacles=False, policy_file=None,
                  threads=1):
         _check_scenario(scenario)
+        _numpy.require()
         if method not in METHODS:
             raise ArgumentError(f"method: {method!r} is not one of {', '.join(METHODS)}")
         for name, v in (("seed", seed), ("threads", threads)):
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0 or v >= 2**64:
+            if not is_integer(v) or v < 0 or v >= 2**64:
                 raise ArgumentError(f"{name}: expected a non-negative integer, got {v!r}")
         for name, v, lo in (("k_stat", k_stat, 1), ("k_dyna", k_dyna, 0)):
-            if v is not None and (isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not lo <= v <= 64):
+            if v is not None and (not is_integer(v) or not lo <= v <= 64):
                 raise ArgumentError(f"{name}: expected an integer in [{lo}, 64] or None, got {v!r}")
         for name, v in (("protocol", protocol), ("r_shield", r_shield), ("pretrain", pretrain)):
             if not isinstance(v, str):
@@ -67,7 +71,7 @@ class Policy:
         return self._core.pretrain_seconds
 
     def reset(self, seed):
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0 or seed >= 2**64:
+        if not is_integer(seed) or seed < 0 or seed >= 2**64:
             raise ArgumentError(f"seed: expected an integer in [0, 2^64), got {seed!r}")
         self._core.reset(int(seed))
 
@@ -104,7 +108,7 @@ class Policy:
         return self._core.act(observations, acting)
 
     def run_episode(self, seed=1, trace=False, threads=1):
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0 or seed >= 2**64:
+        if not is_integer(seed) or seed < 0 or seed >= 2**64:
             raise ArgumentError(f"seed: expected an integer in [0, 2^64), got {seed!r}")
         return self._core.run_episode(int(seed), bool(trace), int(threads))
 

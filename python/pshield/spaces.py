@@ -3,14 +3,16 @@ environment uses (``sample``, ``contains``, ``seed``, ``shape``, ``dtype``),
 drawing from runtime/rng.hpp's generator: the same seed, the same samples.
 No dependency on gymnasium."""
 
-import numpy as np
+from ._numpy import LazyNumpy, is_integer
+
+np = LazyNumpy(globals())
 
 from . import _pshield
 from ._errors import ArgumentError
 
 
 def _check_seed(seed):
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0 or seed >= 2**64:
+    if not is_integer(seed) or seed < 0 or seed >= 2**64:
         raise ArgumentError(f"seed: expected an integer in [0, 2^64), got {seed!r}")
     return int(seed)
 
@@ -36,7 +38,7 @@ class Discrete(Space):
     2 down, 3 left, 4 right, then the diagonals for 8-connected agents)."""
 
     def __init__(self, n, seed=None, start=0):
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        if not is_integer(n) or n < 1:
             raise ArgumentError(f"Discrete: n must be a positive integer, got {n!r}")
         self.n = int(n)
         self.start = int(start)
@@ -62,7 +64,7 @@ class Discrete(Space):
             if x.shape != () or x.dtype.kind not in "iu":
                 return False
             x = int(x)
-        if not isinstance(x, (int, np.integer)):
+        if not is_integer(x):
             return False
         return self.start <= int(x) < self.start + self.n
 
@@ -77,12 +79,12 @@ class Box(Space):
     """Integer arrays of a fixed shape with every entry in [low, high]
     (pshield's observations: int32)."""
 
-    def __init__(self, low, high, shape, dtype=np.int32, seed=None):
+    def __init__(self, low, high, shape, dtype=None, seed=None):
         self.low = int(low)
         self.high = int(high)
         if self.low > self.high:
             raise ArgumentError(f"Box: low {low} > high {high}")
-        super().__init__(tuple(int(s) for s in shape), dtype, seed)
+        super().__init__(tuple(int(s) for s in shape), np.int32 if dtype is None else dtype, seed)
 
     def sample(self):
         size = int(np.prod(self.shape)) if self.shape else 1

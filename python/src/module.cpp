@@ -22,6 +22,7 @@
 #include "controllers.hpp"
 #include "performance.hpp"
 #include "policy.hpp"
+#include "pshield/floorplan/floorplan.hpp"
 #include "pshield/models/error.hpp"
 #include "pshield/models/map_search.hpp"
 #include "pshield/models/scenario_io.hpp"
@@ -539,6 +540,7 @@ PYBIND11_MODULE(_pshield, m) {
   using namespace pshield;
   using namespace pshield::python;
   m.doc() = "The compiled part of pshield; use the pshield package (docs/python.md).";
+  enable_floorplan_maps();  // scenarios may name a floor plan as their map, as in the CLI
 
   py::register_exception_translator([](std::exception_ptr p) {
     try {

@@ -3,6 +3,7 @@ import copy
 import json
 import re
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -69,6 +70,11 @@ def test_missing_file_and_bad_arguments(tmp_path):
         assert isinstance(e.value, (TypeError, ValueError))
     with pytest.raises(pshield.ArgumentError):
         pshield.load_scenario(CORRIDOR, map_path=5)
+
+
+def test_floor_plan_maps_load_as_in_the_cli():
+    sc = pshield.load_scenario(example("examples/warehouse.json"))
+    assert sc.num_agents > 0 and sc.blocked.any()
 
 
 def test_parse_scenario_from_text():
@@ -232,3 +238,21 @@ def test_budget_is_a_limit_error():
     with pytest.raises(pshield.LimitError) as e:
         pshield.certify(sc, method="exhaustive", max_states=10, performance_episodes=0)
     assert e.value.id == "pshield.verify.E001"
+
+
+def test_import_without_numpy(source):
+    # import pshield, scenarios and certificates need no numpy; arrays say what is missing.
+    code = (
+        "import sys; sys.modules['numpy'] = None\n"
+        "import pshield\n"
+        f"sc = pshield.load_scenario({CORRIDOR!r})\n"
+        "print(sc.agents, pshield.certify(sc, performance_episodes=0)['verdict'])\n"
+        "try:\n"
+        "    pshield.ParallelEnv(sc)\n"
+        "except ImportError as e:\n"
+        "    print('ImportError', e)\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "['red', 'green'] certified" in r.stdout
+    assert "ImportError" in r.stdout and "python3-numpy" in r.stdout

@@ -313,3 +313,21 @@ def test_array_fast_path_matches_dicts():
         b.step_array(pb.act_array(b.observations_array(), acting))
         assert a.state().tolist() == b.state().tolist()
     assert b.agents == []
+
+
+def test_env_filters_a_head_on_move():
+    # a walks right along the top row, b comes up the right column: two
+    # apart on the row, both step into (4, 1). The shield stops both.
+    env = pshield.ParallelEnv(pshield.load_scenario(SEE))
+    env.reset(seed=0)
+    for actions in ({"a": 4, "b": 1}, {"a": 4, "b": 0}, {"a": 0, "b": 1}):
+        env.step(actions)
+    assert env.state().tolist() == [[3, 1], [5, 1]]
+    _, _, _, _, infos = env.step({"a": 4, "b": 3})
+    assert infos["a"]["intervened"] and infos["b"]["intervened"]
+    assert infos["a"]["action"] == 0 and infos["b"]["action"] == 0
+    assert infos["a"]["collisions"] == 0
+    assert env.state().tolist() == [[3, 1], [5, 1]]
+    # moving apart is applied as proposed
+    _, _, _, _, infos = env.step({"a": 3, "b": 0})
+    assert not infos["a"]["intervened"] and env.state().tolist() == [[2, 1], [5, 1]]

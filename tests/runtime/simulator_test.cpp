@@ -101,6 +101,58 @@ TEST(Simulator, InterventionsAreCountedAndTraced) {
 // shielded random agents never collide; at least 10^5 agent-steps in all.
 std::uint64_t g_agent_steps = 0;
 
+// shielded_step (the Python environment's step) with a controller's
+// proposals, asked as run_episode asks them, walks run_episode's trace.
+TEST(ShieldedStep, WalksRunEpisodesTrace) {
+  for (const char* name : {"exp1-narrow-corridor.json", "exp2-symmetric.json", "exp3-crowded-passage-vanish.json"}) {
+    const Shield shield(example(name));
+    const Scenario& sc = shield.scenario();
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+      RandomController random;
+      const Episode ep = run_episode(shield, random, {.seed = seed, .record_trace = true});
+      random.reset(sc, seed);
+      JointState s = initial_state(sc);
+      ObservationBuffer buf;
+      std::uint64_t interventions = 0;
+      for (const auto& recorded : ep.trace["steps"]) {
+        std::vector<Action> proposals(sc.agents().size(), Action::stay);
+        for (std::size_t i = 0; i < proposals.size(); ++i) {
+          if (agent_active(sc, s, i)) proposals[i] = random.propose(i, shield.observe(i, s, buf));
+        }
+        const ShieldedStep r = shielded_step(shield, s, proposals, buf);
+        for (std::size_t i = 0; i < proposals.size(); ++i) {
+          ASSERT_EQ(to_string(r.actions[i]), recorded["actions"][i].get<std::string>()) << name << " seed " << seed;
+          interventions += r.intervened[i];
+        }
+        s = r.world.next;
+      }
+      EXPECT_EQ(interventions, ep.result.interventions) << name << " seed " << seed;
+      for (std::size_t i = 0; i < s.positions.size(); ++i) {
+        const Coord c = sc.grid().coord(s.positions[i]);
+        EXPECT_EQ(ep.trace["final_positions"][i], nlohmann::ordered_json::array({c.x, c.y})) << name;
+      }
+    }
+  }
+}
+
+// The mutant: without the shield the same step lets two agents meet.
+TEST(ShieldedStep, FiltersAHeadOnMoveThatUnshieldedCollides) {
+  const Shield shield(load_scenario(
+      std::filesystem::path(PSHIELD_SOURCE_DIR) / "tests/data/good/two_agents_see_each_other.json", MapSearchPath{}));
+  const Scenario& sc = shield.scenario();
+  JointState s = initial_state(sc);
+  s.positions = {sc.grid().index({1, 1}), sc.grid().index({3, 1})};
+  const std::vector<Action> head_on = {Action::right, Action::left};
+  ObservationBuffer buf;
+  const ShieldedStep shielded = shielded_step(shield, s, head_on, buf);
+  EXPECT_EQ(shielded.actions, (std::vector<Action>{Action::stay, Action::stay}));
+  EXPECT_EQ(shielded.intervened, (std::vector<std::uint8_t>{1, 1}));
+  EXPECT_TRUE(shielded.world.conflicts.empty());
+  const ShieldedStep unshielded = shielded_step(shield, s, head_on, buf, /*shielded_controller=*/false);
+  EXPECT_EQ(unshielded.actions, head_on);
+  EXPECT_EQ(unshielded.world.conflicts.size(), 1u);
+}
+
 RC_GTEST_PROP(SimulatorProp, ShieldedAgentsNeverCollide, ()) {
   test::RandomLimits l;
   l.max_side = 8;
