@@ -134,7 +134,7 @@ set_tests_properties(cli.bad_corpus PROPERTIES TIMEOUT 900 ENVIRONMENT "PSHIELD_
 if(PSHIELD_BUILD_PYTHON)
   set(_python_env "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}" "PYTHONPATH=${CMAKE_BINARY_DIR}/python"
                   "PSHIELD_CLI=$<TARGET_FILE:pshield>" "PSHIELD_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "PYTHONDONTWRITEBYTECODE=1")
-  foreach(part api env)
+  foreach(part api env fuzz)
     add_test(NAME python.${part}
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${part}.py)
     set_tests_properties(python.${part} PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 600)

@@ -46,7 +46,9 @@ struct ArgumentError : std::invalid_argument {
   throw ArgumentError(what);
 }
 
-using IntArray = py::array_t<std::int64_t, py::array::c_style>;
+// forcecast: the dtype was checked to be an integer one (and a uint64 to fit)
+// before the cast, so the cast is exact.
+using IntArray = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
 
 // An integer numpy array (or anything np.asarray makes one of: lists, tuples)
 // with the expected shape; -1 in `shape` matches any length. Booleans,
@@ -83,7 +85,9 @@ IntArray int_array(const py::handle& obj, std::vector<py::ssize_t> shape, const 
         py::module_::import("numpy").attr("any")(py::module_::import("numpy").attr("greater")(a, py::int_(INT64_MAX)));
     if (big.cast<bool>()) bad(std::string(name) + ": a value is too large");
   }
-  return IntArray::ensure(a);
+  IntArray out = IntArray::ensure(a);
+  if (!out) throw py::error_already_set();
+  return out;
 }
 
 py::object json_to_python(const nlohmann::ordered_json& j) {
