@@ -54,7 +54,8 @@ class ParallelEnv:
     - ``possible_agents``: the agents' names, in scenario order; ``agents``:
       those still acting (an agent leaves once its task is done or the
       episode is truncated at ``max_steps``, the scenario's by default).
-    - ``reset(seed=None, options=None)`` -> ``(observations, infos)``.
+    - ``reset(seed=None, options=None)`` -> ``(observations, infos)`` (no
+      options are defined; a dict is accepted and ignored).
     - ``step(actions)`` with ``actions`` a dict {agent name: int action} for
       exactly the agents in ``agents`` -> ``(observations, rewards,
       terminations, truncations, infos)``, dicts keyed by the agents that were
@@ -113,6 +114,10 @@ class ParallelEnv:
         return self._action_spaces[self._agent_index(agent)]
 
     @property
+    def unwrapped(self):
+        return self
+
+    @property
     def num_agents(self):
         return len(self.agents)
 
@@ -121,10 +126,10 @@ class ParallelEnv:
         return len(self.possible_agents)
 
     def reset(self, seed=None, options=None):
+        # No options are defined; a dict of others is accepted and ignored, as
+        # PettingZoo's API test passes one.
         if options is not None and not isinstance(options, Mapping):
             raise ArgumentError(f"options: expected a dict or None, got {type(options).__name__}")
-        if options:
-            raise ArgumentError(f"options: unknown keys {sorted(map(str, options))} (none are defined)")
         if seed is not None:
             seed = _spaces._check_seed(seed)
             for i in range(self.num_agents_total):

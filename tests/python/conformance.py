@@ -19,6 +19,8 @@ def check_parallel_env(env, seed=0, max_steps=10_000, act=None):
     checks the API. Returns the trace: a list of (actions, rewards) per step."""
     assert isinstance(env.possible_agents, list) and env.possible_agents, "possible_agents is not a non-empty list"
     assert len(set(env.possible_agents)) == len(env.possible_agents), "possible_agents has duplicates"
+    assert env.unwrapped is env, "unwrapped is not the environment itself"
+    env.reset(seed=seed, options={"options": 1})  # any options dict is accepted
     observations, infos = env.reset(seed=seed)
     assert isinstance(infos, dict), "reset: infos is not a dict"
     assert env.agents == env.possible_agents, "reset: agents != possible_agents"
@@ -27,6 +29,8 @@ def check_parallel_env(env, seed=0, max_steps=10_000, act=None):
     for a in env.possible_agents:
         space = env.action_space(a)
         assert hasattr(space, "sample") and hasattr(space, "contains"), f"action space of {a} lacks sample/contains"
+        assert env.action_space(a) is space, f"action_space({a!r}) is a new object each call (seeding would not stick)"
+        assert env.observation_space(a) is env.observation_space(a), f"observation_space({a!r}) is a new object"
     gone = set()
     trace = []
     steps = 0

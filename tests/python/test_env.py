@@ -69,6 +69,18 @@ class IntTerminations(pshield.ParallelEnv):
         return o, r, {a: int(v) for a, v in te.items()}, tr, i
 
 
+class FreshSpaces(pshield.ParallelEnv):
+    def action_space(self, agent):
+        return pshield.Discrete(self.scenario.num_actions[self.possible_agents.index(agent)])
+
+
+class RefusesOptions(pshield.ParallelEnv):
+    def reset(self, seed=None, options=None):
+        if options:
+            raise ValueError("no options")
+        return super().reset(seed=seed)
+
+
 class ReordersAgents(pshield.ParallelEnv):
     def step(self, actions):
         out = super().step(actions)
@@ -77,12 +89,13 @@ class ReordersAgents(pshield.ParallelEnv):
 
 
 @pytest.mark.parametrize("mutant", [KeepsFinished, DropsAReward, FloatObservations, NoInterventionInfo,
-                                    IntTerminations, ReordersAgents])
+                                    IntTerminations, ReordersAgents, FreshSpaces, RefusesOptions])
 def test_checker_catches_mutants(mutant):
     env = mutant(pshield.load_scenario(CORRIDOR), max_steps=200)
-    with pytest.raises(AssertionError):
+    with pytest.raises((AssertionError, ValueError)) as e:
         greedy = pshield.policy("greedy", env.scenario)
         check_parallel_env(env, seed=1, act=lambda e, obs: greedy.act({a: obs[a] for a in e.agents}))
+    assert e.type is AssertionError or mutant is RefusesOptions
 
 
 def test_agents_shrink_and_step_after_the_end_fails():
@@ -200,7 +213,7 @@ def test_bad_actions_raise():
         env.action_space("blue")
     with pytest.raises(pshield.ArgumentError):
         env.observation_space(0)
-    for kwargs in ({"seed": -1}, {"seed": 1.5}, {"seed": "1"}, {"options": 3}, {"options": {"x": 1}}):
+    for kwargs in ({"seed": -1}, {"seed": 1.5}, {"seed": "1"}, {"options": 3}, {"options": [1]}):
         with pytest.raises(pshield.ArgumentError):
             env.reset(**kwargs)
     for kwargs in ({"max_steps": 0}, {"max_steps": "10"}, {"spaces": "gym"}):
