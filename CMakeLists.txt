@@ -12,6 +12,11 @@ option(PSHIELD_WERROR "Treat warnings as errors" OFF)
 option(PSHIELD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PSHIELD_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(PSHIELD_BUILD_PYTHON "Build the Python module (import pshield; pybind11)" ON)
+if(PSHIELD_SANITIZE AND PSHIELD_BUILD_PYTHON)
+  # An AddressSanitizer extension cannot be loaded into an uninstrumented python.
+  message(STATUS "PSHIELD_SANITIZE: the Python module is not built (PSHIELD_BUILD_PYTHON is off)")
+  set(PSHIELD_BUILD_PYTHON OFF)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(PshieldWarnings)

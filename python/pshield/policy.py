@@ -110,6 +110,8 @@ class Policy:
     def run_episode(self, seed=1, trace=False, threads=1):
         if not is_integer(seed) or seed < 0 or seed >= 2**64:
             raise ArgumentError(f"seed: expected an integer in [0, 2^64), got {seed!r}")
+        if not is_integer(threads) or not 1 <= threads <= 256:
+            raise ArgumentError(f"threads: expected an integer in [1, 256], got {threads!r}")
         return self._core.run_episode(int(seed), bool(trace), int(threads))
 
     def __repr__(self):

@@ -285,6 +285,11 @@ def test_policy_rejects_bad_input():
         pshield.policy("ours", sc, policy_file=CORRIDOR)
     assert e.value.id.startswith("pshield.policy.")
     pol = pshield.policy("greedy", sc)
+    for kwargs in ({"seed": "1"}, {"seed": -2}, {"threads": 0}, {"threads": "2"}):
+        with pytest.raises(pshield.ArgumentError):
+            pol.run_episode(**kwargs)
+    with pytest.raises(pshield.ArgumentError):
+        pol.reset(None)
     env = pshield.ParallelEnv(sc)
     obs, _ = env.reset()
     for bad in ({"blue": obs["red"]}, {"red": obs["red"][:3]}, {"red": obs["red"].astype(float)}, [obs["red"]],
