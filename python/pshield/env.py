@@ -153,15 +153,7 @@ class ParallelEnv:
             raise ArgumentError(f"actions: expected a dict {{agent: action}}, got {type(actions).__name__}")
         if not self.agents:
             raise ArgumentError("step(): every agent has finished or the episode was truncated; call reset()")
-        arr = np.zeros(self.num_agents_total, np.int64)
-        live = self._live_mask
-        for name, a in actions.items():
-            i = self._index.get(name) if isinstance(name, str) else None
-            if i is None:
-                raise ArgumentError(f"actions: {name!r} is not an agent of this scenario")
-            if not live[i]:
-                raise ArgumentError(f"actions: agent {name!r} is no longer acting (it finished or was truncated)")
-            arr[i] = _as_action(name, a)
+        arr = self._actions_array(actions)
         if len(actions) != len(self.agents):
             missing = [a for a in self.agents if a not in actions]
             raise ArgumentError(f"actions: no action for {missing[:5]}{' ...' if len(missing) > 5 else ''}")
@@ -214,6 +206,37 @@ class ParallelEnv:
         return self._core.t
 
     # -- internals -------------------------------------------------------
+    def _actions_array(self, actions):
+        # The dict converted once: names to indices, values to one int array
+        # (checked in C++ against each agent's actions); the per-entry loop
+        # below runs only to name what is wrong.
+        index = self._index
+        values = list(actions.values())
+        try:
+            idx = [index[name] for name in actions]
+            vals = np.asarray(values)
+            ok = (vals.dtype.kind in "iu" and vals.shape == (len(idx),)
+                  and not any(isinstance(v, (bool, np.bool_)) for v in values)
+                  and bool(self._live_mask[idx].all()))
+        except (KeyError, TypeError, ValueError, OverflowError):
+            ok = False
+        arr = np.zeros(self.num_agents_total, np.int64)
+        if ok:
+            arr[idx] = vals
+            return arr
+        live = self._live_mask
+        for name, a in actions.items():
+            i = self._index.get(name) if isinstance(name, str) else None
+            if i is None:
+                raise ArgumentError(f"actions: {name!r} is not an agent of this scenario")
+            if not live[i]:
+                raise ArgumentError(f"actions: agent {name!r} is no longer acting (it finished or was truncated)")
+            try:
+                arr[i] = _as_action(name, a)
+            except OverflowError:
+                raise ArgumentError(f"actions[{name!r}]: {a!r} is out of range") from None
+        return arr
+
     def _agent_index(self, agent):
         i = self._index.get(agent) if isinstance(agent, str) else None
         if i is None:

@@ -251,11 +251,19 @@ py::array_t<bool> bool_array(const std::vector<std::uint8_t>& v) {
 // observations. Every step goes through shielded_step.
 class EnvCore {
  public:
-  explicit EnvCore(PyScenario& s) : sc_(s.sc), shield_(s.get_shield()), layout_(layout_of(*sc_)) { reset(); }
+  explicit EnvCore(PyScenario& s)
+      : sc_(s.sc),
+        shield_(s.get_shield()),
+        layout_(layout_of(*sc_)),
+        bufs_(sc_->agents().size()),
+        obs_(sc_->agents().size()) {
+    reset();
+  }
 
   void reset() {
     s_ = initial_state(*sc_);
     t_ = 0;
+    observe_all();
   }
 
   [[nodiscard]] py::array_t<std::int32_t> observations() {
@@ -268,7 +276,7 @@ class EnvCore {
       const auto r = static_cast<py::ssize_t>(i);
       v(r, 4) = s_.on_grid[i] == 0 || agent_done(*sc_, s_, i) ? 1 : 0;
       if (s_.on_grid[i] == 0) continue;
-      const Observation o = shield_->observe(i, s_, buf_);
+      const Observation& o = obs_[i];
       const Coord self = g.coord(o.self);
       v(r, 0) = static_cast<std::int32_t>(self.x);
       v(r, 1) = static_cast<std::int32_t>(self.y);
@@ -306,7 +314,7 @@ class EnvCore {
     std::vector<std::uint8_t> live(sc_->agents().size());
     for (std::size_t i = 0; i < live.size(); ++i) live[i] = agent_active(*sc_, s_, i) ? 1 : 0;
     const std::vector<Action> p = actions_from(*sc_, proposals, &live);
-    ShieldedStep r = shielded_step(*shield_, s_, p, buf_);
+    ShieldedStep r = shielded_step(*shield_, s_, p, obs_);
     const std::size_t n = p.size();
     std::vector<std::int64_t> applied(n);
     std::vector<std::int64_t> collisions(n, 0);
@@ -318,6 +326,7 @@ class EnvCore {
     }
     s_ = std::move(r.world.next);
     ++t_;
+    observe_all();
     for (std::size_t i = 0; i < n; ++i) done[i] = s_.on_grid[i] == 0 || agent_done(*sc_, s_, i) ? 1 : 0;
     return py::make_tuple(vector_array(applied), vector_array(r.world.rewards), vector_array(collisions),
                           bool_array(r.intervened), bool_array(done), bool_array(r.active));
@@ -330,11 +339,22 @@ class EnvCore {
 
  private:
   std::shared_ptr<const Scenario> sc_;
+  // o_i(s) of every agent on the grid, made once per state: the rows handed
+  // to the policy and what the shield judges the next proposals on.
+  void observe_all() {
+    for (std::size_t i = 0; i < obs_.size(); ++i) {
+      obs_[i] = Observation{};
+      obs_[i].agent = static_cast<std::uint32_t>(i);
+      if (s_.on_grid[i] != 0) obs_[i] = shield_->observe(i, s_, bufs_[i]);
+    }
+  }
+
   std::shared_ptr<const Shield> shield_;
   Layout layout_;
   JointState s_;
   int t_ = 0;
-  ObservationBuffer buf_;
+  std::vector<ObservationBuffer> bufs_;  // per agent: the storage obs_ views
+  std::vector<Observation> obs_;
 };
 
 constexpr std::array<const char*, 7> kMethods = {"ours", "mis", "dynaq", "dmps", "iql", "greedy", "random"};

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <stdexcept>
 #include <thread>
 
 namespace pshield {
@@ -81,8 +82,11 @@ Action deployed_action(const Shield& shield, const Observation& o, Action propos
   return shielded_controller && shield.scenario().agents()[o.agent].shielded ? shield.filter(o, proposal) : proposal;
 }
 
-ShieldedStep shielded_step(const Shield& shield, const JointState& s, std::span<const Action> proposals,
-                           ObservationBuffer& buf, bool shielded_controller) {
+namespace {
+
+template <typename Observe>
+ShieldedStep shielded_step_with(const Shield& shield, const JointState& s, std::span<const Action> proposals,
+                                bool shielded_controller, Observe&& observe) {
   const Scenario& sc = shield.scenario();
   const std::size_t n = sc.agents().size();
   ShieldedStep out;
@@ -92,12 +96,27 @@ ShieldedStep shielded_step(const Shield& shield, const JointState& s, std::span<
   for (std::size_t i = 0; i < n; ++i) {
     if (!agent_active(sc, s, i)) continue;
     out.active[i] = 1;
-    const Observation o = shield.observe(i, s, buf);
-    out.actions[i] = deployed_action(shield, o, proposals[i], shielded_controller);
+    out.actions[i] = deployed_action(shield, observe(i), proposals[i], shielded_controller);
     out.intervened[i] = out.actions[i] != proposals[i] ? 1 : 0;
   }
   out.world = step(sc, s, out.actions);
   return out;
+}
+
+}  // namespace
+
+ShieldedStep shielded_step(const Shield& shield, const JointState& s, std::span<const Action> proposals,
+                           ObservationBuffer& buf, bool shielded_controller) {
+  return shielded_step_with(shield, s, proposals, shielded_controller,
+                            [&](std::size_t i) { return shield.observe(i, s, buf); });
+}
+
+ShieldedStep shielded_step(const Shield& shield, const JointState& s, std::span<const Action> proposals,
+                           std::span<const Observation> observations, bool shielded_controller) {
+  return shielded_step_with(shield, s, proposals, shielded_controller, [&](std::size_t i) {
+    if (observations[i].agent != i) throw std::logic_error("shielded_step: an observation of another agent");
+    return observations[i];
+  });
 }
 
 Episode run_episode(const Shield& shield, Controller& controller, const EpisodeOptions& options) {

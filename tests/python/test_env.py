@@ -201,7 +201,9 @@ def test_bad_actions_raise():
     env.reset()
     for bad in ({"red": 0}, {"red": 0, "green": 0, "blue": 0}, {"red": 9, "green": 0}, {"red": -1, "green": 0},
                 {"red": 5, "green": 0}, {"red": 1.0, "green": 0}, {"red": "up", "green": 0},
-                {"red": True, "green": 0}, {"red": None, "green": 0}, {3: 0, "green": 0}, [0, 0], None):
+                {"red": True, "green": 0}, {"red": None, "green": 0}, {3: 0, "green": 0}, [0, 0], None,
+                {"red": np.True_, "green": 0}, {"red": 2**70, "green": 0}, {"red": np.uint64(2**63), "green": 0},
+                {"red": np.array([1]), "green": 0}, {"red": [1], "green": 0}, {"red": np.int8(9), "green": 0}):
         with pytest.raises(pshield.ArgumentError):
             env.step(bad)
     assert env.t == 0  # nothing was applied

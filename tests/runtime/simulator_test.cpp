@@ -120,6 +120,16 @@ TEST(ShieldedStep, WalksRunEpisodesTrace) {
           if (agent_active(sc, s, i)) proposals[i] = random.propose(i, shield.observe(i, s, buf));
         }
         const ShieldedStep r = shielded_step(shield, s, proposals, buf);
+        // The same with the observations made beforehand (the Python environment's way).
+        std::vector<ObservationBuffer> bufs(proposals.size());
+        std::vector<Observation> observations(proposals.size());
+        for (std::size_t i = 0; i < proposals.size(); ++i) {
+          observations[i].agent = static_cast<std::uint32_t>(i);
+          if (s.on_grid[i] != 0) observations[i] = shield.observe(i, s, bufs[i]);
+        }
+        const ShieldedStep kept = shielded_step(shield, s, proposals, observations);
+        ASSERT_EQ(kept.actions, r.actions);
+        ASSERT_EQ(kept.world.next, r.world.next);
         for (std::size_t i = 0; i < proposals.size(); ++i) {
           ASSERT_EQ(to_string(r.actions[i]), recorded["actions"][i].get<std::string>()) << name << " seed " << seed;
           interventions += r.intervened[i];
@@ -151,6 +161,10 @@ TEST(ShieldedStep, FiltersAHeadOnMoveThatUnshieldedCollides) {
   const ShieldedStep unshielded = shielded_step(shield, s, head_on, buf, /*shielded_controller=*/false);
   EXPECT_EQ(unshielded.actions, head_on);
   EXPECT_EQ(unshielded.world.conflicts.size(), 1u);
+  // Observations handed in must be each agent's own.
+  std::vector<ObservationBuffer> bufs(2);
+  const std::vector<Observation> swapped = {shield.observe(1, s, bufs[1]), shield.observe(0, s, bufs[0])};
+  EXPECT_THROW((void)shielded_step(shield, s, head_on, swapped), std::logic_error);
 }
 
 RC_GTEST_PROP(SimulatorProp, ShieldedAgentsNeverCollide, ()) {

@@ -94,6 +94,12 @@ struct ShieldedStep {
 };
 [[nodiscard]] ShieldedStep shielded_step(const Shield& shield, const JointState& s, std::span<const Action> proposals,
                                          ObservationBuffer& buf, bool shielded_controller = true);
+// The same step with the observations o_i(s) the caller already made with
+// shield.observe (the Python environment keeps them, as it hands them to the
+// policy): observations[i] must be o_i(s) for every active agent i; other
+// entries are not read.
+[[nodiscard]] ShieldedStep shielded_step(const Shield& shield, const JointState& s, std::span<const Action> proposals,
+                                         std::span<const Observation> observations, bool shielded_controller = true);
 
 struct EpisodeResult {
   double total_return = 0;
