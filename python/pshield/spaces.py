@@ -1,6 +1,6 @@
 """Small Discrete and Box spaces with the gymnasium interface that pshield's
 environment uses (``sample``, ``contains``, ``seed``, ``shape``, ``dtype``),
-drawing from runtime/rng.hpp's generator: the same seed, the same samples.
+drawing from models/rng.hpp's generator: the same seed, the same samples.
 No dependency on gymnasium."""
 
 from ._numpy import LazyNumpy, is_integer

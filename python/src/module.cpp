@@ -25,8 +25,8 @@
 #include "pshield/floorplan/floorplan.hpp"
 #include "pshield/models/error.hpp"
 #include "pshield/models/map_search.hpp"
+#include "pshield/models/rng.hpp"
 #include "pshield/models/scenario_io.hpp"
-#include "pshield/runtime/rng.hpp"
 #include "pshield/runtime/simulator.hpp"
 #include "pshield/verify/certificate.hpp"
 
@@ -746,7 +746,7 @@ PYBIND11_MODULE(_pshield, m) {
   m.def("_certify", &certify_py);
   m.def("_check_certificate", &check_certificate_py);
 
-  py::class_<Rng>(m, "Rng", "runtime/rng.hpp's xoshiro256** generator: the same seed, the same draws.")
+  py::class_<Rng>(m, "Rng", "models/rng.hpp's xoshiro256** generator: the same seed, the same draws.")
       .def(py::init<std::uint64_t>(), py::arg("seed"))
       .def("below",
            [](Rng& r, std::uint64_t n) {
