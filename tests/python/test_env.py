@@ -93,15 +93,15 @@ class ReordersAgents(pshield.ParallelEnv):
 def test_checker_catches_mutants(mutant):
     env = mutant(pshield.load_scenario(CORRIDOR), max_steps=200)
     with pytest.raises((AssertionError, ValueError)) as e:
-        greedy = pshield.policy("greedy", env.scenario)
-        check_parallel_env(env, seed=1, act=lambda e, obs: greedy.act({a: obs[a] for a in e.agents}))
+        ours = pshield.policy("ours", env.scenario, seed=1)
+        check_parallel_env(env, seed=1, act=lambda e, obs: ours.act({a: obs[a] for a in e.agents}))
     assert e.type is AssertionError or mutant is RefusesOptions
 
 
 def test_agents_shrink_and_step_after_the_end_fails():
     sc = pshield.load_scenario(CORRIDOR)
     env = pshield.ParallelEnv(sc)
-    pol = pshield.policy("greedy", sc, seed=1)
+    pol = pshield.policy("ours", sc, seed=1)
     obs, _ = env.reset(seed=1)
     sizes = [len(env.agents)]
     while env.agents:
@@ -228,7 +228,7 @@ def test_bad_actions_raise():
 def test_finished_agent_cannot_act():
     sc = pshield.load_scenario(CORRIDOR)
     env = pshield.ParallelEnv(sc)
-    pol = pshield.policy("greedy", sc, seed=1)
+    pol = pshield.policy("ours", sc, seed=1)
     obs, _ = env.reset(seed=1)
     while len(env.agents) == 2:
         obs, *_ = env.step(pol.act(obs))
