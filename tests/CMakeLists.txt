@@ -56,8 +56,14 @@ pshield_test_binary(pshield_verify_tests pshield::verify
   verify/winning_graph_test.cpp)
 pshield_test_binary(pshield_render_tests pshield::render
   render/render_test.cpp)
+# The CLI's header-only helpers (its number formatter).
+pshield_test_binary(pshield_cli_tests nlohmann_json::nlohmann_json
+  cli/format_test.cpp)
+target_include_directories(pshield_cli_tests PRIVATE ${PROJECT_SOURCE_DIR}/cli)
+target_compile_features(pshield_cli_tests PRIVATE cxx_std_20)
 
-foreach(binary pshield_models_tests pshield_synth_tests pshield_verify_tests pshield_render_tests pshield_floorplan_tests)
+foreach(binary pshield_models_tests pshield_synth_tests pshield_verify_tests pshield_render_tests pshield_floorplan_tests
+               pshield_cli_tests)
   gtest_discover_tests(${binary} PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}"
                        DISCOVERY_TIMEOUT 60)
 endforeach()
@@ -70,6 +76,18 @@ add_test(NAME cli.end_to_end
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.end_to_end PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}")
 
+# The README's commands in order, as a new user runs them: a walkthrough of
+# the Release tool (minutes of training and sweeps). The sanitizer build
+# runs every other test, whose commands cover the same code paths, but not
+# this one: under AddressSanitizer it alone would take most of CI's time.
+if(NOT PSHIELD_SANITIZE)
+  add_test(NAME docs.readme
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_test.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(docs.readme PROPERTIES TIMEOUT 1800)
+endif()
+add_test(NAME cli.install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/install_test.sh ${CMAKE_BINARY_DIR})
+add_test(NAME cli.version COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/version_test.sh $<TARGET_FILE:pshield>
+                                  ${PROJECT_SOURCE_DIR})
 add_test(NAME docs.tutorial
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/tutorial_test.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs.tutorial PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}")
