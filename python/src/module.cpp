@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "controllers.hpp"
+#include "format.hpp"
 #include "performance.hpp"
 #include "policy.hpp"
 #include "pshield/floorplan/floorplan.hpp"
@@ -533,6 +534,7 @@ py::object certify_py(PyScenario& s, const std::string& method, const std::strin
       cert["performance"] =
           cli::performance_evidence(shield, {.episodes = performance_episodes, .seed = performance_seed});
     }
+    cli::tidy_numbers(cert);  // as certify writes it
   }
   return json_to_python(cert);
 }
