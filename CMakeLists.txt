@@ -11,6 +11,12 @@ option(PSHIELD_BUILD_BENCH "Build the benchmarks" ON)
 option(PSHIELD_WERROR "Treat warnings as errors" OFF)
 option(PSHIELD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PSHIELD_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(PSHIELD_BUILD_PYTHON "Build the Python module (import pshield; pybind11)" ON)
+if(PSHIELD_SANITIZE AND PSHIELD_BUILD_PYTHON)
+  # An AddressSanitizer extension cannot be loaded into an uninstrumented python.
+  message(STATUS "PSHIELD_SANITIZE: the Python module is not built (PSHIELD_BUILD_PYTHON is off)")
+  set(PSHIELD_BUILD_PYTHON OFF)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)
@@ -24,6 +30,9 @@ add_subdirectory(verify)
 add_subdirectory(render)
 add_subdirectory(floorplan)
 add_subdirectory(cli)
+if(PSHIELD_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # cmake --install: the binary, its man page and bash completion (cli/), and
 # under share/pshield the formats' JSON Schemas, the examples and the maps
