@@ -634,12 +634,6 @@ PretrainedFleet pretrain_with_walls(const Scenario& sc) {
   return pretrain_fleet(sc, PretrainMethod::exact, s);
 }
 
-OursSettings ours_at(const Scenario& sc) {
-  OursSettings os;
-  os.stat.horizon = sc.horizons().stat;
-  os.dyna.horizon = sc.horizons().dyna;
-  return os;
-}
 }  // namespace
 
 // 30 agents of the benchmark's random-32-32-10 scenario, seed 1: two agents
@@ -651,7 +645,7 @@ OursSettings ours_at(const Scenario& sc) {
 TEST(Coordination, AHeldNeighboursOldHeadingGoesStale) {
   const Scenario sc = random32(30);
   const PretrainedFleet fleet = pretrain_with_walls(sc);
-  OursSettings os = ours_at(sc);
+  OursSettings os = at_horizons(sc);
   const EpisodeResult fresh = run_ours(sc, fleet, os, 1);
   EXPECT_TRUE(fresh.steps.has_value()) << "success " << fresh.success_share();
   EXPECT_EQ(fresh.collisions, 0u);
@@ -668,7 +662,7 @@ TEST(Coordination, AHeldNeighboursOldHeadingGoesStale) {
 TEST(Coordination, AParkedAgentSeenOnceStaysAnObstacle) {
   const Scenario sc = random32(30);
   const PretrainedFleet fleet = pretrain_with_walls(sc);
-  OursSettings os = ours_at(sc);
+  OursSettings os = at_horizons(sc);
   const EpisodeResult remembered = run_ours(sc, fleet, os, 3);
   EXPECT_TRUE(remembered.steps.has_value()) << "success " << remembered.success_share();
   os.remember_parked = false;  // the negative control
