@@ -106,16 +106,16 @@ std::string fleet_report(const Csv& csv, const std::string& file, const std::str
     const double p = static_cast<double>(g.arrived) / static_cast<double>(g.agents);
     const Interval w = wilson(p, g.agents);
     const double mean_sum = g.sum_of_steps / static_cast<double>(g.episodes);
-    const std::string& lb = sosp[key.first];
-    std::string ratio = "-";
-    if (!lb.empty() && lb != "0") ratio = fixed(mean_sum / parse_real("sum_of_shortest_paths", lb, 0, 1e18), 2);
+    // The lower bound, read once: empty when some goal is unreachable.
+    const std::string& text = sosp[key.first];
+    const auto lb =
+        text.empty() ? 0 : static_cast<std::uint64_t>(parse_integer("sum_of_shortest_paths", text, 0, 1LL << 62));
+    const std::string ratio = lb > 0 ? fixed(mean_sum / static_cast<double>(lb), 2) : std::string("-");
     md += "| " + key.first + " | " + key.second + " | " + fixed(p, 3) + " [" + fixed(w.low, 3) + ", " +
           fixed(w.high, 3) + "] | " + std::to_string(g.finished) + "/" + std::to_string(g.episodes) + " | " +
           (g.finished > 0 ? fixed(g.makespan / static_cast<double>(g.finished), 1) : std::string("inf")) + " | " +
-          fixed(mean_sum, 0) + " (" +
-          (lb.empty() ? std::string("-")
-                      : grouped(static_cast<std::uint64_t>(parse_integer("sum_of_shortest_paths", lb, 0, 1LL << 62)))) +
-          ") | " + ratio + " | " + grouped(g.collisions) + " | " + grouped(g.activations) + " | " +
+          fixed(mean_sum, 0) + " (" + (text.empty() ? std::string("-") : grouped(lb)) + ") | " + ratio + " | " +
+          grouped(g.collisions) + " | " + grouped(g.activations) + " | " +
           seconds(g.t_dep / static_cast<double>(g.episodes)) + " |\n";
   }
   return md;
