@@ -5,6 +5,7 @@
 #include <limits>
 #include <optional>
 #include <tuple>
+#include <unordered_map>
 #include <vector>
 
 namespace pshield {
@@ -34,6 +35,25 @@ class Model {
         settings_(settings) {
     if (settings.drift_targets) {
       for (const Mover& mv : movers) fields_.push_back(drift_field(mv, settings.horizon + 6));
+    }
+    if (settings.infer_intent) {
+      std::vector<Cell> cells;
+      for (const Neighbour& n : o.neighbours) cells.push_back(n.cell);
+      std::vector<Neighbour> buf;
+      for (std::size_t k = 0; k < movers.size(); ++k) {
+        intents_.push_back(intent(movers[k], settings.horizon + 6));
+        Intent& in = intents_.back();
+        if (!settings.intent_from_standing || movers[k].standing == 0 || !in.valid()) continue;
+        // Seen standing: the moves its shield allows now are not where it goes.
+        const Cell from = cells[movers[k].neighbour];
+        const MotionModel& motion = sc_.agents()[o.neighbours[movers[k].neighbour].agent].motion;
+        const Observation seen = mover_view(k, o.self, cells, true, buf);
+        std::vector<Cell> free;
+        for (const Intent::Option& op : in.options(g_, motion, from, movers[k].heading)) {
+          if (shield_.is_safe(seen, op.move)) free.push_back(op.to);
+        }
+        for (const Cell to : free) in.drop(g_, motion, from, to);
+      }
     }
   }
 
@@ -70,23 +90,7 @@ class Model {
     const AgentSpec& spec = sc_.agents()[j];
     const Coord p = g_.coord(from);
     const bool sees_agent = spec.motion.distance(p, g_.coord(self)) <= spec.sensing_range;
-    // j's observation: the agent and the other neighbours within j's range.
-    auto observe = [&](bool with_agent) {
-      buf.clear();
-      if (with_agent && sees_agent) {
-        Neighbour me{};
-        me.agent = o_.agent;
-        me.cell = self;
-        buf.push_back(me);
-      }
-      for (std::size_t n = 0; n < o_.neighbours.size(); ++n) {
-        if (n == mv.neighbour || spec.motion.distance(p, g_.coord(cells[n])) > spec.sensing_range) continue;
-        Neighbour nb = o_.neighbours[n];
-        nb.cell = cells[n];
-        buf.push_back(nb);
-      }
-      return Observation{static_cast<std::uint32_t>(j), from, buf, o_.coin_believed};
-    };
+    auto observe = [&](bool with_agent) { return mover_view(k, self, cells, with_agent, buf); };
     // Whether the agent's cell alone makes j's shield refuse the move (even
     // if others hold it too: two agents flanking a cell each hold it).
     auto agent_alone_refuses = [&](Action b) {
@@ -102,6 +106,28 @@ class Model {
       const Coord q = g_.coord(c);
       return Coord{q.x - p.x, q.y - p.y};
     };
+    auto held_up = [&](Action b) {
+      const bool any =
+          settings_.blocked_by_any || (settings_.blocked_by_any_after > 0 && mv.held >= settings_.blocked_by_any_after);
+      if (!any) return shield_.is_safe(observe(false), b);
+      return agent_alone_refuses(b);
+    };
+    if (!intents_.empty() && intents_[k].valid()) {
+      // Towards its possible destinations: the moves that stay on a shortest
+      // path to most of them, in that order; it takes the first its shield
+      // allows among those that serve at least half as many as the best,
+      // and otherwise stays, held up by the agent when the agent holds its
+      // best move.
+      const std::vector<Intent::Option>& options = intents_[k].options(g_, spec.motion, from, heading);
+      if (options.empty()) return {from, false, heading};  // at the only destination left
+      const std::size_t best = options.front().destinations;
+      for (const Intent::Option& op : options) {
+        if (static_cast<double>(op.destinations) < settings_.intent_share * static_cast<double>(best)) break;
+        if (shield_.is_safe(observe(true), op.move)) return {op.to, false, dir_to(op.to)};
+      }
+      const Intent::Option& first = options.front();
+      return {from, held_up(first.move), dir_to(first.to)};
+    }
     if (!fields_.empty()) {
       // Down the drift field: the move that brings it closest to its far
       // cell (ties to the one nearest its heading), when its shield allows
@@ -156,10 +182,32 @@ class Model {
     }
     if (!move) return {from, false, heading};
     if (shield_.is_safe(observe(true), *move)) return {g_.index(t), false, dir};
-    const bool any =
-        settings_.blocked_by_any || (settings_.blocked_by_any_after > 0 && mv.held >= settings_.blocked_by_any_after);
-    if (!any) return {from, shield_.is_safe(observe(false), *move), dir};
-    return {from, agent_alone_refuses(*move), dir};
+    return {from, held_up(*move), dir};
+  }
+
+  // Mover k's observation with the agent on `self` (when it sees it and
+  // with_agent) and the other neighbours on `cells`, within its range.
+  [[nodiscard]] Observation mover_view(std::size_t k, Cell self, std::span<const Cell> cells, bool with_agent,
+                                       std::vector<Neighbour>& buf) const {
+    const Mover& mv = movers_[k];
+    const Cell from = cells[mv.neighbour];
+    const std::size_t j = o_.neighbours[mv.neighbour].agent;
+    const AgentSpec& spec = sc_.agents()[j];
+    const Coord p = g_.coord(from);
+    buf.clear();
+    if (with_agent && spec.motion.distance(p, g_.coord(self)) <= spec.sensing_range) {
+      Neighbour me{};
+      me.agent = o_.agent;
+      me.cell = self;
+      buf.push_back(me);
+    }
+    for (std::size_t n = 0; n < o_.neighbours.size(); ++n) {
+      if (n == mv.neighbour || spec.motion.distance(p, g_.coord(cells[n])) > spec.sensing_range) continue;
+      Neighbour nb = o_.neighbours[n];
+      nb.cell = cells[n];
+      buf.push_back(nb);
+    }
+    return Observation{static_cast<std::uint32_t>(j), from, buf, o_.coin_believed};
   }
 
   [[nodiscard]] std::size_t mover_count() const noexcept { return movers_.size(); }
@@ -170,6 +218,128 @@ class Model {
   [[nodiscard]] Coord mover_heading(std::size_t k) const noexcept { return movers_[k].heading; }
 
  private:
+  // A mover's possible destinations, read from its trail (infer_intent):
+  // inside a square window around it, the free cells g with
+  //   d(t_0, g) = (moves from t_0 to the mover's cell) + d(mover, g)
+  // for the first trail cell t_0 from which the rest of the trail is a
+  // shortest path (d: shortest-path distance inside the window under the
+  // mover's motion model). Distances from a cell are computed once.
+  class Intent {
+   public:
+    struct Option {
+      std::size_t destinations;  // how many destinations the move stays on a shortest path to
+      std::int64_t turn;         // how far it turns from the heading (ties: straight on first)
+      Action move;
+      Cell to;
+    };
+    Intent() = default;
+    Intent(const Grid& g, const MotionModel& m, std::span<const Cell> trail, int radius) {
+      if (trail.size() < 2) return;
+      const Coord p = g.coord(trail.back());
+      origin_ = {p.x - radius, p.y - radius};
+      side_ = 2 * static_cast<std::int64_t>(radius) + 1;
+      std::size_t first = 0;
+      while (first < trail.size() && !inside(g.coord(trail[first]))) ++first;
+      const std::vector<std::int32_t>& here = distances(g, m, trail.back());
+      for (; first + 1 < trail.size(); ++first) {
+        const std::vector<std::int32_t>& from = distances(g, m, trail[first]);
+        const auto moves = static_cast<std::int32_t>(trail.size() - 1 - first);
+        if (from[slot(p)] != moves) continue;  // a detour: a later start
+        goal_.assign(here.size(), 0);
+        for (std::size_t c = 0; c < here.size(); ++c) {
+          if (here[c] >= 0 && from[c] == moves + here[c]) {
+            goal_[c] = 1;
+            ++count_;
+          }
+        }
+        break;
+      }
+    }
+    [[nodiscard]] bool valid() const noexcept { return count_ > 0; }
+    // Drops the destinations to which the move from `at` to `to` stays on a
+    // shortest path.
+    void drop(const Grid& g, const MotionModel& m, Cell at, Cell to) {
+      const std::vector<std::int32_t>& here = distances(g, m, at);
+      const std::vector<std::int32_t>& there = distances(g, m, to);
+      for (std::size_t s = 0; s < goal_.size(); ++s) {
+        if (goal_[s] != 0 && here[s] > 0 && there[s] == here[s] - 1) {
+          goal_[s] = 0;
+          --count_;
+        }
+      }
+      options_.clear();
+    }
+    // The moves from `at` that stay on a shortest path to some destination,
+    // most destinations first.
+    const std::vector<Option>& options(const Grid& g, const MotionModel& m, Cell at, Coord heading) {
+      if (auto it = options_.find(at); it != options_.end()) return it->second;
+      std::vector<Option> out;
+      const Coord p = g.coord(at);
+      if (inside(p)) {
+        const std::vector<std::int32_t> here = distances(g, m, at);
+        for (Action b : m.moves()) {
+          const auto c = m.step(g, at, b);
+          if (!c || !inside(g.coord(*c))) continue;
+          const std::vector<std::int32_t>& there = distances(g, m, *c);
+          std::size_t n = 0;
+          for (std::size_t s = 0; s < goal_.size(); ++s) {
+            if (goal_[s] != 0 && here[s] > 0 && there[s] == here[s] - 1) ++n;
+          }
+          if (n == 0) continue;
+          const Coord q = g.coord(*c);
+          out.push_back({n, std::abs(q.x - p.x - heading.x) + std::abs(q.y - p.y - heading.y), b, *c});
+        }
+      }
+      std::stable_sort(out.begin(), out.end(), [](const Option& x, const Option& y) {
+        return x.destinations != y.destinations ? x.destinations > y.destinations : x.turn < y.turn;
+      });
+      return options_.emplace(at, std::move(out)).first->second;
+    }
+
+   private:
+    [[nodiscard]] bool inside(Coord c) const {
+      return c.x >= origin_.x && c.y >= origin_.y && c.x < origin_.x + side_ && c.y < origin_.y + side_;
+    }
+    [[nodiscard]] std::size_t slot(Coord c) const {
+      return static_cast<std::size_t>((c.y - origin_.y) * side_ + (c.x - origin_.x));
+    }
+    // Breadth-first distances from `start` inside the window (-1: not reached).
+    const std::vector<std::int32_t>& distances(const Grid& g, const MotionModel& m, Cell start) {
+      if (auto it = dist_.find(start); it != dist_.end()) return it->second;
+      std::vector<std::int32_t> d(static_cast<std::size_t>(side_ * side_), -1);
+      const Coord s0 = g.coord(start);
+      if (inside(s0)) {
+        std::vector<Cell> queue{start};
+        d[slot(s0)] = 0;
+        for (std::size_t head = 0; head < queue.size(); ++head) {
+          const Cell c = queue[head];
+          const std::int32_t dc = d[slot(g.coord(c))];
+          for (Action b : m.moves()) {
+            const auto t = m.step(g, c, b);
+            if (!t) continue;
+            const Coord q = g.coord(*t);
+            if (!inside(q) || d[slot(q)] >= 0) continue;
+            d[slot(q)] = dc + 1;
+            queue.push_back(*t);
+          }
+        }
+      }
+      return dist_.emplace(start, std::move(d)).first->second;
+    }
+    Coord origin_{0, 0};
+    std::int64_t side_ = 0;
+    std::vector<std::uint8_t> goal_;  // by window slot: a possible destination
+    std::size_t count_ = 0;
+    std::unordered_map<Cell, std::vector<std::int32_t>> dist_;
+    std::unordered_map<Cell, std::vector<Option>> options_;
+  };
+  [[nodiscard]] Intent intent(const Mover& mv, int radius) const {
+    const MotionModel m = sc_.agents()[o_.neighbours[mv.neighbour].agent].motion;
+    const Cell at = o_.neighbours[mv.neighbour].cell;
+    if (mv.trail.size() < 2 || mv.trail.back() != at) return {};
+    return Intent(g_, m, mv.trail, radius);
+  }
+
   // Shortest-path distances, under the mover's motion model, to the free
   // cell furthest along its drift, inside a square window around it.
   struct Field {
@@ -242,7 +412,8 @@ class Model {
   const Scenario& sc_;
   const Grid& g_;
   const ResponseSettings& settings_;
-  std::vector<Field> fields_;  // one per mover, under drift_targets
+  std::vector<Field> fields_;            // one per mover, under drift_targets
+  mutable std::vector<Intent> intents_;  // one per mover, under infer_intent (memoised distances)
 };
 
 constexpr double kTie = 1e-4;  // plan values closer than this are equal (float tables)

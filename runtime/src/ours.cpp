@@ -154,7 +154,13 @@ std::vector<Mover> OursController::movers(std::size_t agent, const Observation& 
         heading = {0, sign(dy)};
       }
     }
-    out.push_back({n, heading, drift_x, drift_y, it != st.seen.end() ? it->held : 0});
+    const bool standing = it != st.seen.end() && it->age == 0 && it->cell == nb.cell;
+    out.push_back({n, heading, drift_x, drift_y, it != st.seen.end() ? it->held : 0, {}, standing ? it->held + 1 : 0});
+    // Its trail: the cells it was seen on at the last steps, and now.
+    if (it != st.seen.end() && it->age == 0) out.back().trail = it->trail;
+    std::vector<Cell>& trail = out.back().trail;
+    if (trail.empty() || trail.back() != nb.cell) trail.push_back(nb.cell);
+    if (trail.size() > kTrailLength) trail.erase(trail.begin());
   }
   return out;
 }
@@ -165,7 +171,7 @@ void OursController::remember(std::size_t agent, const Observation& o) {
   std::vector<Seen> next;
   next.reserve(o.neighbours.size());
   for (const Neighbour& nb : o.neighbours) {
-    Seen s{nb.agent, nb.cell, {0, 0}, 0, nb.parked};
+    Seen s{nb.agent, nb.cell, {0, 0}, 0, nb.parked, 0, 0, 0, {}};
     const auto it = std::find_if(st.seen.begin(), st.seen.end(), [&](const Seen& x) { return x.agent == nb.agent; });
     if (it != st.seen.end()) {
       const Coord a = g.coord(it->cell);
@@ -176,7 +182,12 @@ void OursController::remember(std::size_t agent, const Observation& o) {
       s.drift_x = moved ? kDriftDecay * it->drift_x + static_cast<double>(b.x - a.x) : it->drift_x;
       s.drift_y = moved ? kDriftDecay * it->drift_y + static_cast<double>(b.y - a.y) : it->drift_y;
       s.held = it->cell == nb.cell && it->age == 0 ? it->held + 1 : 0;
+      // Its trail goes on while it stays in sight; seen again after a gap,
+      // it starts over.
+      if (it->age == 0) s.trail = it->trail;
     }
+    if (s.trail.empty() || s.trail.back() != nb.cell) s.trail.push_back(nb.cell);
+    if (s.trail.size() > kTrailLength) s.trail.erase(s.trail.begin());
     next.push_back(s);
   }
   // A neighbour that went out of sight is remembered for a few steps, moved

@@ -207,7 +207,7 @@ TEST(Coordination, BestResponseIsAllowedAndMakesWay) {
   ASSERT_EQ(o.neighbours.size(), 1u);
   const StaticFrameProblem frame(sc, 1, fleet.mdps[1], fleet.tables[1].q, fleet.mdps[1].start(), o, {}, {});
   const StaticValues values(fleet.mdps[1], fleet.tables[1].q, 0, nullptr);
-  const Mover a_east{0, {1, 0}};
+  const Mover a_east{0, {1, 0}, 0, 0, 0, {}, 0};
   EXPECT_TRUE(blocks_mover(shield, o, a_east));  // b covers [3, 0]
   const Action yield = best_response(shield, o, 1, frame, values, std::span<const Mover>(&a_east, 1), 0, {});
   EXPECT_TRUE(shield.is_safe(o, yield));
@@ -239,7 +239,7 @@ TEST(Coordination, AHeldMoverIsHeldByAnyOneOfItsBlockers) {
   const Observation o = shield.observe(0, s, buf);  // a sees m and c
   ASSERT_EQ(o.neighbours.size(), 2u);
   const std::size_t m = o.neighbours[0].agent == 1 ? 0 : 1;
-  Mover moving{m, {1, 0}};
+  Mover moving{m, {1, 0}, 0, 0, 0, {}, 0};
   EXPECT_FALSE(blocks_mover(shield, o, moving));  // c holds m too
   Mover held = moving;
   held.held = 1;
@@ -261,7 +261,7 @@ TEST(Coordination, AMoverIsPredictedThroughTheDoorAndTheYielderWaitsBesideIt) {
   const Observation o = shield.observe(1, s, buf);
   ASSERT_EQ(o.neighbours.size(), 1u);
   // Red's moves so far: down, down, right, right, then down (drift decays 0.7).
-  Mover red{0, {0, 1}, 0, 0};
+  Mover red{0, {0, 1}, 0, 0, 0, {}, 0};
   for (const Coord m : {Coord{0, 1}, Coord{0, 1}, Coord{1, 0}, Coord{1, 0}, Coord{0, 1}}) {
     red.drift_x = kDriftDecay * red.drift_x + static_cast<double>(m.x);
     red.drift_y = kDriftDecay * red.drift_y + static_cast<double>(m.y);
@@ -279,7 +279,7 @@ TEST(Coordination, AMoverIsPredictedThroughTheDoorAndTheYielderWaitsBesideIt) {
   // stepping aside, red out of its sight but remembered. Green's plans tie
   // (it can be back at [3, 4] in four steps either way); it waits rather
   // than wander off and back.
-  Mover red_before{0, {1, 0}, 0, 0};
+  Mover red_before{0, {1, 0}, 0, 0, 0, {}, 0};
   for (const Coord m : {Coord{0, 1}, Coord{0, 1}, Coord{1, 0}, Coord{1, 0}}) {
     red_before.drift_x = kDriftDecay * red_before.drift_x + static_cast<double>(m.x);
     red_before.drift_y = kDriftDecay * red_before.drift_y + static_cast<double>(m.y);
@@ -639,9 +639,11 @@ PretrainedFleet pretrain_with_walls(const Scenario& sc) {
 // 30 agents of the benchmark's random-32-32-10 scenario, seed 1: two agents
 // meet head-on at a one-cell gap after walking side by side. Each remembers
 // the other's last move (sideways), which it no longer makes: it is held.
-// With headings that never go stale each models the other as leaving, and
-// both wait for good; once a held neighbour's heading goes stale it is
-// expected to come through, the lower-ranked one makes way and all arrive.
+// Under the heading model (infer_intent off) with headings that never go
+// stale each models the other as leaving, and both wait for good; once a
+// held neighbour's heading goes stale it is expected to come through, the
+// lower-ranked one makes way and all arrive. (Movers' destinations read
+// from their trails, the default, get everyone home without stale headings.)
 TEST(Coordination, AHeldNeighboursOldHeadingGoesStale) {
   const Scenario sc = random32(30);
   const PretrainedFleet fleet = pretrain_with_walls(sc);
@@ -649,7 +651,10 @@ TEST(Coordination, AHeldNeighboursOldHeadingGoesStale) {
   const EpisodeResult fresh = run_ours(sc, fleet, os, 1);
   EXPECT_TRUE(fresh.steps.has_value()) << "success " << fresh.success_share();
   EXPECT_EQ(fresh.collisions, 0u);
-  os.stale_heading_steps = 0;  // the negative control: headings never go stale
+  os.stale_heading_steps = 0;
+  const EpisodeResult by_trail = run_ours(sc, fleet, os, 1);
+  EXPECT_TRUE(by_trail.steps.has_value()) << "success " << by_trail.success_share();
+  os.response.infer_intent = false;  // the negative control: the heading model, headings never stale
   const EpisodeResult stale = run_ours(sc, fleet, os, 1);
   EXPECT_FALSE(stale.steps.has_value());
   EXPECT_LT(stale.success_share(), 1.0);
@@ -672,6 +677,60 @@ TEST(Coordination, AParkedAgentSeenOnceStaysAnObstacle) {
   const Coord at = g.coord(forgotten.final_cells[20]);
   EXPECT_EQ(at.x, 30);
   EXPECT_TRUE(at.y == 18 || at.y == 19) << to_string(at);
+}
+
+// exp1, the paper's narrow corridor: each agent reads from the other's
+// trail that it is heading for the gap, so the one that yields waits a step
+// back from it instead of fleeing a path the other never takes (under the
+// heading model the leader is expected to walk on past the gap, towards the
+// yielder: it backs off two cells, and the episode takes 16 steps; the
+// optimum under the shield is 13).
+TEST(Coordination, AMoversTrailSaysWhereItGoes) {
+  const Scenario sc = load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / "exp1-narrow-corridor.json", {});
+  int by_trail = 0;
+  int by_heading = 0;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    const PretrainedFleet fleet = q_learned(sc, seed);
+    OursSettings os = at_horizons(sc);
+    const EpisodeResult r = run_ours(sc, fleet, os, seed);
+    ASSERT_TRUE(r.steps.has_value()) << "seed " << seed;
+    EXPECT_EQ(r.collisions, 0u);
+    by_trail += *r.steps;
+    os.response.infer_intent = false;  // the negative control
+    const EpisodeResult h = run_ours(sc, fleet, os, seed);
+    ASSERT_TRUE(h.steps.has_value()) << "seed " << seed;
+    by_heading += *h.steps;
+  }
+  EXPECT_LE(by_trail, 5 * 14);
+  EXPECT_GT(by_heading, 5 * 14);
+}
+
+// The two-lane head-on meeting at sensing range 6: the first in rank stands
+// before the other, whose trail leaves it two ways on (straight on, or the
+// other lane). Read from the trail alone, the yielder expects it to change
+// lanes, which its shield allows, and waits; it never does, and both wait
+// for good. Seen standing beside an allowed lane change, it is not going
+// that way: it is held by the yielder, which makes way.
+TEST(Coordination, AMoverStandingBesideAFreeMoveIsNotGoingThere) {
+  const Scenario sc = parse(R"({"format": "pshield-scenario/1", "name": "two-lane",
+      "map": {"rows": [".......", "......."]},
+      "agents": [{"name": "west", "start": [0, 0], "goal": [6, 0], "sensing_range": 6},
+                 {"name": "east", "start": [6, 0], "goal": [0, 0], "sensing_range": 6}],
+      "shield": {"k_stat": 7, "k_dyna": 2}})");
+  int standing = 0;
+  int trail_only = 0;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const PretrainedFleet fleet = q_learned(sc, seed);
+    OursSettings os = at_horizons(sc);
+    const EpisodeResult r = run_ours(sc, fleet, os, seed);
+    EXPECT_EQ(r.collisions, 0u);
+    if (r.steps) ++standing;
+    os.response.intent_from_standing = false;  // the negative control
+    os.response.intent_share = 0.5;            // a lane change serves 5 of the 8 destinations straight on serves
+    if (run_ours(sc, fleet, os, seed).steps) ++trail_only;
+  }
+  EXPECT_EQ(standing, 3);
+  EXPECT_EQ(trail_only, 0);
 }
 
 }  // namespace pshield

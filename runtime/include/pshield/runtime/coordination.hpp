@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <span>
 #include <string_view>
+#include <vector>
 
 #include "pshield/runtime/predictive.hpp"
 
@@ -48,7 +49,16 @@ struct Mover {
   double drift_x = 0;
   double drift_y = 0;
   int held = 0;  // observations in a row in which it stood on the same cell
+  // The cells it was seen on in consecutive observations, oldest first, its
+  // standing cell last (stays collapsed): what ResponseSettings::infer_intent
+  // reads its destination from. One cell: never seen moving.
+  std::vector<Cell> trail;
+  // Observations in a row, this one included, in which it stood where it
+  // stood before (0: it moved, or was not seen, at the last step).
+  int standing = 0;
 };
+
+inline constexpr std::size_t kTrailLength = 8;  // cells of a neighbour's trail kept
 
 inline constexpr double kDriftDecay = 0.7;
 
@@ -58,6 +68,18 @@ struct ResponseSettings {
   bool wait_on_ties = false;   // among plans of equal value, the first step whose cell is worth most (Ours: rule paper)
   int wait_patience = 6;       // decisions held on one cell after which ties no longer favour waiting
   bool blocked_by_any = false;  // a mover is held up by the agent when the agent alone would hold it
+  // Movers go where their trail says they are going: the cells of a window
+  // around a mover that a shortest path through its whole observed trail
+  // (the longest suffix of it that is one) could be heading for are its
+  // possible destinations, and at each step it takes the move that stays on
+  // a shortest path to most of them (the next such move when its shield
+  // refuses that one and it serves at least intent_share as many). A mover
+  // seen standing although its shield would have let it take a move drops
+  // the destinations that move serves (it is not going there). A mover never
+  // seen moving, or with no destination left, keeps the heading model.
+  bool infer_intent = true;
+  double intent_share = 0.8;
+  bool intent_from_standing = true;  // the standing rule above (off: a mover's trail alone)
   // The same for a mover seen held on its cell at least this many steps in
   // a row (0: never): in a jam several agents hold a mover at once, and none
   // of them alone frees it, so without this none makes way.

@@ -108,7 +108,8 @@ class OursController final : public Controller {
     bool parked;         // seen parked: it will not move again
     double drift_x = 0;  // its observed moves, discounted by kDriftDecay per move (Mover::drift)
     double drift_y = 0;
-    int held = 0;  // observations in a row in which it stood on the same cell
+    int held = 0;             // observations in a row in which it stood on the same cell
+    std::vector<Cell> trail;  // Mover::trail: consecutive observed cells, this one last
   };
   static constexpr int kMemory = 3;  // steps a neighbour out of sight is remembered
   struct AgentState {
