@@ -9,9 +9,10 @@
 //     fades as a conflict drags on, and it changes only from epoch to epoch,
 //     so that no geometry can leave the same agent first forever;
 //   - a best response: the agent plans its next few steps (stay included)
-//     against a model in which the higher-ranked neighbours keep moving along
-//     their last observed heading whenever their own shield lets them, and
-//     the others stand still. Every move the plan considers for the agent is
+//     against a model in which the higher-ranked neighbours keep moving
+//     whenever their own shield lets them, towards where their observed
+//     trail says they are going (ResponseSettings::infer_intent; else along
+//     their last observed heading), and the others stand still. Every move the plan considers for the agent is
 //     one the deployed shield (Shield::is_safe) allows in the modelled
 //     configuration; a step in which a higher-ranked neighbour's move is
 //     refused only because of where this agent stands costs a penalty. The
