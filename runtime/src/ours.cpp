@@ -57,6 +57,7 @@ OursStats OursController::stats() const {
     s.decisions += a.stats.decisions;
     s.static_triggers += a.stats.static_triggers;
     s.static_cache_hits += a.stats.static_cache_hits;
+    s.replans += a.stats.replans;
     s.dynamic_triggers += a.stats.dynamic_triggers;
     s.game_iterations += a.stats.game_iterations;
     s.protocol_activations += a.stats.protocol_activations;
@@ -65,11 +66,52 @@ OursStats OursController::stats() const {
   return s;
 }
 
+const QTable& OursController::q_tr(std::size_t agent) const {
+  const AgentState& st = agents_[agent];
+  return st.detour ? *st.detour : fleet_.tables[agent].q;
+}
+
+void OursController::replan(std::size_t agent, Cell self) {
+  AgentState& st = agents_[agent];
+  const AgentMdp& mdp = fleet_.mdps[agent];
+  if (!mdp.goal() || !mdp.with_obstacles() || mdp.state_count() != mdp.cells()) return;
+  const Scenario& sc = shield_.scenario();
+  const Grid& g = sc.grid();
+  const MotionModel m = sc.agents()[agent].motion;
+  const PretrainSettings ps;
+  if (st.goal_distance.empty()) {
+    (void)exact_values_by_distance(mdp, ps, st.detoured, &st.goal_distance);
+  }
+  // A parked cell it has not planned around, on a shortest path from here
+  // (the step metric bounds the distance to it from below).
+  const std::int32_t here = st.goal_distance[self];
+  bool on_path = false;
+  for (const Cell c : st.parked_seen) {
+    if (std::binary_search(st.detoured.begin(), st.detoured.end(), c)) continue;
+    const std::int32_t there = st.goal_distance[c];
+    if (here >= 0 && there >= 0 && m.distance(g.coord(self), g.coord(c)) + there <= here) on_path = true;
+  }
+  if (!on_path) return;
+  std::vector<std::int32_t> dist;
+  auto v = exact_values_by_distance(mdp, ps, st.parked_seen, &dist);
+  if (!v || dist[self] < 0) {
+    // Shut out for good by what it knows: keep the table it has (it can
+    // only wait), and do not try again for these cells.
+    st.detoured = st.parked_seen;
+    return;
+  }
+  st.detoured = st.parked_seen;
+  st.goal_distance = std::move(dist);
+  st.detour = std::make_unique<QTable>(mdp, std::move(*v), ps.gamma);
+  st.static_cache.clear();  // frames solved with the old terminal values
+  ++st.stats.replans;
+}
+
 bool OursController::static_trigger(std::size_t agent, std::size_t state, const Observation& o,
                                     std::span<const Cell> parked) const {
   const Scenario& sc = shield_.scenario();
   const AgentMdp& mdp = fleet_.mdps[agent];
-  const QTable& q = fleet_.tables[agent].q;
+  const QTable& q = q_tr(agent);
   const MotionModel m = sc.agents()[agent].motion;
   Cell c = o.self;
   std::size_t s = state;
@@ -227,7 +269,6 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
   ++st.stats.decisions;
   const Scenario& sc = shield_.scenario();
   const AgentMdp& mdp = fleet_.mdps[agent];
-  const QTable& q_tr = fleet_.tables[agent].q;
   const std::size_t state = known_.known_state(agent, o);
   const std::uint32_t coins = mdp.coins_of(state);
   const auto moves = sc.policy_actions(agent);  // the policy actions, the Q-tables' columns
@@ -250,7 +291,9 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     for (const Cell c : st.parked_seen) {
       if (m.distance(g.coord(c), g.coord(o.self)) <= settings_.stat.horizon + 1) parked.push_back(c);
     }
+    if (settings_.replan_around_parked && st.parked_seen.size() > st.detoured.size()) replan(agent, o.self);
   }
+  const QTable& q_tr = this->q_tr(agent);
 
   // Steps 1 and 2: Q^st.
   const bool needs_static = static_trigger(agent, state, o, parked);

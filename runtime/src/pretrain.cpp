@@ -172,7 +172,9 @@ std::vector<float> exact_values_by_iteration(const AgentMdp& mdp, const Pretrain
   return v;
 }
 
-std::optional<std::vector<float>> exact_values_by_distance(const AgentMdp& mdp, const PretrainSettings& settings) {
+std::optional<std::vector<float>> exact_values_by_distance(const AgentMdp& mdp, const PretrainSettings& settings,
+                                                           std::span<const Cell> blocked,
+                                                           std::vector<std::int32_t>* distances) {
   const Rewards& r = mdp.scenario().rewards();
   if (!mdp.goal() || r.step > 0 || r.goal < 0 || r.obstacle > 0 || settings.gamma >= 1.0 || settings.gamma <= 0.0) {
     return std::nullopt;
@@ -182,13 +184,17 @@ std::optional<std::vector<float>> exact_values_by_distance(const AgentMdp& mdp, 
   const std::size_t n = mdp.cells();
   const Cell goal = *mdp.goal();
   std::vector<std::int32_t> dist(n, -1);
+  std::vector<std::uint8_t> out(n, 0);
+  for (const Cell c : blocked) {
+    if (c < n && c != goal) out[c] = 1;
+  }
   std::vector<Cell> queue{goal};
   dist[goal] = 0;
   std::int32_t farthest = 0;
   for (std::size_t head = 0; head < queue.size(); ++head) {
     const Cell c = queue[head];
     for (std::size_t a = 0; a < mdp.action_count(); ++a) {
-      if (const auto t = mdp.move(c, a); t && dist[*t] < 0) {
+      if (const auto t = mdp.move(c, a); t && dist[*t] < 0 && out[*t] == 0) {
         dist[*t] = dist[c] + 1;
         farthest = dist[*t];
         queue.push_back(*t);
@@ -216,6 +222,7 @@ std::optional<std::vector<float>> exact_values_by_distance(const AgentMdp& mdp, 
     for (std::size_t a = 0; a < mdp.action_count() && !can_move; ++a) can_move = mdp.move(c, a).has_value();
     v[c] = static_cast<float>((r.step + (can_move ? 0.0 : r.obstacle)) / (1 - g));
   }
+  if (distances) *distances = std::move(dist);
   return v;
 }
 

@@ -734,3 +734,33 @@ TEST(Coordination, AMoverStandingBesideAFreeMoveIsNotGoingThere) {
 }
 
 }  // namespace pshield
+
+namespace pshield {
+namespace {
+
+// 10 random agents on the MovingAI room-32-32-4 map (rooms joined by
+// one-cell doors), drawn with seed 3 as `pshield run --map ... --agents 10
+// --seed 3` draws them. a2 parks on its goal right below a door that a4's
+// pretrained way goes through, and a5 beside the door a6 needs: each of
+// a4 and a6 then oscillates before the shut door for good, since the way
+// round is longer than the static frame. Planning around the parked agents
+// it knows of, each takes the way round and every agent arrives.
+TEST(Coordination, AnAgentPlansAroundTheParkedAgentsItKnowsOf) {
+  FleetSpec spec;
+  spec.map = std::filesystem::path(PSHIELD_SOURCE_DIR) / "data/movingai/room-32-32-4.map";
+  spec.count = 10;
+  spec.seed = 3;
+  const Scenario sc = fleet_scenario(spec);
+  const PretrainedFleet fleet = pretrain_with_walls(sc);
+  OursSettings os = at_horizons(sc);
+  const EpisodeResult replanned = run_ours(sc, fleet, os, 3);
+  EXPECT_TRUE(replanned.steps.has_value()) << "success " << replanned.success_share();
+  EXPECT_EQ(replanned.collisions, 0u);
+  os.replan_around_parked = false;  // the negative control
+  const EpisodeResult shut = run_ours(sc, fleet, os, 3);
+  EXPECT_FALSE(shut.steps.has_value());
+  EXPECT_LE(shut.success_share(), 0.8);
+}
+
+}  // namespace
+}  // namespace pshield

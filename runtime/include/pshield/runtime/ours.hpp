@@ -71,6 +71,14 @@ struct OursSettings {
   // message). Off: only the parked agents in view count, and an agent can
   // oscillate at the edge of its sensing range beside one.
   bool remember_parked = true;
+  // A parked agent seen on a shortest path to the agent's goal takes its
+  // cell out of the agent's map: Q^tr is replaced by the exact values of the
+  // map without the parked agents it knows of, so that a detour longer than
+  // the static frame is found (an agent whose pretrained way is shut by an
+  // agent parked in a doorway otherwise oscillates before it for good). For
+  // goal tasks whose tables were trained with the walls; the agent's own
+  // observations, no message. Off: Q^tr throughout.
+  bool replan_around_parked = true;
 };
 
 // Counters over an episode, summed over agents.
@@ -78,6 +86,7 @@ struct OursStats {
   std::uint64_t decisions = 0;
   std::uint64_t static_triggers = 0;  // Q^st computed (not from the cache)
   std::uint64_t static_cache_hits = 0;
+  std::uint64_t replans = 0;           // detour tables made around parked agents
   std::uint64_t dynamic_triggers = 0;  // MB-FH-IQL run
   std::uint64_t game_iterations = 0;   // Algorithm 1's iterations, summed
   std::uint64_t protocol_activations = 0;
@@ -125,7 +134,18 @@ class OursController final : public Controller {
     bool activated = false;
     std::map<CacheKey, std::unique_ptr<FrameQ>> static_cache;
     OursStats stats;
+    // replan_around_parked: the agent's Q^tr around the parked agents in
+    // `detoured` (null: the pretrained table), and the distances to its
+    // goal that table is made of (empty: not computed yet).
+    std::unique_ptr<QTable> detour;
+    std::vector<Cell> detoured;
+    std::vector<std::int32_t> goal_distance;
   };
+  // The agent's Q^tr: its detour table when it has one.
+  [[nodiscard]] const QTable& q_tr(std::size_t agent) const;
+  // Replans around the parked cells it knows of when one of them is on a
+  // shortest path from `self` to its goal (replan_around_parked).
+  void replan(std::size_t agent, Cell self);
   // Q^st for the agent's frame (null: Q^tr serves, no static trigger).
   const FrameQ* static_table(std::size_t agent, std::size_t state, const Observation& o,
                              const StaticFrameProblem& frame);

@@ -161,7 +161,11 @@ struct Pretrained {
 [[nodiscard]] std::vector<float> exact_values_by_iteration(const AgentMdp& mdp, const PretrainSettings& settings,
                                                            int* sweeps = nullptr, bool* converged = nullptr);
 // V(s) from the BFS distance to the goal, when it applies (nullopt otherwise).
-[[nodiscard]] std::optional<std::vector<float>> exact_values_by_distance(const AgentMdp& mdp,
-                                                                         const PretrainSettings& settings);
+// `blocked` cells are taken out of the map (their value is that of staying
+// away for ever); `distances`, when given, receives the BFS distances (-1:
+// the goal is not reachable).
+[[nodiscard]] std::optional<std::vector<float>> exact_values_by_distance(
+    const AgentMdp& mdp, const PretrainSettings& settings, std::span<const Cell> blocked = {},
+    std::vector<std::int32_t>* distances = nullptr);
 
 }  // namespace pshield
