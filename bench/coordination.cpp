@@ -10,7 +10,7 @@
 //                             [--episodes 20] [--inits 45] [--ranges 2] [--seed 1] [--protocol priority|paper]
 //                             [--r-shield paper|collision] [--rule paper|precedence]
 //                             [--actions paper|with_stay] [--drift] [--wait-ties] [--held-by-any] [--patience N]
-//                             [--stale N] [--forget-parked] [--held-after N] [--no-intent] [--intent-share X]
+//                             [--stale N] [--forget-parked] [--held-after N] [--intent] [--intent-share X]
 //                             [--exact-pretrain]
 
 #include <algorithm>
@@ -64,7 +64,7 @@ struct Config {
   int epoch = 0;               // epoch length (0: the default)
   bool forget_parked = false;  // --forget-parked: only parked agents in view are frame obstacles
   int stale = -1;
-  bool no_intent = false;    // --no-intent: movers keep the heading model
+  bool intent = false;       // --intent: ResponseSettings::infer_intent (destinations from trails)
   double intent_share = -1;  // --intent-share X: ResponseSettings::intent_share (< 0: the default)
   int held_after = -1;  // --held-after N: a mover held N steps is held by any one blocker (< 0: the default; 0: never)
                         // // --stale N: steps held after which a heading goes stale (< 0: the default; 0: never)
@@ -108,7 +108,7 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
     if (cfg.block >= 0) os.response.block_penalty = cfg.block;
     if (cfg.epoch > 0) os.epoch_steps = cfg.epoch;
     if (cfg.stale >= 0) os.stale_heading_steps = cfg.stale;
-    os.response.infer_intent = !cfg.no_intent;
+    os.response.infer_intent = cfg.intent;
     if (cfg.intent_share >= 0) os.response.intent_share = cfg.intent_share;
     if (cfg.held_after >= 0) os.response.blocked_by_any_after = cfg.held_after;
     os.remember_parked = !cfg.forget_parked;
@@ -267,8 +267,8 @@ int main(int argc, char** argv) {
       cfg.forget_parked = true;
     } else if (a == "--held-after") {
       cfg.held_after = std::stoi(value());
-    } else if (a == "--no-intent") {
-      cfg.no_intent = true;
+    } else if (a == "--intent") {
+      cfg.intent = true;
     } else if (a == "--intent-share") {
       cfg.intent_share = std::stod(value());
     } else if (a == "--stale") {

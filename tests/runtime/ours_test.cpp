@@ -643,7 +643,7 @@ PretrainedFleet pretrain_with_walls(const Scenario& sc) {
 // stale each models the other as leaving, and both wait for good; once a
 // held neighbour's heading goes stale it is expected to come through, the
 // lower-ranked one makes way and all arrive. (Movers' destinations read
-// from their trails, the default, get everyone home without stale headings.)
+// from their trails, infer_intent, get everyone home without stale headings.)
 TEST(Coordination, AHeldNeighboursOldHeadingGoesStale) {
   const Scenario sc = random32(30);
   const PretrainedFleet fleet = pretrain_with_walls(sc);
@@ -652,6 +652,7 @@ TEST(Coordination, AHeldNeighboursOldHeadingGoesStale) {
   EXPECT_TRUE(fresh.steps.has_value()) << "success " << fresh.success_share();
   EXPECT_EQ(fresh.collisions, 0u);
   os.stale_heading_steps = 0;
+  os.response.infer_intent = true;
   const EpisodeResult by_trail = run_ours(sc, fleet, os, 1);
   EXPECT_TRUE(by_trail.steps.has_value()) << "success " << by_trail.success_share();
   os.response.infer_intent = false;  // the negative control: the heading model, headings never stale
@@ -692,6 +693,7 @@ TEST(Coordination, AMoversTrailSaysWhereItGoes) {
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     const PretrainedFleet fleet = q_learned(sc, seed);
     OursSettings os = at_horizons(sc);
+    os.response.infer_intent = true;
     const EpisodeResult r = run_ours(sc, fleet, os, seed);
     ASSERT_TRUE(r.steps.has_value()) << "seed " << seed;
     EXPECT_EQ(r.collisions, 0u);
@@ -722,6 +724,7 @@ TEST(Coordination, AMoverStandingBesideAFreeMoveIsNotGoingThere) {
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
     const PretrainedFleet fleet = q_learned(sc, seed);
     OursSettings os = at_horizons(sc);
+    os.response.infer_intent = true;
     const EpisodeResult r = run_ours(sc, fleet, os, seed);
     EXPECT_EQ(r.collisions, 0u);
     if (r.steps) ++standing;

@@ -10,9 +10,9 @@
 //     so that no geometry can leave the same agent first forever;
 //   - a best response: the agent plans its next few steps (stay included)
 //     against a model in which the higher-ranked neighbours keep moving
-//     whenever their own shield lets them, towards where their observed
-//     trail says they are going (ResponseSettings::infer_intent; else along
-//     their last observed heading), and the others stand still. Every move the plan considers for the agent is
+//     whenever their own shield lets them, along their last observed heading
+//     (or, with ResponseSettings::infer_intent, towards where their observed
+//     trail says they are going), and the others stand still. Every move the plan considers for the agent is
 //     one the deployed shield (Shield::is_safe) allows in the modelled
 //     configuration; a step in which a higher-ranked neighbour's move is
 //     refused only because of where this agent stands costs a penalty. The
@@ -78,7 +78,9 @@ struct ResponseSettings {
   // seen standing although its shield would have let it take a move drops
   // the destinations that move serves (it is not going there). A mover never
   // seen moving, or with no destination left, keeps the heading model.
-  bool infer_intent = true;
+  // Off by default: better in two-agent meetings (exp1 13 steps against 16),
+  // worse in crowds on MovingAI maps (docs/benchmarks.md).
+  bool infer_intent = false;
   double intent_share = 0.8;
   bool intent_from_standing = true;  // the standing rule above (off: a mover's trail alone)
   // The same for a mover seen held on its cell at least this many steps in
