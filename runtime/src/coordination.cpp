@@ -21,6 +21,47 @@ std::uint64_t priority_rank(std::string_view name, std::uint64_t epoch) noexcept
 
 namespace {
 
+// A square window of the map around a cell, and breadth-first distances
+// inside it under a motion model: what the movers' drift fields and their
+// trails' destinations are computed over.
+struct Window {
+  Coord origin{0, 0};  // the top-left cell
+  std::int64_t side = 0;
+  [[nodiscard]] static Window around(Coord p, int radius) {
+    return {{p.x - radius, p.y - radius}, 2 * static_cast<std::int64_t>(radius) + 1};
+  }
+  [[nodiscard]] bool inside(Coord c) const {
+    return c.x >= origin.x && c.y >= origin.y && c.x < origin.x + side && c.y < origin.y + side;
+  }
+  [[nodiscard]] std::size_t slot(Coord c) const {
+    return static_cast<std::size_t>((c.y - origin.y) * side + (c.x - origin.x));
+  }
+  [[nodiscard]] std::size_t size() const { return static_cast<std::size_t>(side * side); }
+  // Distances by slot from `start` (-1: not reached inside the window);
+  // visit(c) is called on each reached cell, in breadth-first order.
+  template <class Visit>
+  [[nodiscard]] std::vector<std::int32_t> distances(const Grid& g, const MotionModel& m, Coord start,
+                                                    const Visit& visit) const {
+    std::vector<std::int32_t> d(size(), -1);
+    if (!inside(start)) return d;
+    std::vector<Coord> queue{start};
+    d[slot(start)] = 0;
+    for (std::size_t head = 0; head < queue.size(); ++head) {
+      const Coord c = queue[head];
+      visit(c);
+      for (Action b : m.moves()) {
+        const auto t = m.step(g, g.index(c), b);
+        if (!t) continue;
+        const Coord q = g.coord(*t);
+        if (!inside(q) || d[slot(q)] >= 0) continue;
+        d[slot(q)] = d[slot(c)] + 1;
+        queue.push_back(q);
+      }
+    }
+    return d;
+  }
+};
+
 // The modelled world of one plan: the agent's cell and its neighbours' cells.
 class Model {
  public:
@@ -115,7 +156,7 @@ class Model {
     if (!intents_.empty() && intents_[k].valid()) {
       // Towards its possible destinations: the moves that stay on a shortest
       // path to most of them, in that order; it takes the first its shield
-      // allows among those that serve at least half as many as the best,
+      // allows among those that serve at least intent_share as many as the best,
       // and otherwise stays, held up by the agent when the agent holds its
       // best move.
       const std::vector<Intent::Option>& options = intents_[k].options(g_, spec.motion, from, heading);
@@ -236,15 +277,14 @@ class Model {
     Intent(const Grid& g, const MotionModel& m, std::span<const Cell> trail, int radius) {
       if (trail.size() < 2) return;
       const Coord p = g.coord(trail.back());
-      origin_ = {p.x - radius, p.y - radius};
-      side_ = 2 * static_cast<std::int64_t>(radius) + 1;
+      window_ = Window::around(p, radius);
       std::size_t first = 0;
-      while (first < trail.size() && !inside(g.coord(trail[first]))) ++first;
+      while (first < trail.size() && !window_.inside(g.coord(trail[first]))) ++first;
       const std::vector<std::int32_t>& here = distances(g, m, trail.back());
       for (; first + 1 < trail.size(); ++first) {
         const std::vector<std::int32_t>& from = distances(g, m, trail[first]);
         const auto moves = static_cast<std::int32_t>(trail.size() - 1 - first);
-        if (from[slot(p)] != moves) continue;  // a detour: a later start
+        if (from[window_.slot(p)] != moves) continue;  // a detour: a later start
         goal_.assign(here.size(), 0);
         for (std::size_t c = 0; c < here.size(); ++c) {
           if (here[c] >= 0 && from[c] == moves + here[c]) {
@@ -275,11 +315,11 @@ class Model {
       if (auto it = options_.find(at); it != options_.end()) return it->second;
       std::vector<Option> out;
       const Coord p = g.coord(at);
-      if (inside(p)) {
+      if (window_.inside(p)) {
         const std::vector<std::int32_t> here = distances(g, m, at);
         for (Action b : m.moves()) {
           const auto c = m.step(g, at, b);
-          if (!c || !inside(g.coord(*c))) continue;
+          if (!c || !window_.inside(g.coord(*c))) continue;
           const std::vector<std::int32_t>& there = distances(g, m, *c);
           std::size_t n = 0;
           for (std::size_t s = 0; s < goal_.size(); ++s) {
@@ -297,37 +337,12 @@ class Model {
     }
 
    private:
-    [[nodiscard]] bool inside(Coord c) const {
-      return c.x >= origin_.x && c.y >= origin_.y && c.x < origin_.x + side_ && c.y < origin_.y + side_;
-    }
-    [[nodiscard]] std::size_t slot(Coord c) const {
-      return static_cast<std::size_t>((c.y - origin_.y) * side_ + (c.x - origin_.x));
-    }
-    // Breadth-first distances from `start` inside the window (-1: not reached).
+    // Distances from `start` inside the window, computed once per cell.
     const std::vector<std::int32_t>& distances(const Grid& g, const MotionModel& m, Cell start) {
       if (auto it = dist_.find(start); it != dist_.end()) return it->second;
-      std::vector<std::int32_t> d(static_cast<std::size_t>(side_ * side_), -1);
-      const Coord s0 = g.coord(start);
-      if (inside(s0)) {
-        std::vector<Cell> queue{start};
-        d[slot(s0)] = 0;
-        for (std::size_t head = 0; head < queue.size(); ++head) {
-          const Cell c = queue[head];
-          const std::int32_t dc = d[slot(g.coord(c))];
-          for (Action b : m.moves()) {
-            const auto t = m.step(g, c, b);
-            if (!t) continue;
-            const Coord q = g.coord(*t);
-            if (!inside(q) || d[slot(q)] >= 0) continue;
-            d[slot(q)] = dc + 1;
-            queue.push_back(*t);
-          }
-        }
-      }
-      return dist_.emplace(start, std::move(d)).first->second;
+      return dist_.emplace(start, window_.distances(g, m, g.coord(start), [](Coord) {})).first->second;
     }
-    Coord origin_{0, 0};
-    std::int64_t side_ = 0;
+    Window window_;
     std::vector<std::uint8_t> goal_;  // by window slot: a possible destination
     std::size_t count_ = 0;
     std::unordered_map<Cell, std::vector<std::int32_t>> dist_;
@@ -343,54 +358,27 @@ class Model {
   // Shortest-path distances, under the mover's motion model, to the free
   // cell furthest along its drift, inside a square window around it.
   struct Field {
-    Coord origin;  // the window's top-left cell
-    std::int64_t side = 0;
-    std::vector<std::int32_t> dist;  // -1: not reached inside the window
-    [[nodiscard]] bool inside(Coord c) const {
-      return c.x >= origin.x && c.y >= origin.y && c.x < origin.x + side && c.y < origin.y + side;
-    }
-    [[nodiscard]] std::size_t slot(Coord c) const {
-      return static_cast<std::size_t>((c.y - origin.y) * side + (c.x - origin.x));
-    }
-    [[nodiscard]] std::int32_t at(Coord c) const { return inside(c) ? dist[slot(c)] : -1; }
+    Window window;
+    std::vector<std::int32_t> dist;  // by window slot; -1: not reached inside the window
+    [[nodiscard]] std::int32_t at(Coord c) const { return window.inside(c) ? dist[window.slot(c)] : -1; }
   };
   [[nodiscard]] Field drift_field(const Mover& mv, int radius) const {
     const MotionModel m = sc_.agents()[o_.neighbours[mv.neighbour].agent].motion;
     const Coord p = g_.coord(o_.neighbours[mv.neighbour].cell);
-    Field f;
-    f.origin = {p.x - radius, p.y - radius};
-    f.side = 2 * static_cast<std::int64_t>(radius) + 1;
+    Field f{Window::around(p, radius), {}};
     double dx = mv.drift_x;
     double dy = mv.drift_y;
     if (std::hypot(dx, dy) < 0.5) {
       dx = static_cast<double>(mv.heading.x);
       dy = static_cast<double>(mv.heading.y);
     }
-    // Breadth-first search inside the window, calling visit on each cell.
-    auto bfs = [&](Coord start, const auto& visit) {
-      f.dist.assign(static_cast<std::size_t>(f.side * f.side), -1);
-      std::vector<Coord> queue{start};
-      f.dist[f.slot(start)] = 0;
-      for (std::size_t head = 0; head < queue.size(); ++head) {
-        const Coord c = queue[head];
-        visit(c);
-        for (Action b : m.moves()) {
-          const auto t = m.step(g_, g_.index(c), b);
-          if (!t) continue;
-          const Coord q = g_.coord(*t);
-          if (!f.inside(q) || f.dist[f.slot(q)] >= 0) continue;
-          f.dist[f.slot(q)] = f.dist[f.slot(c)] + 1;
-          queue.push_back(q);
-        }
-      }
-    };
     // The far cell: reachable from the mover inside the window, furthest
     // along the drift, then nearest its line, then the first found.
     Coord target = p;
     double best_along = 0;
     double best_off = 0;
     const double norm = std::max(std::hypot(dx, dy), 1e-9);
-    bfs(p, [&](Coord c) {
+    (void)f.window.distances(g_, m, p, [&](Coord c) {
       const double rx = static_cast<double>(c.x - p.x);
       const double ry = static_cast<double>(c.y - p.y);
       const double along = (rx * dx + ry * dy) / norm;
@@ -401,7 +389,7 @@ class Model {
         target = c;
       }
     });
-    bfs(target, [](Coord) {});
+    f.dist = f.window.distances(g_, m, target, [](Coord) {});
     return f;
   }
 

@@ -23,6 +23,13 @@ Action best_safe_action(const Shield& shield, const Observation& o, std::span<co
 
 namespace {
 
+// A neighbour's trail, seen on `cell` now: stays collapsed, the last
+// kTrailLength cells kept.
+void extend_trail(std::vector<Cell>& trail, Cell cell) {
+  if (trail.empty() || trail.back() != cell) trail.push_back(cell);
+  if (trail.size() > kTrailLength) trail.erase(trail.begin());
+}
+
 // One atlas per motion kind the fleet uses, to `horizon` moves.
 void build_atlases(const Scenario& sc, int horizon, std::vector<std::unique_ptr<ReachAtlas>>& storage,
                    std::vector<const ReachAtlas*>& by_kind) {
@@ -198,11 +205,12 @@ std::vector<Mover> OursController::movers(std::size_t agent, const Observation& 
     }
     const bool standing = it != st.seen.end() && it->age == 0 && it->cell == nb.cell;
     out.push_back({n, heading, drift_x, drift_y, it != st.seen.end() ? it->held : 0, {}, standing ? it->held + 1 : 0});
-    // Its trail: the cells it was seen on at the last steps, and now.
-    if (it != st.seen.end() && it->age == 0) out.back().trail = it->trail;
-    std::vector<Cell>& trail = out.back().trail;
-    if (trail.empty() || trail.back() != nb.cell) trail.push_back(nb.cell);
-    if (trail.size() > kTrailLength) trail.erase(trail.begin());
+    // Its trail (read only by the trail model): the cells it was seen on at
+    // the last steps, and now.
+    if (settings_.response.infer_intent) {
+      if (it != st.seen.end() && it->age == 0) out.back().trail = it->trail;
+      extend_trail(out.back().trail, nb.cell);
+    }
   }
   return out;
 }
@@ -226,10 +234,9 @@ void OursController::remember(std::size_t agent, const Observation& o) {
       s.held = it->cell == nb.cell && it->age == 0 ? it->held + 1 : 0;
       // Its trail goes on while it stays in sight; seen again after a gap,
       // it starts over.
-      if (it->age == 0) s.trail = it->trail;
+      if (it->age == 0 && settings_.response.infer_intent) s.trail = it->trail;
     }
-    if (s.trail.empty() || s.trail.back() != nb.cell) s.trail.push_back(nb.cell);
-    if (s.trail.size() > kTrailLength) s.trail.erase(s.trail.begin());
+    if (settings_.response.infer_intent) extend_trail(s.trail, nb.cell);
     next.push_back(s);
   }
   // A neighbour that went out of sight is remembered for a few steps, moved
