@@ -17,11 +17,8 @@ bin=${1}
 src=$2
 bad=$src/tests/data/bad
 good=$src/tests/data/good/two_agents_see_each_other.json
-failures=0
+. "$(dirname "${BASH_SOURCE[0]}")/../lib/harness.sh"
 count=0
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 # AddressSanitizer reserves terabytes of address space for its shadow memory,
 # so an ASan build cannot run under ulimit -v: there the address-space bound
 # is left to the Release run of the same test (timeouts still apply).

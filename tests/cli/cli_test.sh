@@ -4,14 +4,11 @@
 set -u
 bin=$1
 src=$2
-failures=0
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+. "$(dirname "${BASH_SOURCE[0]}")/../lib/harness.sh"
 
 py=/usr/bin/python3
 [ -x "$py" ] || py=$(command -v python3)
 
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 
 # run EXPECTED_RC ARGS...: runs pshield, keeps stdout/stderr in $tmp/out, $tmp/err
 run() {

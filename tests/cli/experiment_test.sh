@@ -10,12 +10,9 @@ set -u
 bin=$1
 src=$2
 part=${3:-all}
-failures=0
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+. "$(dirname "${BASH_SOURCE[0]}")/../lib/harness.sh"
 data=$src/tests/data/experiment
 
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 
 # run EXPECTED_RC ARGS...: runs pshield, keeps stdout/stderr in $tmp/out, $tmp/err
 run() {

@@ -8,11 +8,8 @@
 set -u
 bin=$1
 src=$2
-failures=0
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+. "$(dirname "${BASH_SOURCE[0]}")/../lib/harness.sh"
 
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 # AddressSanitizer reserves terabytes of address space for its shadow memory,
 # so an ASan build cannot run under ulimit -v: there the address-space bound
 # (and the out-of-memory case, which needs it) is left to the Release run of

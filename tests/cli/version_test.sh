@@ -7,10 +7,7 @@
 set -u
 bin=$1
 src=$2
-failures=0
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+. "$(dirname "${BASH_SOURCE[0]}")/../lib/harness.sh"
 script=$src/cmake/PshieldGitVersion.cmake
 
 "$bin" --version >"$tmp/v" || fail "--version exits $?"

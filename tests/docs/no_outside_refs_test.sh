@@ -5,10 +5,7 @@
 set -u
 src=$1
 check="$src/scripts/check-no-outside-refs.py"
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+. "$(dirname "${BASH_SOURCE[0]}")/../lib/harness.sh"
 
 python3 "$check" "$src" >"$tmp/out" || fail "the repository points outside itself: $(cat "$tmp/out")"
 

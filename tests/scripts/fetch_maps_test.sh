@@ -6,10 +6,7 @@
 set -u
 src=$1
 fetch="$src/scripts/fetch-maps.sh"
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+. "$(dirname "${BASH_SOURCE[0]}")/../lib/harness.sh"
 
 # No server: a clear message, exit 1, and quickly (connection refused on a
 # closed local port; the real host fails on DNS or the connect timeout).

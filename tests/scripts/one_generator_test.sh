@@ -7,11 +7,8 @@ src=$1
 py=/usr/bin/python3
 [ -x "$py" ] || py=$(command -v python3)
 check=$src/scripts/check-one-generator.py
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+. "$(dirname "${BASH_SOURCE[0]}")/../lib/harness.sh"
 out=$("$py" "$check" "$src") || fail "the sources draw outside models/rng.hpp: $out"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
 mkdir -p "$tmp/runtime/src" "$tmp/tests"
 echo 'std::mt19937_64 rng(1); // fine in a test' >"$tmp/tests/t.cpp"
 "$py" "$check" "$tmp" >/dev/null || fail "a clean tree (draws in tests/ only) was refused"

@@ -17,11 +17,8 @@
 set -u
 bin=$1
 src=$2
-failures=0
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+. "$(dirname "${BASH_SOURCE[0]}")/../lib/harness.sh"
 
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 
 for tool in spin gcc python3; do
   command -v "$tool" >/dev/null || { echo "FAIL: $tool not found (scripts/install-deps.sh installs it)"; exit 1; }
