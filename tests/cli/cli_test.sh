@@ -132,17 +132,7 @@ run 0 certify "$src"/examples/exp2-symmetric.json --performance-episodes 0 -o "$
 grep -q 'compositional: auto tries the compositional check first, and its premises held' "$tmp/out" ||
   fail "certify: auto does not say why compositional: $(cat "$tmp/out")"
 # the certificate's reals carry no float noise
-"$py" - "$tmp/exp1.cert" <<'PY' || fail "certificate reals with float noise"
-import json, sys
-def reals(j):
-    if isinstance(j, float): yield j
-    elif isinstance(j, dict):
-        for v in j.values(): yield from reals(v)
-    elif isinstance(j, list):
-        for v in j: yield from reals(v)
-noisy = [x for x in reals(json.load(open(sys.argv[1]))) if float("%.15g" % x) != x]
-assert not noisy, noisy
-PY
+"$py" "$src"/tests/lib/float_noise.py "$tmp/exp1.cert" || fail "certificate reals with float noise"
 # on a terminal, the exhaustive check draws a bar over the index space (script gives a pseudo-terminal)
 if command -v script >/dev/null; then
   script -qec "'$bin' certify '$src/examples/exp1-narrow-corridor.json' --method exhaustive --performance-episodes 0 -o '$tmp/tty.cert'" /dev/null >"$tmp/tty" 2>&1
@@ -318,16 +308,8 @@ assert r["finished"] == 0 and r["spread"]["steps"] is None, r
 assert r["spread"]["return"] == {"min": -800, "median": -800, "max": -800, "sd": 0}, r["spread"]
 assert r["stuck"]["seed"] == 1 and r["stuck"]["agents"][0] == {"name": "west", "at": [5, 6], "goal": [11, 6]}, r["stuck"]
 assert r["mean"]["interventions"] > 0 and r["mean"]["protocol_activations"] == 0, r["mean"]
-# no float noise: every real is its own shortest 15-digit form
-def reals(j):
-    if isinstance(j, float): yield j
-    elif isinstance(j, dict):
-        for v in j.values(): yield from reals(v)
-    elif isinstance(j, list):
-        for v in j: yield from reals(v)
-noisy = [x for x in reals(r) if float("%.15g" % x) != x]
-assert not noisy, noisy
 PY
+"$py" "$src"/tests/lib/float_noise.py "$tmp/out" || fail "run --json: reals with float noise"
 
 # run: a summary per episode and the means; --json is one object; same seed, same trace
 run 0 run "$src"/examples/exp1-narrow-corridor.json --method mis --episodes 2 --json
