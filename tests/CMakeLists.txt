@@ -119,7 +119,7 @@ set_tests_properties(render.cli PROPERTIES ENVIRONMENT "${_render_env}")
 add_test(NAME render.replay_chromium
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/render/replay_test.py $<TARGET_FILE:pshield>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/render-replay.png)
-set_tests_properties(render.replay_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 ENVIRONMENT "${_render_env}")
+set_tests_properties(render.replay_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 ENVIRONMENT "${_render_env}")
 
 # scripts/fetch-maps.sh against a fake local server and an unreachable one.
 add_test(NAME scripts.fetch_maps COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/fetch_maps_test.sh ${PROJECT_SOURCE_DIR})

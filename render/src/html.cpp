@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <variant>
 
 #include "internal.hpp"
 #include "pshield/render/render.hpp"
@@ -130,7 +131,14 @@ std::string replay_data(const RenderInput& in) {
   head["height"] = g.height();
   ojson agents = ojson::array();
   for (std::size_t i = 0; i < sc.agents().size(); ++i) {
-    agents.push_back({{"name", sc.agents()[i].name}, {"colour", agent_colour(i)}});
+    const AgentSpec& a = sc.agents()[i];
+    ojson agent{{"name", a.name}, {"colour", agent_colour(i)}};
+    if (const auto* goal = std::get_if<GoalTask>(&a.task)) {
+      agent["goal"] = cell_json(g.coord(goal->goal));
+    } else if (const auto* coin = std::get_if<CoinTask>(&a.task)) {
+      agent["collect"] = coin->colour;
+    }
+    agents.push_back(std::move(agent));
   }
   head["agents"] = std::move(agents);
   ojson coins = ojson::array();
@@ -217,6 +225,11 @@ std::string render_html(const RenderInput& in, const SvgOptions& options) {
   out += "<button id=\"play\" type=\"button\" title=\"Play (space)\">&#9654;</button>\n";
   out += "<button id=\"pause\" type=\"button\" title=\"Pause (space)\">&#10073;&#10073;</button>\n";
   out += "<button id=\"forward\" type=\"button\" title=\"Step forward (right arrow)\">&#10073;&#9654;</button>\n";
+  out += "<button id=\"prev-event\" type=\"button\" title=\"Previous step with an event (p)\">&#9664; event</button>\n";
+  out += "<button id=\"next-event\" type=\"button\" title=\"Next step with an event (n)\">event &#9654;</button>\n";
+  out +=
+      "<label>events <select id=\"event-kind\" title=\"Which events the event buttons jump to\">"
+      "<option value=\"\">any</option></select></label>\n";
   out += "<input id=\"slider\" type=\"range\" min=\"0\" max=\"0\" value=\"0\" step=\"1\" aria-label=\"time step\">\n";
   out += "<span id=\"stepbox\">step <span id=\"step\">0</span> of <span id=\"last-step\">0</span></span>\n";
   out +=
@@ -232,18 +245,27 @@ std::string render_html(const RenderInput& in, const SvgOptions& options) {
   if (in.heatmap != Heatmap::none && in.counts != nullptr) {
     out += "<label><input id=\"show-heatmap\" type=\"checkbox\" checked> heatmap</label>\n";
   }
-  out += "</div>\n<div id=\"main\">\n<div id=\"mapbox\">\n";
+  out += "</div>\n<p id=\"event-nav\" aria-live=\"polite\"></p>\n<div id=\"main\">\n<div id=\"mapbox\">\n";
   out += svg_element(in, options);
-  out += "</div>\n<div id=\"side\">\n<div id=\"tablebox\">\n<table id=\"agents-table\">\n";
+  out += "</div>\n<div id=\"side\">\n";
+  out +=
+      "<div id=\"selection\" hidden><span id=\"selection-text\" aria-live=\"polite\"></span> "
+      "<button id=\"clear-selection\" type=\"button\" title=\"Clear the selection (Escape)\">clear</button></div>\n";
+  out += "<div id=\"tablebox\">\n<table id=\"agents-table\">\n";
   out += "<thead><tr><th>agent</th><th>cell</th><th>proposal</th><th>action</th></tr></thead>\n<tbody>\n";
   const std::vector<Coord> at = shown_positions(in);
   for (std::size_t i = 0; i < sc.agents().size(); ++i) {
     out += "<tr id=\"row-" + std::to_string(i) + "\" data-agent=\"" + std::to_string(i) +
-           "\"><td class=\"name\"><span class=\"swatch\" style=\"background:" + agent_colour(i) + "\"></span>" +
-           xml_escape(sc.agents()[i].name) + "</td><td class=\"pos\">" + to_string(at[i]) +
+           "\"><td class=\"name\"><button type=\"button\" class=\"select-agent\" data-agent=\"" + std::to_string(i) +
+           "\" aria-pressed=\"false\"><span class=\"swatch\" style=\"background:" + agent_colour(i) + "\"></span>" +
+           xml_escape(sc.agents()[i].name) + "</button></td><td class=\"pos\">" + to_string(at[i]) +
            "</td><td class=\"proposal\"></td><td class=\"action\"></td></tr>\n";
   }
-  out += "</tbody>\n</table>\n</div>\n<ul id=\"events\"></ul>\n</div>\n</div>\n";
+  out += "</tbody>\n</table>\n</div>\n<ul id=\"events\"></ul>\n";
+  out +=
+      "<div id=\"arrivals\"><h2 id=\"never-arrived-title\">Never arrived</h2>\n"
+      "<ul id=\"never-arrived\"></ul></div>\n";
+  out += "</div>\n</div>\n";
   out += "<script type=\"application/json\" id=\"replay-data\">";
   out += data;
   out += "</script>\n<script>\n";
