@@ -230,7 +230,26 @@ PROBE_JS = r"""
     }
     return out;
   }
-  w.__probe = { box: async () => { await frame(); return box(); }, interact };
+  // For real input (the DevTools Input domain): focus agent i's name
+  // button; the client point of agent i's cell centre.
+  const focusName = (i) => { const b = d.querySelector('#row-' + i + ' .select-agent'); b.focus(); return d.activeElement === b; };
+  const cellPoint = (i) => {
+    const g = d.getElementById('agent-' + i);
+    const p = new w.DOMPoint(Number(g.getAttribute('data-x')) + 0.5, Number(g.getAttribute('data-y')) + 0.5)
+      .matrixTransform(d.getElementById('map').getScreenCTM());
+    return [p.x, p.y];
+  };
+  const reset = () => {
+    if (d.activeElement) d.activeElement.blur();
+    const kind = d.getElementById('event-kind');
+    kind.value = '';
+    kind.dispatchEvent(new w.Event('change', { bubbles: true }));
+    R.select(null);
+    R.goto(0);
+    return R.t;
+  };
+  w.__probe = { box: async () => { await frame(); return box(); }, interact, snap, focusName, cellPoint, reset,
+    settle: async () => { await frame(); return true; } };
 })();
 """
 
@@ -328,6 +347,43 @@ class Cdp:
         os.close(self._from_chrome)
 
 
+KEYS = {"Enter": ("Enter", 13, "\r"), "Escape": ("Escape", 27, ""), "n": ("KeyN", 78, "n")}
+
+
+def real_input(cdp, plan):
+    """Real key presses and mouse clicks: Enter on agent M's focused name,
+    Escape, n from step 0, a click on agent K's cell and another."""
+    def key(k):
+        code, vk, text = KEYS[k]
+        for kind in ("keyDown", "keyUp"):
+            cdp.page("Input.dispatchKeyEvent", type=kind, key=k, code=code, windowsVirtualKeyCode=vk,
+                     nativeVirtualKeyCode=vk, **({"text": text} if text and kind == "keyDown" else {}))
+        cdp.evaluate("__probe.settle()")
+
+    def mouse(x, y):
+        for kind in ("mousePressed", "mouseReleased"):
+            cdp.page("Input.dispatchMouseEvent", type=kind, x=x, y=y, button="left", clickCount=1)
+        cdp.evaluate("__probe.settle()")
+
+    out = []
+    cdp.evaluate("__probe.reset()")
+    focused = cdp.evaluate(f"__probe.focusName({plan['M']})")
+    key("Enter")
+    out.append(dict(cdp.evaluate("__probe.snap('Enter on M')"), focused=focused))
+    key("Escape")
+    out.append(cdp.evaluate("__probe.snap('Escape key')"))
+    cdp.evaluate("__probe.reset()")
+    key("n")
+    out.append(cdp.evaluate("__probe.snap('n key')"))
+    cdp.evaluate("__probe.reset()")
+    x, y = cdp.evaluate(f"__probe.cellPoint({plan['K']})")
+    mouse(x, y)
+    out.append(cdp.evaluate("__probe.snap('mouse on K')"))
+    mouse(x, y)
+    out.append(cdp.evaluate("__probe.snap('mouse on K again')"))
+    return out
+
+
 def probe(browser, profile, page, size, resize, plan):
     """Open the page at size, measure the map, resize, measure, size back,
     then interact; what the page showed, or {'error': ...}."""
@@ -346,6 +402,8 @@ def probe(browser, profile, page, size, resize, plan):
         cdp.viewport(*size)
         cdp.evaluate("__probe.box()")
         out.update(cdp.evaluate(f"__probe.interact({json.dumps(plan)})"))
+        if "interaction" in plan["parts"]:
+            out["input"] = real_input(cdp, plan)
         return out
     except Exception as e:  # noqa: BLE001 (reported as a failure)
         return {"error": f"{type(e).__name__}: {e}"}
@@ -361,6 +419,12 @@ MUTANTS = [
      "const on = j === selected;", "const on = j === (selected + 1) % data.agents.length;"),
     ("the selection does not follow the steps", "selection",
      "    follow(f);\n    updateEventButtons();", "    updateEventButtons();"),
+    ("the keys swallow Enter on a button", "input",
+     "else if (onButton && (ev.key === ' ' || ev.key === 'Enter')) return;",
+     "else if (onButton && (ev.key === ' ' || ev.key === 'Enter')) { ev.preventDefault(); return; }"),
+    ("the n key is not bound", "input", "ev.key === 'n' || ev.key === 'N'", "ev.key === 'N'"),
+    ("the map ignores clicks", "input", "map.addEventListener('click', (ev) => {",
+     "map.addEventListener('dblclick', (ev) => {"),
     ("next/previous event lands one step late", "events", "    goto(k);\n    eventNav", "    goto(k + 1);\n    eventNav"),
     ("the event kind filter is ignored", "events", "const want = kind === '' ? -1 :", "const want = -1 || "),
     ("never-arrived looks at the first frame", "arrivals", "const last = fr.length - 1;", "const last = 0;"),
@@ -433,6 +497,26 @@ def check_selection(out, trace, plan):
     p += only(sel[5], M, T2)
     if n < 2:
         p.append("the selection check needs two agents")
+    return p
+
+
+def check_input(out, trace, plan):
+    """Real input: Enter on a focused name selects it, Escape clears, n
+    jumps to the first event, a mouse click on an agent selects it and a
+    second one clears."""
+    p = []
+    s = out.get("input", [])
+    if len(s) != 5:
+        return [f"the real-input probe did not finish: {out.get('error')}"]
+    steps = trace["steps"]
+    first = next((t for t in range(1, len(steps)) if steps[t]["events"]), None)
+    if not s[0]["focused"]:
+        p.append(f"agent {plan['M']}'s name button cannot take the keyboard focus")
+    for snap_, want in zip(s, (plan["M"], None, None, plan["K"], None)):
+        if snap_["selected"] != (None if want is None else str(want)):
+            p.append(f"{snap_['what']}: data-selected is {snap_['selected']!r}, not {want}")
+    if s[2]["t"] != first:
+        p.append(f"the n key from step 0 shows step {s[2]['t']}, the first event is at {first}")
     return p
 
 
@@ -650,6 +734,7 @@ def run(pshield, src, screenshot, browser, tmp):
     pages = {
         "exp1": (page, ["arrivals", "interaction"], {
             "selection": lambda o: check_selection(o, trace, plan),
+            "input": lambda o: check_input(o, trace, plan),
             "events": lambda o: check_events(o, trace, plan["kind"]),
             "arrivals": lambda o: check_arrivals(o, trace, exp1, finished),
             "fit": lambda o: check_fit(o, natural(page))}),
@@ -661,7 +746,7 @@ def run(pshield, src, screenshot, browser, tmp):
             "arrivals": lambda o: check_arrivals(o, tiny_json, tiny, json.loads(tiny_run.stdout)["stuck"]),
             "fit": lambda o: check_fit(o, natural(tiny_page))}),
     }
-    mutant_pages = {"selection": ["exp1"], "events": ["exp1"], "arrivals": ["exp1", "exp2"], "fit": ["berlin"]}
+    mutant_pages = {"selection": ["exp1"], "input": ["exp1"], "events": ["exp1"], "arrivals": ["exp1", "exp2"], "fit": ["berlin"]}
     probes = []  # (label, page name, mutant or None, page file, plan)
     for name, (path, parts, _) in pages.items():
         probes.append((name, name, None, path, dict(plan, parts=parts)))
