@@ -241,7 +241,6 @@
       li.className = 'all-arrived';
       li.textContent = 'Every agent arrived.';
       neverArrived.appendChild(li);
-      return;
     }
     for (const i of missing) {
       const a = data.agents[i];

@@ -391,6 +391,7 @@ def probe(browser, profile, page, size, resize, plan):
     try:
         cdp = Cdp(browser, profile)
         cdp.page("Page.enable")
+        cdp.page("Runtime.enable")
         cdp.viewport(*size)
         cdp.page("Page.navigate", url="file://" + page)
         cdp.wait_event("Page.loadEventFired")
@@ -404,6 +405,9 @@ def probe(browser, profile, page, size, resize, plan):
         out.update(cdp.evaluate(f"__probe.interact({json.dumps(plan)})"))
         if "interaction" in plan["parts"]:
             out["input"] = real_input(cdp, plan)
+        thrown = [m["params"]["exceptionDetails"] for m in cdp.events if m.get("method") == "Runtime.exceptionThrown"]
+        if thrown:
+            out["error"] = f"the page threw: {thrown[0].get('exception', {}).get('description', thrown[0])}"
         return out
     except Exception as e:  # noqa: BLE001 (reported as a failure)
         return {"error": f"{type(e).__name__}: {e}"}
