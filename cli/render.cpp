@@ -1,7 +1,9 @@
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "command.hpp"
 #include "format.hpp"
@@ -21,6 +23,10 @@ void register_render(CLI::App& app, Common& common, Action& action) {
     std::string out;
     int cell_px = 0;
     std::size_t max_states = 20000;
+    std::optional<std::size_t> step;
+    std::string paths = "auto";
+    std::vector<std::string> agents;
+    bool bare = false;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand(
@@ -40,6 +46,19 @@ void register_render(CLI::App& app, Common& common, Action& action) {
   sub->add_option("--cell-px", opts->cell_px, "Pixels per cell (default: about 800 px on the longer side)")
       ->check(CLI::Range(1, 1024));
   sub->add_option("--max-states", opts->max_states, "State budget of --heatmap winning")->capture_default_str();
+  sub->add_option("--step", opts->step,
+                  "SVG and PNG: draw this step of the trace (or of the counterexample): the agents where they stand, "
+                  "each pointing along its last move, and the paths up to it (default: step 0, whole paths)");
+  sub->add_option("--paths", opts->paths,
+                  "SVG and PNG: the agents' paths: auto (drawn for fleets of up to " +
+                      std::to_string(render::kPathsUpTo) + " agents), all or none")
+      ->check(CLI::IsMember({"auto", "all", "none"}))
+      ->capture_default_str();
+  sub->add_option("--agents", opts->agents,
+                  "SVG and PNG: single out these agents (names, comma-separated): only their paths and names, the "
+                  "others faint")
+      ->delimiter(',');
+  sub->add_flag("--bare", opts->bare, "SVG and PNG: the map alone, without the axes and the legend");
   sub->add_option("-o,--output", opts->out, "Output file: .svg, .png or .html")->required();
   sub->add_flag("--json", opts->json, "Print one JSON summary on stdout");
   add_common_options(*sub, common);
@@ -76,6 +95,24 @@ void register_render(CLI::App& app, Common& common, Action& action) {
       in.counts = heatmap == render::Heatmap::none ? nullptr : &counts;
       render::SvgOptions svg;
       svg.cell_px = opts->cell_px;
+      if (*format != render::OutputFormat::html) {
+        svg.step = opts->step;
+        svg.paths = opts->paths == "all"    ? render::SvgOptions::Paths::all
+                    : opts->paths == "none" ? render::SvgOptions::Paths::none
+                                            : render::SvgOptions::Paths::automatic;
+        for (const std::string& name : opts->agents) {
+          const auto& agents = scenario.agents();
+          const auto it =
+              std::find_if(agents.begin(), agents.end(), [&](const AgentSpec& a) { return a.name == name; });
+          if (it == agents.end()) {
+            throw Error(errc::render_output, {opts->out, {}, 0, 0},
+                        "--agents: the scenario has no agent \"" + escape_control(name.substr(0, 80)) + "\"");
+          }
+          svg.selected.push_back(static_cast<std::size_t>(it - agents.begin()));
+        }
+        svg.decorations = !opts->bare;
+        render::check_step(in, svg, opts->out);
+      }
       std::string bytes;
       switch (*format) {
         case render::OutputFormat::svg:
@@ -89,7 +126,7 @@ void register_render(CLI::App& app, Common& common, Action& action) {
           break;
       }
       write_output(opts->out, bytes);
-      const render::PixelSize size = render::pixel_size(scenario.grid(), svg);
+      const render::PixelSize size = render::picture_size(in, svg);
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (opts->json) {
         std::cout << nlohmann::ordered_json{{"output", opts->out},

@@ -17,9 +17,14 @@ namespace pshield::render {
 // Where the agents are drawn: the trace's first frame, else the
 // counterexample's, else the scenario's starts.
 [[nodiscard]] std::vector<Coord> shown_positions(const RenderInput& in);
+// The frames `SvgOptions::step` indexes (the trace's, else the
+// counterexample's); null when there are none.
+[[nodiscard]] const std::vector<Frame>* step_frames(const RenderInput& in);
 
-// The <svg> element alone (no XML declaration), as render_svg draws it.
-[[nodiscard]] std::string svg_element(const RenderInput& in, const SvgOptions& options);
+// The map's <svg id="map"> element alone (no XML declaration), placed at
+// (x, y) pixels when nested in a decorated picture.
+[[nodiscard]] std::string svg_element(const RenderInput& in, const SvgOptions& options, std::int64_t x = 0,
+                                      std::int64_t y = 0);
 
 }  // namespace pshield::render
 

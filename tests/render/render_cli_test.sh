@@ -55,7 +55,8 @@ walls = set()
 for x, y, n in re.findall(r"M(\d+) (\d+)h(\d+)v1h-\3z", root.find(".//s:path[@id='walls']", ns).get("d")):
     walls |= {(int(x) + k, int(y)) for k in range(int(n))}
 assert walls == {(x, y) for y, r in enumerate(rows) for x, c in enumerate(r) if c == "#"}, walls
-assert root.get("width") == "432" and root.get("viewBox") == "0 0 9 9"
+m = root.find(".//s:svg[@id='map']", ns)
+assert root.get("id") == "picture" and m.get("width") == "432" and m.get("viewBox") == "0 0 9 9", m.attrib
 PY
 
 # a violated certificate: the counterexample, its step numbers and the violation cell
@@ -92,13 +93,75 @@ run 3 render "$src"/examples/exp2-symmetric.json --heatmap winning --max-states 
 
 # PNG: the magic and the pixel size (and text, the step numbers, through librsvg)
 run 0 render "$blind" --cert "$tmp/bad.cert" -o "$tmp/cex.png" --quiet
-run 0 render "$exp1" --trace "$tmp/t.json" --cell-px 20 -o "$tmp/exp1.png" --quiet
+run 0 render "$exp1" --trace "$tmp/t.json" --cell-px 20 --bare -o "$tmp/exp1.png" --quiet
 "$py" - "$tmp/exp1.png" <<'PY' || fail "exp1.png"
 import struct, sys
 b = open(sys.argv[1], "rb").read()
 assert b[:8] == b"\x89PNG\r\n\x1a\n" and b[12:16] == b"IHDR", b[:16]
 assert struct.unpack(">II", b[16:24]) == (180, 180), struct.unpack(">II", b[16:24])
 PY
+# with the axes and legend (the default), the size render reports
+run 0 render "$exp1" --trace "$tmp/t.json" --cell-px 20 -o "$tmp/exp1d.png" --json
+"$py" - "$tmp/exp1d.png" "$tmp/out" <<'PY' || fail "exp1d.png"
+import json, struct, sys
+b = open(sys.argv[1], "rb").read()
+r = json.load(open(sys.argv[2]))
+got = struct.unpack(">II", b[16:24])
+assert got == (r["width_px"], r["height_px"]) and got[0] > 180 and got[1] > 180, (got, r)
+PY
+
+# pictures people can read: axes, legend, headings, one step, selected agents
+run 0 render "$exp1" --trace "$tmp/t.json" --step 6 -o "$tmp/step6.svg" --quiet
+"$py" - "$tmp/step6.svg" "$tmp/t.json" <<'PY' || fail "step6.svg"
+import json, math, sys
+import xml.etree.ElementTree as ET
+ns = {"s": "http://www.w3.org/2000/svg"}
+root = ET.parse(sys.argv[1]).getroot()
+trace = json.load(open(sys.argv[2]))
+frames = [s["positions"] for s in trace["steps"]] + [trace["final_positions"]]
+m = root.find(".//s:svg[@id='map']", ns)
+assert m.get("data-step") == "6", m.attrib
+for i, g in enumerate(root.findall(".//s:g[@class='agent']", ns)):
+    assert [int(g.get("data-x")), int(g.get("data-y"))] == frames[6][i], (i, g.attrib)
+    moves = [(b[0] - a[0], b[1] - a[1]) for a, b in zip((f[i] for f in frames[:6]), (f[i] for f in frames[1:7]))]
+    dx, dy = next(d for d in reversed(moves) if d != (0, 0))
+    assert abs(float(g.get("data-heading")) - math.degrees(math.atan2(dy, dx))) < 1e-3, (i, g.attrib, dx, dy)
+    pts = root.find(f".//s:polyline[@id='path-{i}']", ns).get("points").split()
+    cells = [f[i] for f in frames[:7]]
+    assert len(pts) == len([c for k, c in enumerate(cells) if k == 0 or cells[k - 1] != c]), (i, pts)
+xs = [int(t.text) for t in root.findall(".//s:g[@id='axes']/s:text[@class='axis-x']", ns)]
+assert xs == list(range(9)), xs
+legend = [t.text for t in root.findall(".//s:g[@id='legend']//s:text", ns)]
+assert "red" in legend and "green" in legend and "start" in legend and "goal" in legend, legend
+assert [t.text for t in root.findall(".//s:text[@class='agent-label']", ns)] == ["red", "green"]
+PY
+run 0 render "$exp1" --trace "$tmp/t.json" --agents green -o "$tmp/green.svg" --quiet
+"$py" - "$tmp/green.svg" <<'PY' || fail "green.svg"
+import sys
+import xml.etree.ElementTree as ET
+ns = {"s": "http://www.w3.org/2000/svg"}
+root = ET.parse(sys.argv[1]).getroot()
+assert [p.get("id") for p in root.findall(".//s:polyline[@class='path']", ns)] == ["path-1"]
+assert root.find(".//s:g[@id='agent-0']", ns).get("opacity") == "0.35"
+assert root.find(".//s:g[@id='agent-1']", ns).get("opacity") is None
+assert [t.text for t in root.findall(".//s:text[@class='agent-label']", ns)] == ["green"]
+PY
+run 0 render "$exp1" --trace "$tmp/t.json" --bare -o "$tmp/bare.svg" --quiet
+grep -q '<svg xmlns="http://www.w3.org/2000/svg" id="map"' "$tmp/bare.svg" && ! grep -q 'id="legend"' "$tmp/bare.svg" ||
+  fail "--bare draws more than the map"
+run 0 render "$exp1" --trace "$tmp/t.json" --heatmap visits -o "$tmp/heat.svg" --quiet
+"$py" - "$tmp/heat.svg" <<'PY' || fail "heat legend"
+import sys
+import xml.etree.ElementTree as ET
+ns = {"s": "http://www.w3.org/2000/svg"}
+root = ET.parse(sys.argv[1]).getroot()
+assert root.find(".//s:g[@id='heat-legend']", ns).get("data-max") == root.find(".//s:g[@id='heatmap']", ns).get("data-max")
+PY
+run 2 render "$exp1" --trace "$tmp/t.json" --step 999 -o "$tmp/b.svg" && grep -q 'pshield.render.E001' "$tmp/err" &&
+  grep -qF "$tmp/b.svg" "$tmp/err" && grep -q 'beyond the last step' "$tmp/err" || fail "--step too far: $(cat "$tmp/err")"
+run 2 render "$exp1" --step 1 -o "$tmp/b.svg" && grep -q 'step 0 only' "$tmp/err" || fail "--step without a trace"
+run 2 render "$exp1" --agents nobody -o "$tmp/b.svg" && grep -q 'no agent "nobody"' "$tmp/err" ||
+  fail "--agents unknown: $(cat "$tmp/err")"
 
 # HTML: one self-contained file with the trace and the counterexample embedded
 run 0 render "$blind" --cert "$tmp/bad.cert" -o "$tmp/cex.html" --quiet
@@ -153,6 +216,14 @@ ms=$((($(date +%s%N) - start) / 1000000))
 size=$(stat -c %s "$tmp/berlin.svg")
 [ "$size" -lt 400000 ] || fail "berlin-200.svg has $size bytes"
 "$py" -c 'import sys, xml.etree.ElementTree as ET; ET.parse(sys.argv[1])' "$tmp/berlin.svg" || fail "berlin.svg is not XML"
+# a large fleet draws less: no paths past 50 agents unless asked, names of the first 12 in the legend only
+run 0 run "$src"/examples/movingai/berlin-200.json --episodes 1 --trace "$tmp/b200.json" --quiet
+run 0 render "$src"/examples/movingai/berlin-200.json --trace "$tmp/b200.json" -o "$tmp/b200.svg" --quiet
+run 0 render "$src"/examples/movingai/berlin-200.json --trace "$tmp/b200.json" --paths all -o "$tmp/b200all.svg" --quiet
+[ "$(grep -c 'class="path"' "$tmp/b200.svg")" -eq 0 ] || fail "berlin-200 draws paths by default"
+[ "$(grep -c 'class="path"' "$tmp/b200all.svg")" -eq 200 ] || fail "berlin-200 --paths all"
+grep -q '+188 more agents' "$tmp/b200.svg" && ! grep -q 'class="agent-label"' "$tmp/b200.svg" ||
+  fail "berlin-200 legend or labels"
 
 echo "render cli tests: $failures failures"
 [ "$failures" -eq 0 ]

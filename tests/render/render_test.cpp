@@ -18,6 +18,13 @@
 namespace pshield {
 namespace {
 
+// Options drawing at `px` pixels per cell, everything else the default.
+render::SvgOptions at_px(int px) {
+  render::SvgOptions o;
+  o.cell_px = px;
+  return o;
+}
+
 using nlohmann::json;
 
 std::string replace_all(std::string text, const std::string& from, const std::string& to) {
@@ -155,7 +162,7 @@ TEST(Svg, NoGridLinesOnSmallCells) {
   const Scenario sc = scenario_from(kCorridor);
   render::RenderInput in;
   in.scenario = &sc;
-  EXPECT_EQ(render::render_svg(in, {.cell_px = 6}).find("grid-lines"), std::string::npos);
+  EXPECT_EQ(render::render_svg(in, at_px(6)).find("grid-lines"), std::string::npos);
 }
 
 TEST(Colours, GymMultigridPaletteThenDistinctHues) {
@@ -350,17 +357,40 @@ TEST(Png, HasTheMagicAndThePixelSize) {
   in.scenario = &sc;
   in.trace = &trace;
   for (int px : {0, 5, 31}) {
-    const std::string png = render::render_png(in, {.cell_px = px});
+    const std::string png = render::render_png(in, at_px(px));
     ASSERT_GT(png.size(), 33u);
     EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
     EXPECT_EQ(png.substr(12, 4), "IHDR");
-    const render::PixelSize want = render::pixel_size(sc.grid(), {.cell_px = px});
+    const render::PixelSize want = render::pixel_size(sc.grid(), at_px(px));
     EXPECT_EQ(png_size(png),
               std::make_pair(static_cast<std::uint32_t>(want.width), static_cast<std::uint32_t>(want.height)));
   }
-  EXPECT_EQ(png_size(render::render_png(in, {.cell_px = 10})), std::make_pair(80u, 50u));
+  EXPECT_EQ(png_size(render::render_png(in, at_px(10))), std::make_pair(80u, 50u));
   test::expect_error([&] { (void)render::rasterise_png("<svg", {10, 10}); }, errc::render_png);
-  test::expect_error([&] { (void)render::render_png(in, {.cell_px = 5000}); }, errc::render_png);
+  test::expect_error([&] { (void)render::render_png(in, at_px(5000)); }, errc::render_png);
+}
+
+// With the axes and legend the picture grows around the map, and the PNG is
+// rasterised at the picture's size; a step is checked against the frames.
+TEST(Png, DecoratedPicturesHaveThePictureSize) {
+  const Scenario sc = scenario_from(kCorridor);
+  const render::Trace trace = render::parse_trace(corridor_trace(), "t.json", sc);
+  render::RenderInput in;
+  in.scenario = &sc;
+  in.trace = &trace;
+  render::SvgOptions o = at_px(10);
+  o.decorations = true;
+  const render::PixelSize map = render::pixel_size(sc.grid(), o);
+  const render::PixelSize picture = render::picture_size(in, o);
+  EXPECT_GT(picture.width, map.width);
+  EXPECT_GT(picture.height, map.height);
+  EXPECT_EQ(png_size(render::render_png(in, o)),
+            std::make_pair(static_cast<std::uint32_t>(picture.width), static_cast<std::uint32_t>(picture.height)));
+  EXPECT_EQ(render::step_count(in), trace.frames.size());
+  o.step = trace.frames.size() - 1;
+  render::check_step(in, o, "x.svg");
+  o.step = trace.frames.size();
+  test::expect_error([&] { render::check_step(in, o, "x.svg"); }, errc::render_output);
 }
 
 TEST(Png, ChangesWhenAWallDoes) {
@@ -372,7 +402,7 @@ TEST(Png, ChangesWhenAWallDoes) {
   const Scenario other = scenario_from(replace_all(kCorridor, "#.#....#", "#......#"));
   render::RenderInput in2;
   in2.scenario = &other;
-  EXPECT_NE(render::render_png(in, {.cell_px = 4}), render::render_png(in2, {.cell_px = 4}));
+  EXPECT_NE(render::render_png(in, at_px(4)), render::render_png(in2, at_px(4)));
 }
 
 // The JSON embedded in a replay page.

@@ -112,11 +112,37 @@ struct RenderInput {
   const CellCounts* counts = nullptr;  // the heatmap's values, required unless heatmap is none
 };
 
+// Agents' paths are drawn for fleets up to this size unless asked for.
+inline constexpr std::size_t kPathsUpTo = 50;
+// Agents' names are written beside them for fleets up to this size (and
+// for the selected agents).
+inline constexpr std::size_t kNamesUpTo = 12;
+
 struct SvgOptions {
   // Pixels per cell; 0 picks one so that the longer side is about 800 px
   // (between 2 and 48 px per cell).
   int cell_px = 0;
+  // The step of the trace (or, without one, of the counterexample) to draw:
+  // the agents where they stand at that step, each pointing along its last
+  // move, and the paths up to it. nullopt: step 0 and the whole paths.
+  // \pre step < the number of frames (check_step).
+  std::optional<std::size_t> step;
+  // Which paths: automatic draws them for fleets up to kPathsUpTo agents.
+  enum class Paths : std::uint8_t { automatic, all, none } paths = Paths::automatic;
+  // Agents (indices) to single out: only their paths are drawn and their
+  // names written, the others drawn faint. Empty: every agent alike.
+  std::vector<std::size_t> selected;
+  // Around the map: the cell coordinates on the axes and a legend (agents,
+  // markers, the heatmap's colour scale). Off: the map alone, as the replay
+  // page embeds it.
+  bool decorations = false;
 };
+
+// The number of steps `step` may index (the trace's frames, else the
+// counterexample's, else 1: the start), and a check of options.step
+// against it: pshield.render.E001 naming `file` when it is out of range.
+[[nodiscard]] std::size_t step_count(const RenderInput& input);
+void check_step(const RenderInput& input, const SvgOptions& options, const std::string& file);
 
 // The picture's size in pixels for these options.
 struct PixelSize {
@@ -124,7 +150,11 @@ struct PixelSize {
   std::int64_t height = 0;
 };
 [[nodiscard]] int cell_pixels(const Grid& grid, const SvgOptions& options);
+// The map's size in pixels.
 [[nodiscard]] PixelSize pixel_size(const Grid& grid, const SvgOptions& options);
+// The whole picture's: the map's, with the axes and legend when
+// options.decorations.
+[[nodiscard]] PixelSize picture_size(const RenderInput& input, const SvgOptions& options);
 
 // A standalone SVG document. User units are cells: cell (x, y) covers
 // [x, x + 1] x [y, y + 1]; width and height are in pixels.
