@@ -25,6 +25,7 @@
   const map = byId('map');
   const pathEls = data.agents.map((a, i) => byId('path-' + i));
   const goalEls = data.agents.map((a, i) => byId('goal-' + i));
+  const startEls = data.agents.map((a, i) => byId('start-' + i));
   const selectButtons = Array.from(document.querySelectorAll('.select-agent'));
   const selectionBox = byId('selection');
   const selectionText = byId('selection-text');
@@ -168,7 +169,7 @@
     map.classList.toggle('selecting', any);
     data.agents.forEach((a, j) => {
       const on = j === selected;
-      for (const el of [agents[j], pathEls[j], goalEls[j]]) {
+      for (const el of [agents[j], pathEls[j], goalEls[j], startEls[j]]) {
         if (!el) continue;
         el.classList.toggle('selected', on);
         el.classList.toggle('dimmed', any && !on);
@@ -418,10 +419,11 @@
   eventKind.addEventListener('change', () => { eventNav.textContent = ''; updateEventButtons(); });
   for (const b of selectButtons) b.addEventListener('click', () => toggle(Number(b.dataset.agent)));
   byId('clear-selection').addEventListener('click', () => select(null));
-  // A click on the map selects the agent drawn there or, failing that, the
-  // agent standing on the clicked cell (agents can be tiny on large maps).
+  // A click on the map selects the agent (or goal) drawn there or, failing
+  // that, the agent standing on the clicked cell (agents can be tiny on
+  // large maps).
   map.addEventListener('click', (ev) => {
-    const g = ev.target.closest ? ev.target.closest('.agent') : null;
+    const g = ev.target.closest ? ev.target.closest('.agent, .goal') : null;
     if (g) { toggle(Number(g.getAttribute('data-agent'))); return; }
     const m = map.getScreenCTM();
     if (!m) return;

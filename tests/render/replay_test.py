@@ -158,7 +158,8 @@ PROBE_JS = r"""
     };
     for (let j = 0; j < n; ++j) {
       const b = d.querySelector('#row-' + j + ' .select-agent');
-      s.agents.push({ agent: cls('agent-' + j), path: cls('path-' + j), goal: cls('goal-' + j), row: cls('row-' + j),
+      s.agents.push({ agent: cls('agent-' + j), path: cls('path-' + j), goal: cls('goal-' + j),
+        start: cls('start-' + j), row: cls('row-' + j),
         pressed: b ? b.getAttribute('aria-pressed') : null, button: b ? b.tagName + ':' + b.tabIndex : null });
     }
     return s;
@@ -185,7 +186,7 @@ PROBE_JS = r"""
     }
     if (!part('interaction')) return out;
     // Selection: click agent K's triangle, step forward, click it again;
-    // M's name in the table, Escape; M's cell on the map.
+    // M's name in the table, Escape; M's cell on the map; K's goal.
     const K = plan.K, M = plan.M;
     out.sel = [];
     R.goto(0);
@@ -205,6 +206,9 @@ PROBE_JS = r"""
       .matrixTransform(map.getScreenCTM());
     click(d.getElementById('floor'), pt.x, pt.y);
     out.sel.push(snap("click M's cell"));
+    key('Escape');
+    click(d.getElementById('goal-' + K));
+    out.sel.push(snap("click K's goal"));
     key('Escape');
     // Events: #next-event from step 0 until it is disabled, then p twice;
     // n from step 0; then only the kind plan.kind.
@@ -453,12 +457,12 @@ def at_step(trace, t):
 
 def check_selection(out, trace, plan):
     """Selecting agent K highlights it alone, follows it, clears; M from the
-    table and from its cell; the controls are buttons."""
+    table and from its cell, K from its goal; the controls are buttons."""
     p = []
     n = len(trace["agents"])
     K, M, T2 = plan["K"], plan["M"], plan["T2"]
     sel = out.get("sel", [])
-    if len(sel) != 6:
+    if len(sel) != 7:
         return [f"the selection probe did not finish: {out.get('error')}"]
 
     def only(s, who, t):
@@ -468,9 +472,9 @@ def check_selection(out, trace, plan):
         if s["selected"] != (None if who is None else str(who)):
             q.append(f"{s['what']}: body data-selected is {s['selected']!r}, not {who}")
         for j, a in enumerate(s["agents"]):
-            for part in ("agent", "path", "goal", "row"):
+            for part in ("agent", "path", "goal", "start", "row"):
                 if a[part] is None:
-                    if part != "path" or "steps" in trace:
+                    if part != "start":
                         q.append(f"{s['what']}: no #{part}-{j}")
                     continue
                 c = a[part].split()
@@ -499,6 +503,7 @@ def check_selection(out, trace, plan):
     p += only(sel[3], M, T2)
     p += only(sel[4], None, T2)
     p += only(sel[5], M, T2)
+    p += only(sel[6], K, T2)
     if n < 2:
         p.append("the selection check needs two agents")
     return p
