@@ -27,12 +27,14 @@ void register_render(CLI::App& app, Common& common, Action& action) {
     std::string paths = "auto";
     std::vector<std::string> agents;
     bool bare = false;
+    int fps = 4;
+    std::size_t max_frames = 300;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand(
       "render",
-      "Draw a scenario, optionally with an episode trace, a certificate's counterexample and a heatmap, as SVG, PNG "
-      "or a self-contained HTML replay page (the format follows the extension of -o)");
+      "Draw a scenario, optionally with an episode trace, a certificate's counterexample and a heatmap, as SVG, PNG, "
+      "an animated GIF or a self-contained HTML replay page (the format follows the extension of -o)");
   sub->add_option("scenario", opts->scenario, "Scenario file (.json)")->required();
   sub->add_option("--trace", opts->trace, "A pshield-trace/1 of the scenario (pshield run --trace): paths, replay");
   sub->add_option("--cert", opts->cert,
@@ -50,16 +52,21 @@ void register_render(CLI::App& app, Common& common, Action& action) {
                   "SVG and PNG: draw this step of the trace (or of the counterexample): the agents where they stand, "
                   "each pointing along its last move, and the paths up to it (default: step 0, whole paths)");
   sub->add_option("--paths", opts->paths,
-                  "SVG and PNG: the agents' paths: auto (drawn for fleets of up to " +
+                  "SVG, PNG and GIF: the agents' paths: auto (drawn for fleets of up to " +
                       std::to_string(render::kPathsUpTo) + " agents), all or none")
       ->check(CLI::IsMember({"auto", "all", "none"}))
       ->capture_default_str();
   sub->add_option("--agents", opts->agents,
-                  "SVG and PNG: single out these agents (names, comma-separated): only their paths and names, the "
+                  "SVG, PNG and GIF: single out these agents (names, comma-separated): only their paths and names, the "
                   "others faint")
       ->delimiter(',');
-  sub->add_flag("--bare", opts->bare, "SVG and PNG: the map alone, without the axes and the legend");
-  sub->add_option("-o,--output", opts->out, "Output file: .svg, .png or .html")->required();
+  sub->add_flag("--bare", opts->bare, "SVG, PNG and GIF: the map alone, without the axes and the legend");
+  sub->add_option("--fps", opts->fps, "GIF: steps per second")->check(CLI::Range(1, 50))->capture_default_str();
+  sub->add_option("--max-frames", opts->max_frames,
+                  "GIF: at most this many frames (a longer episode shows evenly spaced steps, the last included)")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{10000}))
+      ->capture_default_str();
+  sub->add_option("-o,--output", opts->out, "Output file: .svg, .png, .gif (animated) or .html")->required();
   sub->add_flag("--json", opts->json, "Print one JSON summary on stdout");
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
@@ -70,7 +77,7 @@ void register_render(CLI::App& app, Common& common, Action& action) {
         const std::string ext = std::filesystem::path(opts->out).extension().string();
         throw Error(errc::render_output, {opts->out, {}, 0, 0},
                     (ext.empty() ? std::string("the output has no extension") : "unknown extension \"" + ext + "\"") +
-                        ": name it .svg, .png or .html");
+                        ": name it .svg, .png, .gif or .html");
       }
       const render::Heatmap heatmap = opts->heatmap == "visits"    ? render::Heatmap::visits
                                       : opts->heatmap == "winning" ? render::Heatmap::winning
@@ -113,6 +120,15 @@ void register_render(CLI::App& app, Common& common, Action& action) {
         svg.decorations = !opts->bare;
         render::check_step(in, svg, opts->out);
       }
+      if (*format == render::OutputFormat::gif) {
+        if (trace == std::nullopt && (cert == std::nullopt || cert->frames.empty())) {
+          throw Error(errc::render_output, {opts->out, {}, 0, 0},
+                      "a GIF animates a trace or a counterexample: give --trace, or --cert of a violated certificate");
+        }
+        if (opts->step) {
+          throw Error(errc::render_output, {opts->out, {}, 0, 0}, "--step draws one step: write .svg or .png");
+        }
+      }
       std::string bytes;
       switch (*format) {
         case render::OutputFormat::svg:
@@ -123,6 +139,9 @@ void register_render(CLI::App& app, Common& common, Action& action) {
           break;
         case render::OutputFormat::html:
           bytes = render::render_html(in, svg);
+          break;
+        case render::OutputFormat::gif:
+          bytes = render::render_gif(in, svg, {opts->fps, opts->max_frames});
           break;
       }
       write_output(opts->out, bytes);

@@ -2,6 +2,8 @@
 # and synth/ (the winning-region heatmap), never on runtime/.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PSHIELD_RSVG REQUIRED IMPORTED_TARGET librsvg-2.0 cairo)
+# giflib writes `pshield render -o x.gif` (Debian's libgif-dev).
+pkg_check_modules(PSHIELD_GIF REQUIRED IMPORTED_TARGET libgif)
 
 # The replay page's script and style sheet live as files and are embedded in
 # the library; editing them re-runs CMake.
@@ -22,10 +24,11 @@ add_library(pshield_render
   src/svg.cpp
   src/html.cpp
   src/png.cpp
+  src/gif.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/assets.cpp)
 add_library(pshield::render ALIAS pshield_render)
 target_include_directories(pshield_render PUBLIC include PRIVATE src)
 target_compile_features(pshield_render PUBLIC cxx_std_20)
 target_link_libraries(pshield_render PUBLIC pshield::models PRIVATE pshield::synth pshield_warnings)
 # librsvg, cairo and GLib are seen by png.cpp alone.
-target_link_libraries(pshield_render PRIVATE PkgConfig::PSHIELD_RSVG)
+target_link_libraries(pshield_render PRIVATE PkgConfig::PSHIELD_RSVG PkgConfig::PSHIELD_GIF)

@@ -2,7 +2,7 @@
 # Installs, with apt-get, whatever pshield needs that this Debian 12 machine
 # lacks. Idempotent: packages already present are not touched, and when
 # nothing is missing it does not call apt-get at all. librsvg2-dev and
-# libcairo2-dev rasterise `pshield render -o x.png`; chromium only runs the
+# libcairo2-dev rasterise `pshield render -o x.png`, libgif-dev writes `-o x.gif`; chromium only runs the
 # replay page's browser test (render.replay_chromium skips without it);
 # python3-matplotlib draws `pshield experiment plot` (tools/plot_experiments.py);
 # GNU parallel runs the jobs `pshield experiment sweep --emit-jobs` writes;
@@ -23,7 +23,7 @@ packages=(
   python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest
   parallel
   z3 libz3-dev spin
-  librsvg2-dev libcairo2-dev
+  librsvg2-dev libcairo2-dev libgif-dev
   chromium
 )
 

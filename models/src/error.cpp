@@ -110,7 +110,7 @@ Error Error::relocated(SourceLocation where) const {
 }
 
 std::span<const ErrorInfo> error_catalogue() {
-  static constexpr std::array<ErrorInfo, 52> kCatalogue{{
+  static constexpr std::array<ErrorInfo, 53> kCatalogue{{
       {errc::io_read, "a file cannot be opened or read"},
       {errc::io_not_regular, "an input path that is not a regular file"},
       {errc::json_syntax, "the file is not well-formed JSON"},
@@ -158,6 +158,7 @@ std::span<const ErrorInfo> error_catalogue() {
       {errc::trace_malformed, "a trace that is not a well-formed pshield-trace/1 of the scenario"},
       {errc::render_output, "a picture that render cannot make as asked"},
       {errc::render_png, "a PNG that librsvg or cairo cannot make"},
+      {errc::render_gif, "an animated GIF that giflib cannot write"},
       {errc::experiment_args, "pshield experiment arguments that cannot be run"},
       {errc::experiment_csv, "an experiment CSV that pshield experiment cannot read"},
       {errc::cli_unknown_command, "a subcommand pshield does not have (a typo?)"},

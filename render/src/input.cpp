@@ -385,6 +385,7 @@ std::optional<OutputFormat> output_format_for(const std::filesystem::path& file)
   if (ext == ".svg") return OutputFormat::svg;
   if (ext == ".png") return OutputFormat::png;
   if (ext == ".html" || ext == ".htm") return OutputFormat::html;
+  if (ext == ".gif") return OutputFormat::gif;
   return std::nullopt;
 }
 

@@ -441,7 +441,7 @@ std::vector<LegendItem> legend_items(const RenderInput& in, const SvgOptions& op
                                 {S::start, "#6a6a6a", "start"},
                                 {S::goal, "#9a9a9a", "goal"}};
   if (in.trace != nullptr && std::find(e.drawn.begin(), e.drawn.end(), 1) != e.drawn.end()) {
-    items.push_back({S::path, "#6a6a6a", options.step ? "path up to this step" : "path"});
+    items.push_back({S::path, "#6a6a6a", "path"});
   }
   if (!sc.coins().empty()) items.push_back({S::coin, "#d4a017", "coin"});
   if (in.certificate != nullptr && in.certificate->verdict == "violated") {

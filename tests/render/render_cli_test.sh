@@ -163,6 +163,31 @@ run 2 render "$exp1" --step 1 -o "$tmp/b.svg" && grep -q 'step 0 only' "$tmp/err
 run 2 render "$exp1" --agents nobody -o "$tmp/b.svg" && grep -q 'no agent "nobody"' "$tmp/err" ||
   fail "--agents unknown: $(cat "$tmp/err")"
 
+# GIF: one looping frame per step (the trace's steps, the final positions
+# included), each the size render reports; fewer with --max-frames
+run 0 render "$exp1" --trace "$tmp/t.json" --cell-px 20 --fps 5 -o "$tmp/exp1.gif" --json
+"$py" "$src"/tests/render/gif_frames.py "$tmp/exp1.gif" >"$tmp/gif.json" || fail "exp1.gif is not a GIF"
+"$py" - "$tmp/gif.json" "$tmp/out" "$tmp/t.json" <<'PY' || fail "exp1.gif: $(cat "$tmp/gif.json" | head -c 300)"
+import json, sys
+g = json.load(open(sys.argv[1]))
+r = json.load(open(sys.argv[2]))
+trace = json.load(open(sys.argv[3]))
+assert g["loops"], g
+assert (g["width"], g["height"]) == (r["width_px"], r["height_px"]), (g["width"], r)
+assert len(g["frames"]) == len(trace["steps"]) + 1, (len(g["frames"]), len(trace["steps"]))
+assert all((f["width"], f["height"]) == (g["width"], g["height"]) for f in g["frames"])
+assert all(f["delay"] == 20 for f in g["frames"][:-1]) and g["frames"][-1]["delay"] >= 150, g["frames"]
+PY
+run 0 render "$exp1" --trace "$tmp/t.json" --max-frames 3 -o "$tmp/three.gif" --quiet
+[ "$("$py" "$src"/tests/render/gif_frames.py "$tmp/three.gif" | "$py" -c 'import json,sys; print(len(json.load(sys.stdin)["frames"]))')" = 3 ] ||
+  fail "--max-frames 3"
+run 0 render "$blind" --cert "$tmp/bad.cert" -o "$tmp/cex.gif" --quiet || fail "a counterexample as a GIF"
+run 2 render "$exp1" -o "$tmp/b.gif" && grep -q 'a GIF animates a trace' "$tmp/err" || fail "GIF without a trace"
+run 2 render "$exp1" --trace "$tmp/t.json" --step 2 -o "$tmp/b.gif" && grep -q 'pshield.render.E001' "$tmp/err" ||
+  fail "GIF with --step"
+printf 'GIF89a\x01\x00' >"$tmp/short.gif"
+"$py" "$src"/tests/render/gif_frames.py "$tmp/short.gif" >/dev/null 2>&1 && fail "gif_frames.py reads a broken GIF"
+
 # HTML: one self-contained file with the trace and the counterexample embedded
 run 0 render "$blind" --cert "$tmp/bad.cert" -o "$tmp/cex.html" --quiet
 run 0 render "$exp1" --trace "$tmp/t.json" -o "$tmp/exp1.html" --quiet
@@ -202,7 +227,7 @@ echo '{"format": "pshield-scenario/1", "name": "wide", "map": {"rows": ["'"$row"
   "agents": [{"name": "a", "start": [0, 0], "goal": [39, 0]}]}' >"$tmp/wide.json"
 run 2 render "$tmp/wide.json" --cell-px 1000 -o "$tmp/huge.png" && grep -q 'pshield.render.E002' "$tmp/err" ||
   fail "huge PNG: $(cat "$tmp/err")"
-[ ! -e "$tmp/x.pdf" ] && [ ! -e "$tmp/b.svg" ] || fail "a failed render left a file"
+[ ! -e "$tmp/x.pdf" ] && [ ! -e "$tmp/b.svg" ] && [ ! -e "$tmp/b.gif" ] || fail "a failed render left a file"
 
 # the large map: walls as runs, a small file, fast (Berlin_1_256.map ships
 # in data/movingai; PSHIELD_MAP_PATH finds it)

@@ -393,6 +393,14 @@ TEST(Png, DecoratedPicturesHaveThePictureSize) {
   test::expect_error([&] { render::check_step(in, o, "x.svg"); }, errc::render_output);
 }
 
+TEST(Gif, AnimationStepsAreEvenlySpacedWithTheEnds) {
+  EXPECT_EQ(render::animation_steps(4, 300), (std::vector<std::size_t>{0, 1, 2, 3}));
+  EXPECT_EQ(render::animation_steps(11, 3), (std::vector<std::size_t>{0, 5, 10}));
+  EXPECT_EQ(render::animation_steps(10, 4), (std::vector<std::size_t>{0, 3, 6, 9}));
+  EXPECT_EQ(render::animation_steps(7, 1), (std::vector<std::size_t>{6}));
+  EXPECT_TRUE(render::animation_steps(0, 5).empty());
+}
+
 TEST(Png, ChangesWhenAWallDoes) {
   const Scenario sc = scenario_from(kCorridor);
   render::RenderInput in;

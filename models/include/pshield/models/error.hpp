@@ -94,6 +94,7 @@ inline constexpr std::string_view floorplan_geometry = "pshield.floorplan.E002";
 inline constexpr std::string_view trace_malformed = "pshield.trace.E001";
 inline constexpr std::string_view render_output = "pshield.render.E001";
 inline constexpr std::string_view render_png = "pshield.render.E002";
+inline constexpr std::string_view render_gif = "pshield.render.E003";
 // experiments
 inline constexpr std::string_view experiment_args = "pshield.experiment.E001";
 inline constexpr std::string_view experiment_csv = "pshield.experiment.E002";

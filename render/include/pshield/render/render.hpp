@@ -172,7 +172,30 @@ struct PixelSize {
 // protocol activations highlighted. The DOM contract is in docs/render.md.
 [[nodiscard]] std::string render_html(const RenderInput& input, const SvgOptions& options = {});
 
-enum class OutputFormat : std::uint8_t { svg, png, html };
+struct GifOptions {
+  int fps = 4;                   // frames (steps) per second, 1 to 50
+  std::size_t max_frames = 300;  // more steps than this: evenly spaced ones, the last always
+};
+
+// The steps an animation shows: every step when there are at most
+// max_frames, else max_frames evenly spaced ones, first and last included.
+[[nodiscard]] std::vector<std::size_t> animation_steps(std::size_t steps, std::size_t max_frames);
+
+// An animated GIF (giflib, looping): one frame per step of the trace (or the
+// counterexample), each the picture render_svg draws with SvgOptions::step
+// at that step, rasterised by librsvg and reduced to 256 colours per frame.
+// \pre step_count(input) > 0 and a trace or certificate is given. Throws
+// pshield.render.E002 (librsvg, cairo) and pshield.render.E003 (giflib).
+[[nodiscard]] std::string render_gif(const RenderInput& input, const SvgOptions& options, const GifOptions& gif);
+
+// The picture as 8-bit RGB, row-major, over white (librsvg and cairo).
+struct Rgb {
+  PixelSize size;
+  std::vector<std::uint8_t> r, g, b;
+};
+[[nodiscard]] Rgb rasterise_rgb(std::string_view svg, PixelSize size);
+
+enum class OutputFormat : std::uint8_t { svg, png, html, gif };
 // From the file name's extension (case-insensitive); nullopt when unknown.
 [[nodiscard]] std::optional<OutputFormat> output_format_for(const std::filesystem::path& file);
 
