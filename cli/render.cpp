@@ -41,9 +41,10 @@ void register_render(CLI::App& app, Common& common, Action& action) {
                   "A pshield-certificate/1 of the scenario (pshield certify): a violated one's counterexample is "
                   "drawn step by step");
   sub->add_option("--heatmap", opts->heatmap,
-                  "visits (per cell, how often an agent stood there in the trace) or winning (per cell, the joint "
+                  "visits (per cell, how often an agent stood there in the trace), interventions (per cell, the shield "
+                  "interventions of the trace there) or winning (per cell, the joint "
                   "states of the winning-region graph with an agent there; small instances)")
-      ->check(CLI::IsMember({"none", "visits", "winning"}))
+      ->check(CLI::IsMember({"none", "visits", "interventions", "winning"}))
       ->capture_default_str();
   sub->add_option("--cell-px", opts->cell_px, "Pixels per cell (default: about 800 px on the longer side)")
       ->check(CLI::Range(1, 1024));
@@ -79,11 +80,13 @@ void register_render(CLI::App& app, Common& common, Action& action) {
                     (ext.empty() ? std::string("the output has no extension") : "unknown extension \"" + ext + "\"") +
                         ": name it .svg, .png, .gif or .html");
       }
-      const render::Heatmap heatmap = opts->heatmap == "visits"    ? render::Heatmap::visits
-                                      : opts->heatmap == "winning" ? render::Heatmap::winning
-                                                                   : render::Heatmap::none;
-      if (heatmap == render::Heatmap::visits && opts->trace.empty()) {
-        throw Error(errc::render_output, {opts->out, {}, 0, 0}, "--heatmap visits counts a trace: give --trace");
+      const render::Heatmap heatmap = opts->heatmap == "visits"          ? render::Heatmap::visits
+                                      : opts->heatmap == "interventions" ? render::Heatmap::interventions
+                                      : opts->heatmap == "winning"       ? render::Heatmap::winning
+                                                                         : render::Heatmap::none;
+      if ((heatmap == render::Heatmap::visits || heatmap == render::Heatmap::interventions) && opts->trace.empty()) {
+        throw Error(errc::render_output, {opts->out, {}, 0, 0},
+                    "--heatmap " + opts->heatmap + " counts a trace: give --trace");
       }
       const Scenario scenario = load_scenario(opts->scenario, common.search_path());
       std::optional<render::Trace> trace;
@@ -92,6 +95,7 @@ void register_render(CLI::App& app, Common& common, Action& action) {
       if (!opts->cert.empty()) cert = render::load_certificate(opts->cert, scenario);
       render::CellCounts counts;
       if (heatmap == render::Heatmap::visits) counts = render::visit_counts(scenario.grid(), *trace);
+      if (heatmap == render::Heatmap::interventions) counts = render::intervention_counts(scenario.grid(), *trace);
       if (heatmap == render::Heatmap::winning) counts = render::winning_counts(scenario, opts->max_states);
 
       render::RenderInput in;

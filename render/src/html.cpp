@@ -209,8 +209,8 @@ std::string render_html(const RenderInput& in, const SvgOptions& options) {
     if (!in.certificate->method.empty()) out += " (" + xml_escape(in.certificate->method) + ")";
   }
   if (in.heatmap != Heatmap::none && in.counts != nullptr) {
-    out += std::string("; heatmap: ") + (in.heatmap == Heatmap::visits ? "visits" : "winning joint states") +
-           " per cell, <span id=\"heatmap-max\">" + std::to_string(in.counts->max) + "</span> at most";
+    out += std::string("; heatmap: ") + std::string(heatmap_name(in.heatmap)) + " per cell, <span id=\"heatmap-max\">" +
+           std::to_string(in.counts->max) + "</span> at most";
   }
   out += "</p>\n<div id=\"controls\">\n";
   out += "<button id=\"back\" type=\"button\" title=\"Step back (left arrow)\">&#9664;&#10073;</button>\n";

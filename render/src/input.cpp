@@ -332,6 +332,32 @@ CellCounts visit_counts(const Grid& grid, const Trace& trace) {
   return out;
 }
 
+CellCounts intervention_counts(const Grid& grid, const Trace& trace) {
+  CellCounts out;
+  out.count.assign(grid.cell_count(), 0);
+  for (const Frame& f : trace.frames) {
+    for (const Event& e : f.events) {
+      if (e.kind != "shield_intervention" || !e.cell || !grid.on_map(*e.cell)) continue;
+      out.max = std::max(out.max, ++out.count[grid.index(*e.cell)]);
+    }
+  }
+  return out;
+}
+
+std::string_view heatmap_name(Heatmap kind) {
+  switch (kind) {
+    case Heatmap::visits:
+      return "visits";
+    case Heatmap::interventions:
+      return "shield interventions";
+    case Heatmap::winning:
+      return "winning joint states";
+    case Heatmap::none:
+      break;
+  }
+  return "none";
+}
+
 CellCounts winning_counts(const Scenario& scenario, std::size_t max_states) {
   const Shield shield(scenario);
   const JointGraph graph = build_joint_graph(shield, Initial::given, max_states);

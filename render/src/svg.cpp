@@ -93,7 +93,7 @@ void draw_map(std::string& out, const Grid& g, int cell_px) {
 
 void draw_heatmap(std::string& out, const Grid& g, Heatmap kind, const CellCounts& counts) {
   out += "<g id=\"heatmap\" data-kind=\"";
-  out += kind == Heatmap::visits ? "visits" : "winning";
+  out += kind == Heatmap::visits ? "visits" : kind == Heatmap::interventions ? "interventions" : "winning";
   out += "\" data-max=\"" + std::to_string(counts.max) + "\" shape-rendering=\"crispEdges\" fill-opacity=\"0.85\">\n";
   const double denom = std::log1p(static_cast<double>(std::max<std::uint64_t>(counts.max, 1)));
   for (std::size_t c = 0; c < counts.count.size(); ++c) {
@@ -576,7 +576,7 @@ void draw_legend(std::string& out, const RenderInput& in, const std::vector<Lege
   if (l.heat_top >= 0) {
     const CellCounts& c = *in.counts;
     const double y = l.heat_top;
-    const std::string kind = in.heatmap == Heatmap::visits ? "visits per cell" : "winning joint states per cell";
+    const std::string kind = std::string(heatmap_name(in.heatmap)) + " per cell";
     const double bar_x = static_cast<double>(kLeft) + text_px(kind, kLegendFont) + 10;
     out += "<defs><linearGradient id=\"heat-scale\">";
     for (std::size_t k = 0; k < kHeatStops.size(); ++k) {

@@ -86,6 +86,25 @@ for p in [p for s in trace["steps"] for p in s["positions"]] + trace["final_posi
 drawn = {(int(r.get("x")), int(r.get("y"))): int(r.get("data-count")) for r in root.find(".//s:g[@id='heatmap']", ns)}
 assert drawn == counts, (drawn, counts)
 PY
+run 0 run "$src"/examples/exp2-symmetric.json --method mis --episodes 1 --trace "$tmp/mis.json" --quiet
+run 0 render "$src"/examples/exp2-symmetric.json --trace "$tmp/mis.json" --heatmap interventions -o "$tmp/iv.svg" --quiet
+"$py" - "$tmp/iv.svg" "$tmp/mis.json" <<'PY' || fail "interventions heatmap"
+import json, sys
+import xml.etree.ElementTree as ET
+ns = {"s": "http://www.w3.org/2000/svg"}
+root = ET.parse(sys.argv[1]).getroot()
+trace = json.load(open(sys.argv[2]))
+counts = {}
+for e in [e for s in trace["steps"] for e in s["events"] if e["kind"] == "shield_intervention"]:
+    counts[tuple(e["cell"])] = counts.get(tuple(e["cell"]), 0) + 1
+assert counts, "MIS on exp2 has no interventions"
+h = root.find(".//s:g[@id='heatmap']", ns)
+assert h.get("data-kind") == "interventions", h.attrib
+drawn = {(int(r.get("x")), int(r.get("y"))): int(r.get("data-count")) for r in h}
+assert drawn == counts, (drawn, counts)
+PY
+run 2 render "$exp1" --heatmap interventions -o "$tmp/v.svg" && grep -q 'give --trace' "$tmp/err" ||
+  fail "interventions without trace"
 run 0 render "$blind" --heatmap winning -o "$tmp/winning.svg" --quiet && grep -q 'data-kind="winning"' "$tmp/winning.svg" ||
   fail "winning heatmap"
 run 3 render "$src"/examples/exp2-symmetric.json --heatmap winning --max-states 100 -o "$tmp/w.svg" &&

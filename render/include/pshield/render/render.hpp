@@ -72,7 +72,9 @@ struct CertificateView {
                                                 const Scenario& scenario);
 [[nodiscard]] CertificateView load_certificate(const std::filesystem::path& file, const Scenario& scenario);
 
-enum class Heatmap : std::uint8_t { none, visits, winning };
+enum class Heatmap : std::uint8_t { none, visits, interventions, winning };
+// What a heatmap counts per cell, for people ("visits", ...).
+[[nodiscard]] std::string_view heatmap_name(Heatmap kind);
 
 // A heatmap value per cell (row-major, cell index y * width + x).
 struct CellCounts {
@@ -83,6 +85,9 @@ struct CellCounts {
 // Visits: per cell, how many (agent, time step) pairs of the trace stand on
 // it (every frame, the final positions included).
 [[nodiscard]] CellCounts visit_counts(const Grid& grid, const Trace& trace);
+// Interventions: per cell, how many of the trace's shield_intervention
+// events happened there (the cell the shield held the agent on).
+[[nodiscard]] CellCounts intervention_counts(const Grid& grid, const Trace& trace);
 // Winning: per cell, how many joint states of the winning-region graph
 // (synth/winning.hpp, W_0 the scenario's start) have an on-grid agent on it.
 // Throws pshield.verify.E001 beyond max_states.
