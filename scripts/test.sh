@@ -39,6 +39,9 @@ run_suite build-test -DCMAKE_BUILD_TYPE=Release
 if [ "$fast" -eq 0 ]; then
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+  # Any test may draw a PNG with text, and fontconfig (through librsvg and
+  # pango) frees nothing at exit: tests/lsan.supp says so, for every test.
+  export LSAN_OPTIONS="suppressions=$root/tests/lsan.supp"
   # An AddressSanitizer extension cannot be loaded into an uninstrumented
   # python: the Python module is built and tested by the Release build only.
   run_suite build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPSHIELD_SANITIZE=ON -DPSHIELD_BUILD_BENCH=OFF \

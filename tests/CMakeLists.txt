@@ -112,7 +112,7 @@ set_tests_properties(tools.independent_checker PROPERTIES TIMEOUT 900
 # saying so, when chromium is not installed). Text in a PNG goes through
 # fontconfig, which never frees its caches: LeakSanitizer is told so.
 set(_render_env "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}"
-                "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/render/lsan.supp")
+                "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 add_test(NAME render.cli
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/render/render_cli_test.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})
 set_tests_properties(render.cli PROPERTIES ENVIRONMENT "${_render_env}")
