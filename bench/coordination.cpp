@@ -11,7 +11,7 @@
 //                             [--r-shield paper|collision] [--rule paper|precedence]
 //                             [--actions paper|with_stay] [--drift] [--wait-ties] [--held-by-any] [--patience N]
 //                             [--stale N] [--forget-parked] [--held-after N] [--intent] [--intent-share X]
-//                             [--exact-pretrain]
+//                             [--explore X] [--exact-pretrain]
 
 #include <algorithm>
 #include <cstdio>
@@ -66,6 +66,7 @@ struct Config {
   int stale = -1;
   bool intent = false;       // --intent: ResponseSettings::infer_intent (destinations from trails)
   double intent_share = -1;  // --intent-share X: ResponseSettings::intent_share (< 0: the default)
+  double explore = -1;       // --explore X: Dyna-Q's exploration in re-planned steps (< 0: the default)
   int held_after = -1;  // --held-after N: a mover held N steps is held by any one blocker (< 0: the default; 0: never)
                         // // --stale N: steps held after which a heading goes stale (< 0: the default; 0: never)
   std::string dump;     // write the scenarios of unfinished episodes here
@@ -120,7 +121,8 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
   if (method == "dynaq") {
     StaticShieldSettings st;
     st.horizon = sc.horizons().stat;
-    return std::make_unique<DynaQController>(shield, fleet, st);
+    return std::make_unique<DynaQController>(shield, fleet, st,
+                                             cfg.explore >= 0 ? cfg.explore : DynaQController::kDefaultExplore);
   }
   std::fprintf(stderr, "unknown method %s\n", method.c_str());
   std::exit(2);
@@ -269,6 +271,8 @@ int main(int argc, char** argv) {
       cfg.held_after = std::stoi(value());
     } else if (a == "--intent") {
       cfg.intent = true;
+    } else if (a == "--explore") {
+      cfg.explore = std::stod(value());
     } else if (a == "--intent-share") {
       cfg.intent_share = std::stod(value());
     } else if (a == "--stale") {
@@ -295,7 +299,7 @@ int main(int argc, char** argv) {
                    "usage: pshield_coordination [--cases paper,headon,random] [--methods ours,...] "
                    "[--episodes N] [--inits N] [--ranges 2,4,6] [--seed S] [--protocol priority|paper] [--r-shield "
                    "paper|collision] [--rule paper|precedence] [--actions paper|with_stay] [--straight] "
-                   "[--no-wait-ties] [--held-alone] [--exact-pretrain]\n");
+                   "[--no-wait-ties] [--held-alone] [--intent] [--intent-share X] [--explore X] [--exact-pretrain]\n");
       return 2;
     }
   }

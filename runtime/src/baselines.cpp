@@ -126,6 +126,7 @@ Action DynaQController::propose(std::size_t agent, const Observation& o) {
   if (safe) return mdp.action(first);
   ++replans_;
   const FrameQ local = problem.solve_sampled(rng);
+  if (explore_ > 0 && rng.unit() < explore_) return mdp.action(rng.below(row.size()));
   for (std::size_t b = 0; b < row.size(); ++b) row[b] = local.at(o.self, b);
   return mdp.action(argmax_random_ties(row, rng));
 }

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "pshield/models/scenario_io.hpp"
+#include "pshield_test_config.hpp"
 
 namespace pshield {
 namespace {
@@ -114,6 +117,31 @@ TEST(DynaQ, ReplansAroundTheWallWhereMisStaysStuck) {
   EXPECT_LE(*ep.result.steps, 14);  // the detour is 10 steps; sampled re-planning may wander a little
   EXPECT_GT(dynaq.replans(), 0u);
   EXPECT_EQ(ep.result.collisions, 0u);
+}
+
+// exp1: two agents meet at the gap in mirror symmetry. Re-planning alone
+// answers a mirrored configuration with mirrored moves, for ever; Dyna-Q's
+// exploration (epsilon-greedy in re-planned steps, the agent's own seeded
+// stream) breaks the symmetry. The control without exploration shows the
+// check can fail.
+TEST(DynaQ, ExplorationBreaksAMirrorSymmetricMeeting) {
+  const Scenario sc = load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / "exp1-narrow-corridor.json", {});
+  const Shield shield(sc);
+  const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::q_learning, {});
+  StaticShieldSettings st;
+  st.horizon = sc.horizons().stat;
+  auto finished = [&](double explore) {
+    DynaQController dynaq(shield, fleet, st, explore);
+    int n = 0;
+    for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+      const Episode ep = run_episode(shield, dynaq, {.seed = seed, .record_trace = false});
+      EXPECT_EQ(ep.result.collisions, 0u);
+      n += ep.result.steps ? 1 : 0;
+    }
+    return n;
+  };
+  EXPECT_EQ(finished(DynaQController::kDefaultExplore), 10);
+  EXPECT_LE(finished(0.0), 3);
 }
 
 }  // namespace

@@ -59,12 +59,19 @@ class MisController final : public Controller {
 // observed agent, Shield::forbids: a mobile neighbour's one-step reach, a
 // parked one's cell), treated as static obstacles; otherwise re-plan on the
 // local frame R_{i,k} with sampled model-based Q-learning
-// (StaticFrameProblem::solve_sampled) and act on it. Ties between equally
-// valued moves are broken by the agent's own seeded generator.
+// (StaticFrameProblem::solve_sampled) and act on it, epsilon-greedily: Dyna-Q
+// is an online learner whose behaviour policy explores (Sutton and Barto's
+// Dyna-Q acts epsilon-greedily), and without it two agents in a
+// mirror-symmetric meeting re-plan the same way for ever (measured:
+// docs/benchmarks.md). Ties between equally valued moves, and exploration,
+// draw from the agent's own seeded generator.
 class DynaQController final : public Controller {
  public:
-  DynaQController(const Shield& shield, const PretrainedFleet& fleet, StaticShieldSettings settings)
-      : shield_(shield), fleet_(fleet), settings_(settings) {}
+  // explore: the probability of a uniformly drawn move in a re-planned step.
+  DynaQController(const Shield& shield, const PretrainedFleet& fleet, StaticShieldSettings settings,
+                  double explore = kDefaultExplore)
+      : shield_(shield), fleet_(fleet), settings_(settings), explore_(explore) {}
+  static constexpr double kDefaultExplore = 0.1;
   [[nodiscard]] std::string_view name() const override { return "dynaq"; }
   void reset(const Scenario& scenario, std::uint64_t seed) override;
   [[nodiscard]] Action propose(std::size_t agent, const Observation& observation) override;
@@ -75,6 +82,7 @@ class DynaQController final : public Controller {
   const Shield& shield_;
   const PretrainedFleet& fleet_;
   StaticShieldSettings settings_;
+  double explore_;
   MisController mis_{fleet_};
   const Scenario* scenario_ = nullptr;
   std::vector<Rng> rngs_;  // per agent
