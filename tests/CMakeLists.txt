@@ -94,6 +94,8 @@ set_tests_properties(docs.tutorial PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PS
 
 add_test(NAME spin.crosscheck
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/spin/spin_crosscheck.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})
+# Under the sanitizers on a loaded 2-core machine it ran past ctest's default 600 s.
+set_tests_properties(spin.crosscheck PROPERTIES TIMEOUT 1200)
 
 add_test(NAME schema.scenario_examples
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/schema/check_schema.py ${PROJECT_SOURCE_DIR})
