@@ -79,7 +79,7 @@ T get(const nlohmann::json& j, const char* key, const std::string& file, const s
   try {
     return v.get<T>();
   } catch (const nlohmann::json::exception&) {
-    malformed(file, ptr + "/" + key, "has the wrong type: " + v.dump());
+    malformed(file, ptr + "/" + key, "has the wrong type: " + brief_json(v));
   }
 }
 
@@ -165,7 +165,11 @@ nlohmann::ordered_json policy_to_json(const Scenario& scenario, const TrainedPol
 }
 
 TrainedPolicy load_policy(const std::string& file, const Scenario& scenario, int threads) {
-  const nlohmann::json j = parse_json_text(read_input_file(file), file);
+  return parse_policy(read_input_file(file), file, scenario, threads);
+}
+
+TrainedPolicy parse_policy(std::string_view text, const std::string& file, const Scenario& scenario, int threads) {
+  const nlohmann::json j = parse_json_text(text, file);
   if (!j.is_object()) malformed(file, "", "a policy is a JSON object");
   for (const auto& [key, value] : j.items()) {
     static const std::array<std::string_view, 6> known{"format",          "method",   "scenario",

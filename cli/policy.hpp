@@ -47,5 +47,8 @@ using TrainProgress = std::function<void(std::size_t, std::size_t, const char*)>
 [[nodiscard]] nlohmann::ordered_json policy_to_json(const Scenario& scenario, const TrainedPolicy& policy);
 // \throws Error (pshield.policy.E001 / E002, json errors) naming the file.
 [[nodiscard]] TrainedPolicy load_policy(const std::string& file, const Scenario& scenario, int threads = 1);
+// The same from the file's text (`file` names it in errors).
+[[nodiscard]] TrainedPolicy parse_policy(std::string_view text, const std::string& file, const Scenario& scenario,
+                                         int threads = 1);
 
 }  // namespace pshield::cli

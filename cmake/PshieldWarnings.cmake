@@ -17,6 +17,10 @@ if(PSHIELD_SANITIZE)
   target_link_options(pshield_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 if(PSHIELD_FUZZ)
-  # Coverage feedback for libFuzzer in every pshield library, not only the target.
-  target_compile_options(pshield_warnings INTERFACE -fsanitize=fuzzer-no-link)
+  # Coverage feedback for libFuzzer, and AddressSanitizer/UBSan, in every
+  # pshield library, not only in the fuzz target: a read past a buffer inside a
+  # parser is what the campaign is for. UBSan aborts, so libFuzzer sees it.
+  target_compile_options(pshield_warnings INTERFACE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                                                    -fno-sanitize-recover=undefined)
+  target_link_options(pshield_warnings INTERFACE -fsanitize=address,undefined)
 endif()

@@ -18,7 +18,7 @@ constexpr std::string_view kFormat = "pshield-floorplan/1";
 }
 
 double number(const json& j, const std::string& file, const std::string& ptr) {
-  if (!j.is_number()) fail(errc::floorplan_malformed, file, ptr, "expected a number, found " + j.dump());
+  if (!j.is_number()) fail(errc::floorplan_malformed, file, ptr, "expected a number, found " + brief_json(j));
   const double v = j.get<double>();
   if (!std::isfinite(v)) fail(errc::floorplan_malformed, file, ptr, "must be a finite number");
   return v;

@@ -11,8 +11,14 @@ std::string SourceLocation::to_string() const {
     out += ':' + std::to_string(line);
     if (column > 0) out += ':' + std::to_string(column);
   }
-  if (!pointer.empty()) out += ": " + pointer;
+  // A pointer spells the file's own keys: shown in full up to a bound.
+  if (!pointer.empty()) out += ": " + brief_text(pointer, 200);
   return out;
+}
+
+std::string brief_text(std::string_view text, std::size_t max) {
+  if (text.size() <= max) return std::string(text);
+  return std::string(text.substr(0, max < 3 ? 0 : max - 3)) + "...";
 }
 
 namespace {

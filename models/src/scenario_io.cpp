@@ -74,7 +74,7 @@ class Reader {
           best = a;
         }
       }
-      std::string msg = "unknown field \"" + key + "\"";
+      std::string msg = "unknown field \"" + brief_text(key) + "\"";
       if (!best.empty()) msg += " (did you mean \"" + std::string(best) + "\"?)";
       msg += "; the fields here are " + list;
       fail(errc::unknown_field, child(pointer, key), msg);
@@ -123,7 +123,7 @@ class Reader {
 
   Coord coord(const json& j, const std::string& pointer) const {
     if (!j.is_array() || j.size() != 2 || !j[0].is_number_integer() || !j[1].is_number_integer()) {
-      fail(errc::bad_coordinate, pointer, "expected [x, y] with two integers, found " + j.dump());
+      fail(errc::bad_coordinate, pointer, "expected [x, y] with two integers, found " + brief_json(j));
     }
     auto part = [&](const json& v) -> std::int64_t {
       if (v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(INT64_MAX)) {
@@ -149,7 +149,7 @@ class Reader {
     if (std::find(allowed.begin(), allowed.end(), s) == allowed.end()) {
       std::string list;
       for (auto a : allowed) list += (list.empty() ? "\"" : ", \"") + std::string(a) + "\"";
-      fail(errc::unknown_value, pointer, "\"" + s + "\" is not one of " + list);
+      fail(errc::unknown_value, pointer, "\"" + brief_text(s) + "\" is not one of " + list);
     }
     return s;
   }
@@ -157,7 +157,7 @@ class Reader {
  private:
   static std::string describe(const json& j) {
     std::string d = j.type_name();
-    if (j.is_primitive()) d += " " + j.dump();
+    if (j.is_primitive()) d += " " + brief_json(j);
     return d;
   }
 
@@ -169,7 +169,7 @@ MotionModel parse_motion(const Reader& r, const json& j, const std::string& poin
   if (auto m = MotionModel::from_name(name)) return *m;
   std::string list;
   for (auto n : MotionModel::names()) list += (list.empty() ? "\"" : ", \"") + std::string(n) + "\"";
-  r.fail(errc::unknown_value, pointer, "\"" + name + "\" is not a motion model (" + list + ")");
+  r.fail(errc::unknown_value, pointer, "\"" + brief_text(name) + "\" is not a motion model (" + list + ")");
 }
 
 struct ParsedMap {
@@ -316,6 +316,10 @@ class DuplicateKeyDom {
 
 }  // namespace
 
+std::string brief_json(const nlohmann::json& j) {
+  return brief_text(j.dump());
+}
+
 nlohmann::json parse_json_text(std::string_view text, const std::string& file) {
   try {
     json root;
@@ -361,7 +365,7 @@ Scenario parse_scenario(std::string_view text, const std::string& file, const st
   const json* format = Reader::optional(doc, "format");
   if (format == nullptr) r.fail(errc::scenario_format, "/format", "missing; expected \"pshield-scenario/1\"");
   if (!format->is_string() || format->get<std::string>() != kScenarioFormat) {
-    r.fail(errc::scenario_format, "/format", format->dump() + " is not \"pshield-scenario/1\"");
+    r.fail(errc::scenario_format, "/format", brief_json(*format) + " is not \"pshield-scenario/1\"");
   }
   std::string name = r.string(r.required(doc, root, "name"), "/name");
   ParsedMap map = parse_map(r, r.required(doc, root, "map"), base_dir, search);

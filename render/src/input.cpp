@@ -139,11 +139,7 @@ class Reader {
     return f;
   }
 
-  static std::string brief(const json& j) {
-    std::string s = j.dump();
-    if (s.size() > 40) s = s.substr(0, 37) + "...";
-    return s;
-  }
+  static std::string brief(const json& j) { return brief_json(j); }
 
  private:
   std::string_view id_;
@@ -232,7 +228,7 @@ Trace parse_trace(const json& j, const std::string& file, const Scenario& scenar
   if (const json* name = r.optional_member(j, "scenario")) {
     const std::string n = r.string(*name, "/scenario");
     if (n != scenario.name()) {
-      r.fail("/scenario", "the trace is of scenario \"" + n + "\", not \"" + scenario.name() + "\"");
+      r.fail("/scenario", "the trace is of scenario \"" + brief_text(n) + "\", not \"" + scenario.name() + "\"");
     }
   }
   Trace t;
@@ -257,7 +253,7 @@ Trace parse_trace(const json& j, const std::string& file, const Scenario& scenar
     const std::string p = "/agents/" + std::to_string(i);
     t.agents.push_back(r.string(agents[i], p));
     if (t.agents.back() != scenario.agents()[i].name) {
-      r.fail(p, "agent " + std::to_string(i) + " is \"" + t.agents.back() + "\" here but \"" +
+      r.fail(p, "agent " + std::to_string(i) + " is \"" + brief_text(t.agents.back()) + "\" here but \"" +
                     scenario.agents()[i].name + "\" in the scenario");
     }
   }
@@ -288,12 +284,13 @@ CertificateView parse_certificate(const json& j, const std::string& file, const 
   const json& sc = r.member(j, "", "scenario");
   const std::string name = r.string(r.member(sc, "/scenario", "name"), "/scenario/name");
   if (name != scenario.name()) {
-    r.fail("/scenario/name", "the certificate is for scenario \"" + name + "\", not \"" + scenario.name() + "\"");
+    r.fail("/scenario/name",
+           "the certificate is for scenario \"" + brief_text(name) + "\", not \"" + scenario.name() + "\"");
   }
   CertificateView c;
   c.verdict = r.string(r.member(j, "", "verdict"), "/verdict");
   if (c.verdict != "certified" && c.verdict != "violated" && c.verdict != "inconclusive") {
-    r.fail("/verdict", "\"" + c.verdict + "\" is not certified, violated or inconclusive");
+    r.fail("/verdict", "\"" + brief_text(c.verdict) + "\" is not certified, violated or inconclusive");
   }
   if (const json* m = r.optional_member(j, "method")) c.method = r.string(*m, "/method");
   if (c.verdict != "violated") return c;

@@ -43,6 +43,10 @@ check() { # check FILE EXPECTED_RC ARGS...
   elif [ "$want" -eq 1 ] && [ ! -s "$tmp/err" ]; then
     fail "$name: exit 1 but no problem named"
   fi
+  # No message quotes the file at length (the *_long_* files).
+  if awk 'length > 1024 { found = 1 } END { exit !found }' "$tmp/err"; then
+    fail "$name: a line of more than 1024 bytes on stderr (the input echoed?)"
+  fi
   if grep -q 'terminate called\|Sanitizer\|runtime error:' "$tmp/err"; then
     fail "$name: $(grep -m1 'terminate called\|Sanitizer\|runtime error:' "$tmp/err")"
   fi

@@ -1,29 +1,14 @@
-// libFuzzer target for the input parsers: any bytes given as a scenario, a
-// MovingAI map or a .scen must end in a value or a pshield::Error, never a
-// crash, a hang or another exception. Build with clang and
-// -DPSHIELD_FUZZ=ON; run build-fuzz/tests/fuzz/pshield_fuzz_scenario -max_total_time=60.
+// Fuzz target: a scenario file (pshield-scenario/1, docs/formats/scenario.md)
+// as `pshield validate` reads it, from text. Map and .scen files it names are
+// looked up in a folder that does not exist (absolute names are still read,
+// and refused when they are not regular files). See fuzz_support.hpp for what
+// counts as a finding, and scripts/fuzz.sh to run it.
 
-#include <cstddef>
-#include <cstdint>
-#include <string_view>
-
-#include "pshield/models/error.hpp"
-#include "pshield/models/movingai.hpp"
-#include "pshield/models/scenario_io.hpp"
+#include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string_view text(reinterpret_cast<const char*>(data), size);
-  try {
-    (void)pshield::parse_scenario(text, "fuzz.json", "/nonexistent");
-  } catch (const pshield::Error&) {
-  }
-  try {
-    (void)pshield::parse_movingai_map(text, "fuzz.map");
-  } catch (const pshield::Error&) {
-  }
-  try {
-    (void)pshield::parse_movingai_scen(text, "fuzz.scen");
-  } catch (const pshield::Error&) {
-  }
+  const std::string_view text = pshield::fuzz::as_text(data, size);
+  pshield::fuzz::self_test_trap(text);
+  pshield::fuzz::reads_cleanly([&] { (void)pshield::parse_scenario(text, "fuzz.json", "/nonexistent"); });
   return 0;
 }

@@ -46,6 +46,9 @@ TEST_P(BadInput, IsRejectedWithItsIdAndLocation) {
   ASSERT_TRUE(std::filesystem::exists(path)) << path;
   const std::string text = test::expect_error([&] { (void)validate_file(path, MapSearchPath{}); }, c.id);
   EXPECT_NE(text.find(c.where), std::string::npos) << text << "\n  does not name " << c.where;
+  // Messages say what was expected; they quote the file at most briefly
+  // (format_long_array.json, unknown_field_long_name.json).
+  EXPECT_LE(text.size(), 1024u) << text.substr(0, 300);
 }
 
 std::string case_name(const ::testing::TestParamInfo<BadCase>& info) {

@@ -122,7 +122,7 @@ Action parse_action(const json& j, const std::string& file, const std::string& p
   if (j.is_string()) {
     if (auto a = action_from_string(j.get<std::string>())) return *a;
   }
-  throw Error(errc::cert_malformed, {file, ptr, 0, 0}, "expected an action name, found " + j.dump());
+  throw Error(errc::cert_malformed, {file, ptr, 0, 0}, "expected an action name, found " + brief_json(j));
 }
 
 const json& field(const json& j, std::string_view key, const std::string& file, const std::string& ptr) {
@@ -230,7 +230,8 @@ CertificateCheck check_certificate(const json& cert, const Scenario& sc, const s
   };
   if (!cert.is_object()) throw Error(errc::cert_malformed, {file, {}, 0, 0}, "a certificate is a JSON object");
   const auto str = [&](const json& j, const std::string& ptr) -> std::string {
-    if (!j.is_string()) throw Error(errc::cert_malformed, {file, ptr, 0, 0}, "expected a string, found " + j.dump());
+    if (!j.is_string())
+      throw Error(errc::cert_malformed, {file, ptr, 0, 0}, "expected a string, found " + brief_json(j));
     return j.get<std::string>();
   };
   if (str(field(cert, "format", file, ""), "/format") != kCertificateFormat) {
@@ -266,7 +267,7 @@ CertificateCheck check_certificate(const json& cert, const Scenario& sc, const s
   }
   const json& semantics = field(cert, "semantics", file, "");
   if (str(field(semantics, "id", file, "/semantics"), "/semantics/id") != kSemanticsId) {
-    problem("semantics " + semantics.at("id").dump() + " is not " + std::string(kSemanticsId));
+    problem("semantics " + brief_json(semantics.at("id")) + " is not " + std::string(kSemanticsId));
   }
   const std::string initial = str(field(cert, "initial", file, ""), "/initial");
   const std::string method = str(field(cert, "method", file, ""), "/method");
@@ -292,7 +293,8 @@ CertificateCheck check_certificate(const json& cert, const Scenario& sc, const s
   // certificate that records another value than the scenario has is wrong.
   const std::string parked = str(field(opts, "parked", file, "/semantics/options"), "/semantics/options/parked");
   if (!parked_from_string(parked)) {
-    throw Error(errc::cert_malformed, {file, "/semantics/options/parked", 0, 0}, "static or mobile, not " + parked);
+    throw Error(errc::cert_malformed, {file, "/semantics/options/parked", 0, 0},
+                "static or mobile, not " + brief_text(parked));
   }
   if (parked != to_string(sc.shield().parked)) {
     problem("the certificate says parked " + parked + ", the scenario says " +
@@ -301,7 +303,8 @@ CertificateCheck check_certificate(const json& cert, const Scenario& sc, const s
   // So is the monitor rule (paper or precedence).
   const std::string rule = str(field(opts, "rule", file, "/semantics/options"), "/semantics/options/rule");
   if (!rule_from_string(rule)) {
-    throw Error(errc::cert_malformed, {file, "/semantics/options/rule", 0, 0}, "paper or precedence, not " + rule);
+    throw Error(errc::cert_malformed, {file, "/semantics/options/rule", 0, 0},
+                "paper or precedence, not " + brief_text(rule));
   }
   if (rule != to_string(sc.shield().rule)) {
     problem("the certificate says rule " + rule + ", the scenario says " + std::string(to_string(sc.shield().rule)));
@@ -360,7 +363,7 @@ CertificateCheck check_certificate(const json& cert, const Scenario& sc, const s
   (void)stat_unsigned("enumerated_successors", 0, kMax);
   const CertifyRun run = certify(shield, options);
   if (std::string(to_string(run.verdict)) != verdict) {
-    problem("the verdict is " + verdict + ", but re-checking gives " + std::string(to_string(run.verdict)));
+    problem("the verdict is " + brief_text(verdict) + ", but re-checking gives " + std::string(to_string(run.verdict)));
   }
   {
     json expected = json::parse(make_certificate(shield, options, run).dump());
@@ -462,10 +465,10 @@ CertificateCheck check_certificate(const json& cert, const Scenario& sc, const s
       if (str(field(v, "kind", file, "/counterexample/violation"), "/counterexample/violation/kind") !=
           to_string(seen->kind)) {
         problem("the replay breaks " + std::string(to_string(seen->kind)) + ", the certificate says " +
-                v.at("kind").dump());
+                brief_json(v.at("kind")));
       }
     }
-    if (verdict != "violated") problem("a counterexample in a certificate whose verdict is " + verdict);
+    if (verdict != "violated") problem("a counterexample in a certificate whose verdict is " + brief_text(verdict));
   } else if (verdict == "violated") {
     problem("the verdict is violated but there is no counterexample");
   }

@@ -111,6 +111,11 @@ inline constexpr std::string_view out_of_memory = "pshield.internal.E002";
 // Printable ASCII and valid UTF-8 pass unchanged.
 [[nodiscard]] std::string escape_control(std::string_view text);
 
+// Text from an input file as a message may quote it: at most `max` bytes, cut
+// with "..." (escape_control, applied to every message, shows a UTF-8
+// sequence the cut splits as escapes). No error quotes a file at length.
+[[nodiscard]] std::string brief_text(std::string_view text, std::size_t max = 40);
+
 // True when the text has a character escape_control would escape.
 [[nodiscard]] bool has_control(std::string_view text);
 

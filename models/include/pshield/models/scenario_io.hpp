@@ -71,4 +71,8 @@ void set_floorplan_loader(FloorplanLoader loader);
 // pshield.json.E001 / E002 with line and column. Shared by every JSON reader.
 [[nodiscard]] nlohmann::json parse_json_text(std::string_view text, const std::string& file);
 
+// A JSON value from a file as a message may show it: its text, cut to 40
+// bytes (brief_text).
+[[nodiscard]] std::string brief_json(const nlohmann::json& j);
+
 }  // namespace pshield
