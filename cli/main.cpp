@@ -2,6 +2,7 @@
 #include <fstream>
 #include <iostream>
 #include <optional>
+#include <string>
 #include <string_view>
 
 #include "command.hpp"
@@ -118,6 +119,23 @@ std::optional<std::string> unknown_subcommand_message(const CLI::App& app, std::
   return text + " (pshield --help lists the subcommands)";
 }
 
+// The scenario file the chosen subcommand was given as its positional
+// `scenario` argument ("" when it has none): the file to name in an error
+// that the library raised without one (a search's state budget, a limit of
+// tabular pretraining), which concerns that scenario.
+std::string scenario_argument(const CLI::App& app) {
+  std::string found;
+  const CLI::App* sub = &app;
+  while (sub != nullptr) {
+    for (const CLI::Option* o : sub->get_options()) {
+      if (o->get_positional() && o->get_name() == "scenario" && o->count() > 0) found = o->results().front();
+    }
+    const auto chosen = sub->get_subcommands();
+    sub = chosen.empty() ? nullptr : chosen.front();
+  }
+  return found;
+}
+
 }  // namespace pshield::cli
 
 int main(int argc, char** argv) {
@@ -161,7 +179,13 @@ int main(int argc, char** argv) {
   try {
     return action();
   } catch (const pshield::Error& e) {
-    std::cerr << e.what() << '\n';
+    const std::string scenario = scenario_argument(app);
+    if (e.where().file.empty() && !scenario.empty()) {
+      const pshield::SourceLocation& w = e.where();
+      std::cerr << e.relocated({scenario, w.pointer, w.line, w.column}).what() << '\n';
+    } else {
+      std::cerr << e.what() << '\n';
+    }
     // The state budget or the memory of a search: the input is fine, the
     // search was cut short.
     return e.id() == pshield::errc::verify_budget ? kExitLimit : kExitBadInput;

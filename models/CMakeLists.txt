@@ -1,4 +1,5 @@
 add_library(pshield_models
+  src/assert.cpp
   src/error.cpp
   src/grid.cpp
   src/input_file.cpp

@@ -34,7 +34,8 @@ pshield_test_binary(pshield_models_tests pshield::models
   models/bad_input_test.cpp
   models/roundtrip_prop.cpp
   models/text_view_test.cpp
-  models/input_file_test.cpp)
+  models/input_file_test.cpp
+  models/assert_test.cpp)
 pshield_test_binary(pshield_synth_tests pshield::synth
   synth/reach_test.cpp)
 pshield_test_binary(pshield_runtime_tests pshield::runtime

@@ -213,14 +213,14 @@ std::vector<ScenEntry> generate_scen(const Grid& grid, const std::string& map_na
   for (auto l : comp.label) {
     if (l != Components::kNoComponent) ++sizes[l];
   }
-  if (sizes.empty()) throw Error(errc::out_of_range, {}, "the map has no free cell");
+  if (sizes.empty()) throw Error(errc::out_of_range, {map_name, {}, 0, 0}, "the map has no free cell");
   const auto largest = static_cast<std::uint32_t>(std::max_element(sizes.begin(), sizes.end()) - sizes.begin());
   std::vector<Cell> cells;
   for (Cell c = 0; c < grid.cell_count(); ++c) {
     if (comp.label[c] == largest) cells.push_back(c);
   }
   if (cells.size() < count) {
-    throw Error(errc::out_of_range, {},
+    throw Error(errc::out_of_range, {map_name, {}, 0, 0},
                 std::to_string(count) + " agents do not fit in the largest component (" + std::to_string(cells.size()) +
                     " cells)");
   }

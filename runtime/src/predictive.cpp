@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "pshield/models/assert.hpp"
 #include "pshield/models/error.hpp"
 
 namespace pshield {
@@ -47,7 +48,7 @@ DynamicGame::DynamicGame(const Shield& shield, const StaticFrameProblem& frame, 
   const Scenario& sc = shield.scenario();
   const Grid& g = sc.grid();
   const int h = settings.horizon;
-  if (h < 0 || h > Horizons::kMax) throw Error(errc::out_of_range, {}, "the dynamic horizon is out of range");
+  PSHIELD_ASSERT(h >= 0 && h <= Horizons::kMax, "the dynamic horizon is out of range");
   LocalReach local = local_reach(g, sc.agents()[agent_].motion, start_, h);
   cells_ = std::move(local.cells);
   depth_ = std::move(local.depth);

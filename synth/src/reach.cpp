@@ -4,6 +4,7 @@
 #include <functional>
 #include <limits>
 
+#include "pshield/models/assert.hpp"
 #include "pshield/models/error.hpp"
 #include "reach_engines.hpp"
 
@@ -68,9 +69,8 @@ void bfs_ball(const Grid& grid, MotionModel motion, int horizon, Cell p, std::ve
 }  // namespace
 
 ReachAtlas::ReachAtlas(const Grid& grid, MotionModel motion, int horizon, Engine engine) {
-  if (horizon < 0 || horizon > std::numeric_limits<std::uint16_t>::max() - 1) {
-    throw Error(errc::out_of_range, {}, "reach horizon " + std::to_string(horizon) + " is out of range");
-  }
+  PSHIELD_ASSERT(horizon >= 0 && horizon <= std::numeric_limits<std::uint16_t>::max() - 1,
+                 "reach horizon " + std::to_string(horizon) + " is out of range");
   switch (engine) {
     case Engine::bfs: {
       std::vector<std::int32_t> stamp(grid.cell_count(), 0);
@@ -124,10 +124,7 @@ WorstCaseSet worst_case_set(const Scenario& scenario, const Observation& o, std:
   std::vector<std::span<const Cell>> factors;
   for (const Neighbour& n : o.neighbours) {
     const auto kind = static_cast<std::size_t>(scenario.agents()[n.agent].motion.kind());
-    if (kind >= atlases.size() || atlases[kind] == nullptr) {
-      throw Error(errc::out_of_range, {},
-                  "no reach atlas for the motion model of agent \"" + scenario.agents()[n.agent].name + "\"");
-    }
+    PSHIELD_ASSERT(kind < atlases.size() && atlases[kind] != nullptr, "no reach atlas for a neighbour's motion model");
     // A parked neighbour only stays: R_j(k | p_j) = {p_j} = R_j(0 | p_j).
     factors.push_back(atlases[kind]->reach(n.cell, n.parked ? 0 : k));
   }

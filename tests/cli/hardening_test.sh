@@ -201,5 +201,22 @@ if run 1 check-cert "$tmp/genuine.cert" "$other"; then
     fail "another scenario: $(cat "$tmp/err")"
 fi
 
+# Limits the library meets without knowing the file (a search's state budget,
+# tabular pretraining's 16 coins) are reported against the scenario the
+# command was given, never as <input>.
+if expect_id 3 pshield.verify.E001 export "$good" --format dot --max-states 2 -o "$tmp/g.dot"; then
+  grep -qF "$good: the joint graph exceeds 2 states" "$tmp/err" || fail "export budget: no file: $(cat "$tmp/err")"
+fi
+python3 - "$tmp/coins17.json" <<'PY'
+import json, sys
+coins = [{"at": [x, 0], "color": "red"} for x in range(1, 19)]
+json.dump({"format": "pshield-scenario/1", "name": "many-coins", "map": {"rows": ["." * 20] * 3},
+           "agents": [{"name": "a", "start": [0, 2], "coins": "red"}], "coins": coins}, open(sys.argv[1], "w"))
+PY
+if expect_id 2 pshield.scenario.E005 run "$tmp/coins17.json" --episodes 1; then
+  grep -qF "$tmp/coins17.json: agent \"a\" has more than 16 coins" "$tmp/err" || fail "17 coins: no file: $(cat "$tmp/err")"
+  grep -qF "<input>" "$tmp/err" && fail "17 coins: <input> in $(cat "$tmp/err")"
+fi
+
 echo "$failures failure(s)"
 [ "$failures" -eq 0 ]
