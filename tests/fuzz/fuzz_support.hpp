@@ -3,9 +3,10 @@
 // reader and calls `reads_cleanly`: the reader may return a value or throw
 // pshield::Error (bad input, the documented outcome); anything else is a
 // finding that libFuzzer reports and saves: a crash, an ASan/UBSan report, any
-// other exception (it reaches std::terminate), a hang (-timeout), too much
-// memory (-rss_limit_mb / -malloc_limit_mb), or an Error whose message is
-// longer than kMaxMessage (a reader that echoes the file back).
+// other exception (it reaches std::terminate; pshield::InternalError, a broken
+// PSHIELD_ASSERT, among them), an Error with a pshield.internal id, a hang
+// (-timeout), too much memory (-rss_limit_mb / -malloc_limit_mb), or an Error
+// whose message is longer than kMaxMessage (a reader that echoes the file back).
 //
 // The harness's own self-test (scripts/fuzz.sh --self-test) sets
 // PSHIELD_FUZZ_SELFTEST to a marker string: an input containing it aborts, as
@@ -48,6 +49,10 @@ void reads_cleanly(Read&& read) {
   try {
     read();
   } catch (const Error& e) {
+    if (e.id().starts_with("pshield.internal.")) {  // a bug, not bad input (as InternalError is)
+      std::fprintf(stderr, "pshield fuzz: an internal error: %.300s\n", e.what());
+      std::abort();
+    }
     if (std::string_view(e.what()).size() > kMaxMessage) {
       std::fprintf(stderr, "pshield fuzz: an error message of %zu bytes (the input echoed?): %.300s...\n",
                    std::string_view(e.what()).size(), e.what());
