@@ -87,7 +87,8 @@ std::vector<float> floats(const nlohmann::json& j, const char* key, const std::s
   const auto raw = unbase64(get<std::string>(j, key, file, ptr));
   if (!raw || raw->size() % sizeof(float) != 0) malformed(file, ptr + "/" + key, "is not base64 of float32 values");
   std::vector<float> v(raw->size() / sizeof(float));
-  std::memcpy(v.data(), raw->data(), raw->size());
+  // An empty list has no buffer to copy into (memcpy to null is undefined).
+  if (!v.empty()) std::memcpy(v.data(), raw->data(), raw->size());
   return v;
 }
 
