@@ -62,7 +62,11 @@ std::vector<std::string> check_performance(const Shield& shield, const nlohmann:
     throw Error(errc::cert_malformed, {file, "/performance" + ptr, 0, 0}, what);
   };
   if (!evidence.is_object()) fail("", "is an object");
-  if (evidence.value("method", "") != "ours" || evidence.value("pretrain", "") != "exact") {
+  // value() would throw nlohmann's type_error for a field that is not a string.
+  const auto text = [&](const char* key) {
+    return evidence.contains(key) && evidence[key].is_string() ? evidence[key].get<std::string>() : std::string();
+  };
+  if (text("method") != "ours" || text("pretrain") != "exact") {
     fail("/method", "only method ours with exact pretraining is re-checkable");
   }
   if (!evidence.contains("seed") || !evidence["seed"].is_number_unsigned()) fail("/seed", "an unsigned integer");
