@@ -12,6 +12,7 @@
 #include <system_error>
 #include <thread>
 
+#include "pshield/models/assert.hpp"
 #include "pshield/models/error.hpp"
 
 namespace pshield::detail {
@@ -549,6 +550,8 @@ Counterexample Exhaustive<S>::reconstruct(std::uint64_t idx, std::size_t level, 
         found = true;
       }
     }
+    // Every state of level l > 0 was reached from one of level l - 1.
+    PSHIELD_ASSERT(found, "a counterexample state has no predecessor at level " + std::to_string(l - 1));
   }
   states.push_back(x);
   std::reverse(states.begin(), states.end());
@@ -558,7 +561,9 @@ Counterexample Exhaustive<S>::reconstruct(std::uint64_t idx, std::size_t level, 
   cex.actions = actions;
   cex.proposals = actions;  // an allowed action is proposed as itself
   JointState from = states.back();
-  cex.violation = *transition_violation(sc_, from, last);
+  const auto violation = transition_violation(sc_, from, last);
+  PSHIELD_ASSERT(violation.has_value(), "the counterexample's last step violates nothing");
+  cex.violation = *violation;
   states.push_back(step(sc_, from, last).next);
   cex.states = std::move(states);
   return cex;
