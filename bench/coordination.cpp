@@ -291,12 +291,17 @@ int main(int argc, char** argv) {
     } else if (a == "--exact-pretrain") {
       cfg.exact_pretrain = true;
     } else {
-      std::fprintf(stderr,
-                   "usage: pshield_coordination [--cases paper,headon,random] [--methods ours,...] "
-                   "[--episodes N] [--inits N] [--ranges 2,4,6] [--seed S] [--protocol priority|paper] [--r-shield "
-                   "paper|collision] [--rule paper|precedence] [--actions paper|with_stay] [--straight] "
-                   "[--no-wait-ties] [--held-alone] [--exact-pretrain]\n");
-      return 2;
+      // Every option the loop above takes, and only those (docs/benchmarks.md's
+      // commands are checked against this text).
+      const bool help = a == "--help" || a == "-h";
+      std::fprintf(help ? stdout : stderr,
+                   "usage: pshield_coordination [--cases paper,headon,random] [--methods ours,mis,dynaq,dmps] "
+                   "[--episodes N] [--inits N] [--ranges 2,4,6] [--seed S] [--protocol priority|paper] "
+                   "[--r-shield paper|collision] [--rule paper|precedence] [--actions paper|with_stay] "
+                   "[--horizon N] [--block X] [--epoch N] [--decay X] [--drift] [--wait-ties] [--held-by-any] "
+                   "[--patience N] [--stale N] [--forget-parked] [--held-after N] [--intent] [--intent-share X] "
+                   "[--exact-pretrain] [--dump FILE]\n");
+      return help ? 0 : 2;
     }
   }
   std::printf("%-34s %-6s %9s %7s %9s %10s %6s %6s %10s %6s\n", "case", "method", "finished", "success", "return",
