@@ -32,7 +32,9 @@ run_suite() {
   cmake -S . -B "$dir" -G Ninja -DPSHIELD_WERROR=ON -DPSHIELD_TEST_MAP_PATH="$root/data/movingai" "$@" >/dev/null
   cmake --build "$dir" -j "$jobs"
   echo "== test $dir"
-  ctest --test-dir "$dir" --output-on-failure -j "$jobs" --timeout 600
+  # Label long: the docs' commands too long for the suite (the full sweeps
+  # and fleets, docs.commands_long.*); `ctest -L long` runs them.
+  ctest --test-dir "$dir" --output-on-failure -j "$jobs" --timeout 600 -LE long
 }
 
 run_suite build-test -DCMAKE_BUILD_TYPE=Release

@@ -92,6 +92,34 @@ add_test(NAME docs.tutorial
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/tutorial_test.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs.tutorial PROPERTIES ENVIRONMENT "PSHIELD_MAP_PATH=${PSHIELD_TEST_MAP_PATH}")
 
+# The shell commands of the other pages of docs/, in order, as written, from a
+# scratch checkout (tests/docs/doc_commands_test.py), one test per page. A
+# block marked `<!-- docs-test: long (...) -->` is only checked there (its
+# subcommands, options and files); docs.commands_long.<page> (label long,
+# which scripts/test.sh leaves out) runs it too. docs.commands.fences: every
+# fence of every page is tagged and every page with commands is run by a
+# test; docs.commands.self_test: the checker fails on broken pages.
+set(_doc_pages benchmarks examples render reproduction verification)
+set(_doc_pages_long benchmarks reproduction)
+set(_doc_test ${CMAKE_CURRENT_SOURCE_DIR}/docs/doc_commands_test.py --build ${CMAKE_BINARY_DIR} --src ${PROJECT_SOURCE_DIR})
+set(_doc_env "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+set(_doc_covered README.md docs/tutorial.md docs/python.md)
+foreach(page ${_doc_pages})
+  add_test(NAME docs.commands.${page} COMMAND ${Python3_EXECUTABLE} ${_doc_test} docs/${page}.md)
+  set_tests_properties(docs.commands.${page} PROPERTIES TIMEOUT 300 ENVIRONMENT "${_doc_env}")
+  list(APPEND _doc_covered docs/${page}.md)
+endforeach()
+foreach(page ${_doc_pages_long})
+  add_test(NAME docs.commands_long.${page} COMMAND ${Python3_EXECUTABLE} ${_doc_test} --long docs/${page}.md)
+  set_tests_properties(docs.commands_long.${page} PROPERTIES LABELS long TIMEOUT 7200 ENVIRONMENT "${_doc_env}")
+endforeach()
+file(GLOB _doc_all CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/docs/*.md ${PROJECT_SOURCE_DIR}/docs/formats/*.md)
+string(REPLACE ";" "," _doc_covered_list "${_doc_covered}")
+add_test(NAME docs.commands.fences COMMAND ${Python3_EXECUTABLE} ${_doc_test} --fences --covered ${_doc_covered_list}
+                                           README.md ${_doc_all})
+add_test(NAME docs.commands.self_test COMMAND ${Python3_EXECUTABLE} ${_doc_test} --self-test)
+set_tests_properties(docs.commands.self_test PROPERTIES TIMEOUT 300 ENVIRONMENT "${_doc_env}")
+
 add_test(NAME spin.crosscheck
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/spin/spin_crosscheck.sh $<TARGET_FILE:pshield> ${PROJECT_SOURCE_DIR})
 
