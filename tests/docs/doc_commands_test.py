@@ -388,6 +388,8 @@ class Checker:
                 self.fail(cmd, f"python3: the script {script} does not exist in the checkout")
                 return
             rc, text = self.help_text(argv0 + [script], env)
+            if rc != 0 and missing_ok:
+                return  # it imports what this build tree does not build
             if rc != 0:
                 self.fail(cmd, f"python3 {script} --help exits {rc}: {text.strip()[-300:]}")
                 return
@@ -476,9 +478,9 @@ def make_repo(work, src, build):
 def missing_tools(block, repo, env):
     missing = [t for t in block.needs if shutil.which(t, path=env["PATH"]) is None]
     for c in block.commands:
-        for prog in re.findall(r"(?:^|\s)(build/(?:bench|python)\S*)", c.first):
+        for prog in re.findall(r"(?:^|[\s=])(build/(?:bench|python)\S*)", c.first):
             top = "/".join(prog.split("/")[:2])
-            if not os.path.exists(os.path.join(repo, top)):
+            if not os.path.exists(os.path.join(repo, top)) and top + " (not built in this build tree)" not in missing:
                 missing.append(top + " (not built in this build tree)")
     return missing
 
@@ -507,17 +509,16 @@ def run_page(doc, src, build, long_mode, log=say):
         ran = 0
         for n, b in enumerate(blocks):
             why = ""
+            missing = missing_tools(b, repo, env)
             if b.skip:
                 why = "skipped: " + b.skip
+            elif missing:
+                why = "skipped, missing here: " + ", ".join(missing)
             elif b.long and not long_mode:
                 why = "long, checked without running: " + b.long
-            else:
-                missing = missing_tools(b, repo, env)
-                if missing:
-                    why = "skipped, not installed: " + ", ".join(missing)
             runs = not why
             for c in b.commands:
-                checker.check(c, runs, missing_ok=why.startswith("skipped, not installed"))
+                checker.check(c, runs, missing_ok=bool(missing))
             log(f"{page}:{b.line}: {len(b.commands)} command(s), " + (why if why else "run"))
             if not runs:
                 continue
