@@ -54,7 +54,7 @@ PATH_LIKE = re.compile(r"\.(json|map|scen|cert|csv|md|svg|png|gif|html|pml|dot|t
 # Options whose value is a file the command writes (and, for `run` only,
 # --trace; `render --trace` reads one).
 OUTPUT_OPTIONS = {"-o", "--out", "--output", "--emit-jobs", "--benchmark_out"}
-LINKED = ["examples", "tests", "data", "tools", "bench", "docs"]
+LINKED = ["examples", "tests", "data", "tools", "bench", "docs", "scripts"]
 
 
 @dataclass
