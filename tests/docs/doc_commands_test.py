@@ -20,7 +20,8 @@ A comment just before a block changes what happens to it:
   <!-- docs-test: skip (why it never runs here) -->
       never run;
   <!-- docs-test: set NAME=VALUE -->
-      NAME is a placeholder in the block: it runs with VALUE in its place;
+      NAME stands in the block for a value the reader chooses (a map, a
+      scenario): the block runs with VALUE substituted for it;
   <!-- docs-test: needs TOOL -->
       skipped, saying so, when TOOL is not installed.
 Several go in one comment, separated by ";".
@@ -630,7 +631,7 @@ MUTANTS = {
         ("build/cli/pshield show examples/E.json", "build/cli/pshield experiment plot results/x.csv",
          "mark this block too"),
     "an unknown marker": ("docs-test: long (", "docs-test: lengthy (", "unknown docs-test marker"),
-    "a placeholder left unset": ("set E=exp2-symmetric", "set F=exp2-symmetric", "reads examples/E.json"),
+    "a stand-in name given no value": ("set E=exp2-symmetric", "set F=exp2-symmetric", "reads examples/E.json"),
     "a python script's wrong option":
         ("build/cli/pshield validate s.json\n```\n\n```text",
          "build/cli/pshield validate s.json\npython3 tools/pshield-check.py --frobnicate bad.cert s.json\n```\n\n```text",
