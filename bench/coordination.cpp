@@ -59,6 +59,8 @@ struct Config {
   bool wait_on_ties = false;    // --wait-ties: equal plans wait in place (rule paper, with the patience)
   bool blocked_by_any = false;  // --held-by-any: a mover is held up by the agent if the agent alone would hold it
   double decay = 0.7;
+  int standoff = -1;           // --standoff N: OursSettings::standoff_patience (< 0: the default; 0: never)
+  bool leader_plans = false;   // --leader-plans: the first in rank plans around the others (leader_goes_on off)
   int horizon = 0;             // best response horizon (0: the default)
   double block = -1;           // block penalty (< 0: the default)
   int epoch = 0;               // epoch length (0: the default)
@@ -70,6 +72,7 @@ struct Config {
   int held_after = -1;  // --held-after N: a mover held N steps is held by any one blocker (< 0: the default; 0: never)
                         // // --stale N: steps held after which a heading goes stale (< 0: the default; 0: never)
   std::string dump;     // write the scenarios of unfinished episodes here
+  std::string trace;    // --trace DIR: write each set's first episode's trace here
   ProtocolKind protocol = ProtocolKind::priority;
   DynamicGameSettings::Penalty penalty = DynamicGameSettings::Penalty::paper;
 };
@@ -109,6 +112,8 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
     if (cfg.block >= 0) os.response.block_penalty = cfg.block;
     if (cfg.epoch > 0) os.epoch_steps = cfg.epoch;
     if (cfg.stale >= 0) os.stale_heading_steps = cfg.stale;
+    if (cfg.standoff >= 0) os.standoff_patience = cfg.standoff;
+    os.leader_goes_on = !cfg.leader_plans;
     os.response.infer_intent = cfg.intent;
     if (cfg.intent_share >= 0) os.response.intent_share = cfg.intent_share;
     if (cfg.held_after >= 0) os.response.blocked_by_any_after = cfg.held_after;
@@ -145,7 +150,10 @@ Tally run_set(const std::vector<Instance>& set, const std::string& method, const
     const PretrainedFleet fleet =
         pretrain_fleet(sc, cfg.exact_pretrain ? PretrainMethod::exact : PretrainMethod::q_learning, ps, 1);
     auto controller = make_controller(method, shield, fleet, cfg);
-    const Episode ep = run_episode(shield, *controller, {.seed = inst.seed});
+    const bool trace = !cfg.trace.empty() && t.episodes == 0;
+    const Episode ep = run_episode(shield, *controller, {.seed = inst.seed, .record_trace = trace});
+    if (trace)
+      std::ofstream(cfg.trace + "/" + inst.scenario->name() + "-" + method + ".json") << ep.trace.dump(1) << "\n";
     const EpisodeResult& r = ep.result;
     ++t.episodes;
     t.success += r.success_share();
@@ -214,6 +222,36 @@ std::shared_ptr<const Scenario> headon(int range) {
                                           std::vector<Coin>{}, Rewards{}, EpisodeSettings{}, h);
 }
 
+// Opposite traffic in a two-lane corridor (length x 2, no walls): `per_side`
+// agents start at each end, staggered over both lanes, each bound for the
+// far end (docs/benchmarks.md, "Two-lane traffic"). Under the paper's rule
+// two agents pass only by moving at once from three cells apart; the
+// optimum is `pshield optimal` of the same scenario.
+std::shared_ptr<const Scenario> lanes(int length, int per_side, int range) {
+  const Grid grid(length, 2, std::vector<std::uint8_t>(static_cast<std::size_t>(2 * length), 0));
+  std::vector<AgentSpec> agents;
+  for (int k = 0; k < per_side; ++k) {
+    const std::int64_t lane = k % 2;
+    AgentSpec east;
+    east.name = "e" + std::to_string(k + 1);
+    east.start = grid.index({k, lane});
+    east.task = GoalTask{grid.index({length - 1 - k, lane})};
+    AgentSpec west;
+    west.name = "w" + std::to_string(k + 1);
+    west.start = grid.index({length - 1 - k, 1 - lane});
+    west.task = GoalTask{grid.index({k, 1 - lane})};
+    agents.push_back(east);
+    agents.push_back(west);
+  }
+  for (auto& a : agents) a.sensing_range = range;
+  Horizons h;
+  h.stat = 7;
+  h.dyna = 2;
+  return std::make_shared<const Scenario>(
+      "lanes-" + std::to_string(length) + "x2-" + std::to_string(2 * per_side) + "-range-" + std::to_string(range),
+      grid, std::move(agents), std::vector<Coin>{}, Rewards{}, EpisodeSettings{}, h);
+}
+
 // A random size x size instance (the library's, as `pshield experiment sweep`
 // draws them), with the seed that runs it.
 std::optional<Instance> random_instance(int size, double density, std::size_t n, std::uint64_t seed, int range) {
@@ -277,11 +315,17 @@ int main(int argc, char** argv) {
       cfg.intent_share = std::stod(value());
     } else if (a == "--stale") {
       cfg.stale = std::stoi(value());
+    } else if (a == "--leader-plans") {
+      cfg.leader_plans = true;
+    } else if (a == "--standoff") {
+      cfg.standoff = std::stoi(value());
     } else if (a == "--decay") {
       cfg.decay = std::stod(value());
     } else if (a == "--ranges") {
       cfg.ranges.clear();
       for (const std::string& r : split(value())) cfg.ranges.push_back(std::stoi(r));
+    } else if (a == "--trace") {
+      cfg.trace = value();
     } else if (a == "--dump") {
       cfg.dump = value();
     } else if (a == "--drift") {
@@ -298,13 +342,15 @@ int main(int argc, char** argv) {
       // Every option the loop above takes, and only those (docs/benchmarks.md's
       // commands are checked against this text).
       const bool help = a == "--help" || a == "-h";
-      std::fprintf(help ? stdout : stderr,
-                   "usage: pshield_coordination [--cases paper,headon,random] [--methods ours,mis,dynaq,dmps] "
-                   "[--episodes N] [--inits N] [--ranges 2,4,6] [--seed S] [--protocol priority|paper] "
-                   "[--r-shield paper|collision] [--rule paper|precedence] [--actions paper|with_stay] "
-                   "[--horizon N] [--block X] [--epoch N] [--decay X] [--drift] [--wait-ties] [--held-by-any] "
-                   "[--patience N] [--stale N] [--forget-parked] [--held-after N] [--intent] [--intent-share X] "
-                   "[--explore X] [--exact-pretrain] [--dump FILE]\n");
+      std::fprintf(
+          help ? stdout : stderr,
+          "usage: pshield_coordination [--cases paper,headon,lanes,random,file:PATH] [--methods ours,mis,dynaq,dmps] "
+          "[--episodes N] [--inits N] [--ranges 2,4,6] [--seed S] [--protocol priority|paper] "
+          "[--r-shield paper|collision] [--rule paper|precedence] [--actions paper|with_stay] "
+          "[--horizon N] [--block X] [--epoch N] [--decay X] [--standoff N] [--leader-plans] [--drift] [--wait-ties] "
+          "[--held-by-any] "
+          "[--patience N] [--stale N] [--forget-parked] [--held-after N] [--intent] [--intent-share X] "
+          "[--explore X] [--exact-pretrain] [--dump DIR] [--trace DIR]\n");
       return help ? 0 : 2;
     }
   }
@@ -323,6 +369,17 @@ int main(int argc, char** argv) {
       }
     } else if (c == "headon") {
       for (int range : {2, 4, 6}) sets.emplace_back("headon 7x2 range " + std::to_string(range), seeded(headon(range)));
+    } else if (c == "lanes") {
+      for (int range : cfg.ranges) {
+        for (const auto& [length, per_side] : {std::pair{12, 2}, std::pair{16, 3}}) {
+          sets.emplace_back("lanes " + std::to_string(length) + "x2, " + std::to_string(2 * per_side) +
+                                " agents, range " + std::to_string(range),
+                            seeded(lanes(length, per_side, range)));
+        }
+      }
+    } else if (c.rfind("file:", 0) == 0) {
+      const std::string path = c.substr(5);
+      sets.emplace_back(path, seeded(std::make_shared<const Scenario>(load_scenario(path, {}))));
     } else if (c == "random") {
       // The same instances at every sensing range (the seed fixes the map,
       // starts and goals; only the range differs).

@@ -176,11 +176,14 @@ std::vector<Mover> OursController::movers(std::size_t agent, const Observation& 
     const Neighbour& nb = o.neighbours[n];
     const Coord p = g.coord(nb.cell);
     if (nb.parked || m.distance(self, p) > settings_.response.horizon + 2) continue;  // a parked one never moves
-    if (priority_rank(sc.agents()[nb.agent].name, epoch) <= mine) continue;
+    const auto it = std::find_if(st.seen.begin(), st.seen.end(), [&](const Seen& x) { return x.agent == nb.agent; });
+    const bool standoff = settings_.standoff_patience > 0 && it != st.seen.end() && it->age == 0 &&
+                          it->cell == nb.cell && st.last_cell == o.self &&
+                          st.still + 1 >= settings_.standoff_patience && it->held + 1 >= settings_.standoff_patience;
+    if (!standoff && priority_rank(sc.agents()[nb.agent].name, epoch) <= mine) continue;
     Coord heading{0, 0};
     double drift_x = 0;
     double drift_y = 0;
-    const auto it = std::find_if(st.seen.begin(), st.seen.end(), [&](const Seen& x) { return x.agent == nb.agent; });
     if (it != st.seen.end()) {
       heading = it->heading;
       drift_x = it->drift_x;
@@ -351,6 +354,15 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     st.activated = true;
     ++st.stats.protocol_activations;
     ++st.coordination;
+    // First in rank among the neighbours it sees (no movers): it goes on
+    // along argmax Q^st and the shield holds it where it must wait, so that
+    // the others' model of it (straight on) holds; planning around them
+    // where they stand made it swerve into the lane they were yielding to.
+    // Held on one cell standoff_patience decisions or more, it plans again
+    // (a way round, or making way).
+    if (mv.empty() && settings_.leader_goes_on && (!refused || st.still < settings_.standoff_patience)) {
+      return moves[a_safe];
+    }
     if (!frame) frame.emplace(sc, agent, mdp, q_tr, state, o, parked, settings_.stat);
     // Waiting out a tie has a patience: an agent held on one cell for
     // wait_patience decisions breaks ties by moving again. Under the

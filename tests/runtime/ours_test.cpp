@@ -651,6 +651,11 @@ TEST(Coordination, AHeldNeighboursOldHeadingGoesStale) {
   const EpisodeResult fresh = run_ours(sc, fleet, os, 1);
   EXPECT_TRUE(fresh.steps.has_value()) << "success " << fresh.success_share();
   EXPECT_EQ(fresh.collisions, 0u);
+  // The meeting as it was found, before the first in rank went on and
+  // standoffs made the lower-ranked a mover (2026-12-21): each of those also
+  // gets everyone home here, so the control needs them off.
+  os.leader_goes_on = false;
+  os.standoff_patience = 0;
   os.stale_heading_steps = 0;
   os.response.infer_intent = true;
   const EpisodeResult by_trail = run_ours(sc, fleet, os, 1);
@@ -671,7 +676,12 @@ TEST(Coordination, AParkedAgentSeenOnceStaysAnObstacle) {
   OursSettings os = at_horizons(sc);
   const EpisodeResult remembered = run_ours(sc, fleet, os, 3);
   EXPECT_TRUE(remembered.steps.has_value()) << "success " << remembered.success_share();
-  os.remember_parked = false;  // the negative control
+  // The negative control, under the protocol as it was found (before
+  // 2026-12-21, when the first in rank began to go on and standoffs to
+  // count: with those, a20 here gets home even forgetting).
+  os.leader_goes_on = false;
+  os.standoff_patience = 0;
+  os.remember_parked = false;
   const EpisodeResult forgotten = run_ours(sc, fleet, os, 3);
   EXPECT_FALSE(forgotten.steps.has_value());
   const Grid& g = sc.grid();
@@ -698,13 +708,76 @@ TEST(Coordination, AMoversTrailSaysWhereItGoes) {
     ASSERT_TRUE(r.steps.has_value()) << "seed " << seed;
     EXPECT_EQ(r.collisions, 0u);
     by_trail += *r.steps;
-    os.response.infer_intent = false;  // the negative control
+    // The negative control: the heading model with the first in rank
+    // planning around the yielder (before 2026-12-21). Going on along its
+    // way, the first in rank makes the heading model right here too (the
+    // next test).
+    os.response.infer_intent = false;
+    os.leader_goes_on = false;
     const EpisodeResult h = run_ours(sc, fleet, os, seed);
     ASSERT_TRUE(h.steps.has_value()) << "seed " << seed;
     by_heading += *h.steps;
   }
   EXPECT_LE(by_trail, 5 * 14);
   EXPECT_GT(by_heading, 5 * 14);
+}
+
+// exp1 again, under the heading model (the default): the first in rank goes
+// on along argmax Q^st, waiting where its shield holds it, so the yielder's
+// model of it (straight on) is right and the yielder waits beside the gap:
+// the optimum under the shield, 13 steps. Planning a best response around
+// the yielder where it stands (the control, the behaviour before
+// 2026-12-21), the first in rank swerves, and the episode takes 16.
+TEST(Coordination, TheFirstInRankGoesOn) {
+  const Scenario sc = load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / "exp1-narrow-corridor.json", {});
+  int going_on = 0;
+  int planning = 0;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    const PretrainedFleet fleet = q_learned(sc, seed);
+    OursSettings os = at_horizons(sc);
+    const EpisodeResult r = run_ours(sc, fleet, os, seed);
+    ASSERT_TRUE(r.steps.has_value()) << "seed " << seed;
+    EXPECT_EQ(r.collisions, 0u);
+    going_on += *r.steps;
+    os.leader_goes_on = false;  // the negative control
+    const EpisodeResult p = run_ours(sc, fleet, os, seed);
+    ASSERT_TRUE(p.steps.has_value()) << "seed " << seed;
+    planning += *p.steps;
+  }
+  EXPECT_LE(going_on, 5 * 14);
+  EXPECT_GT(planning, 5 * 14);
+}
+
+// A two-lane corridor whose west end is a wall: b stands in the corner, a
+// diagonally before it. Neither can move towards its goal (each such cell
+// is next to the other) and b cannot move at all: a must back off one cell.
+// When a is first in rank it goes on, held by its shield, and b, which
+// would make way, cannot; after three decisions in which each has seen the
+// other stand, a counts b as a mover too, sees that it holds b, and makes
+// way. Without that (the control) a waits until an epoch gives b the first
+// rank, 16 steps or more.
+TEST(Coordination, AStandoffMakesTheLowerRankedAMover) {
+  const Scenario sc = parse(R"({"format": "pshield-scenario/1", "name": "boxed-in",
+      "map": {"rows": ["#.......", "........"]},
+      "agents": [{"name": "b", "start": [1, 0], "goal": [7, 1]}, {"name": "a", "start": [2, 1], "goal": [0, 1]}],
+      "episode": {"max_steps": 200}, "shield": {"k_stat": 7, "k_dyna": 2}})");
+  int worst = 0;
+  int worst_without = 0;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    const PretrainedFleet fleet = q_learned(sc, seed);
+    OursSettings os = at_horizons(sc);
+    const EpisodeResult r = run_ours(sc, fleet, os, seed);
+    ASSERT_TRUE(r.steps.has_value()) << "seed " << seed;
+    EXPECT_EQ(r.collisions, 0u);
+    worst = std::max(worst, *r.steps);
+    os.standoff_patience = 0;  // the negative control
+    const EpisodeResult w = run_ours(sc, fleet, os, seed);
+    worst_without = std::max(worst_without, w.steps.value_or(sc.episode().max_steps));
+  }
+  std::cout << "boxed-in: the slowest of 10 episodes " << worst << " steps, " << worst_without
+            << " without standoffs\n";
+  EXPECT_LT(worst, 16);
+  EXPECT_GE(worst_without, 16);
 }
 
 // The two-lane head-on meeting at sensing range 6: the first in rank stands

@@ -66,6 +66,21 @@ struct OursSettings {
   // come towards the agent, as one never seen moving (0: headings never go
   // stale). Its old heading is where it went, not where it is held from.
   int stale_heading_steps = 2;
+  // priority: a standoff with a lower-ranked neighbour (the agent has stood
+  // on its cell, and seen the neighbour stand on its own, this many
+  // decisions in a row) makes that neighbour a mover of the agent's model
+  // too, so that the agent makes way when the lower-ranked one cannot (a
+  // neighbour boxed in by walls and parked agents otherwise holds the first
+  // in rank until an epoch swaps their ranks). Both counts are the agent's
+  // own observations; nothing is communicated (0: never).
+  int standoff_patience = 3;
+  // priority: the first in rank among the neighbours it sees goes on along
+  // argmax Q^st (its shield makes it wait where it must) instead of planning
+  // a best response around the others where they stand; held on one cell
+  // standoff_patience decisions with its move refused, it plans after all.
+  // Off: it always plans, the behaviour before 2026-12-21
+  // (docs/benchmarks.md, "The first in rank goes on").
+  bool leader_goes_on = true;
   // Parked agents seen once stay obstacles of the agent's static frame after
   // they go out of sight (they never move again; the agent's own memory, no
   // message). Off: only the parked agents in view count, and an agent can
