@@ -9,11 +9,6 @@ namespace pshield {
 namespace {
 constexpr std::array<std::string_view, kActionCount> kActionNames{
     "stay", "up", "down", "left", "right", "up_left", "up_right", "down_left", "down_right"};
-constexpr std::array<Delta, kActionCount> kDeltas{
-    {{0, 0}, {0, -1}, {0, 1}, {-1, 0}, {1, 0}, {-1, -1}, {1, -1}, {-1, 1}, {1, 1}}};
-constexpr std::array<Action, 4> kFourMoves{Action::up, Action::down, Action::left, Action::right};
-constexpr std::array<Action, 8> kEightMoves{Action::up,      Action::down,     Action::left,      Action::right,
-                                            Action::up_left, Action::up_right, Action::down_left, Action::down_right};
 constexpr std::array<Action, 5> kFourMovesStay{Action::up, Action::down, Action::left, Action::right, Action::stay};
 constexpr std::array<Action, 9> kEightMovesStay{Action::up,        Action::down,       Action::left,
                                                 Action::right,     Action::up_left,    Action::up_right,
@@ -21,9 +16,6 @@ constexpr std::array<Action, 9> kEightMovesStay{Action::up,        Action::down,
 constexpr std::array<std::string_view, 2> kModelNames{"4-connected", "8-connected"};
 }  // namespace
 
-Delta delta(Action a) noexcept {
-  return kDeltas[static_cast<std::size_t>(a)];
-}
 std::string_view to_string(Action a) noexcept {
   return kActionNames[static_cast<std::size_t>(a)];
 }
@@ -49,28 +41,10 @@ std::string_view MotionModel::name() const noexcept {
   return kModelNames[static_cast<std::size_t>(kind_)];
 }
 
-std::span<const Action> MotionModel::moves() const noexcept {
-  if (kind_ == Kind::eight_connected) return kEightMoves;
-  return kFourMoves;
-}
-
 std::span<const Action> MotionModel::policy_actions(bool with_stay) const noexcept {
   if (!with_stay) return moves();
   if (kind_ == Kind::eight_connected) return kEightMovesStay;
   return kFourMovesStay;
-}
-
-std::optional<Cell> MotionModel::step(const Grid& grid, Cell from, Action a) const noexcept {
-  if (a == Action::stay) return from;
-  const Delta d = delta(a);
-  if (kind_ == Kind::four_connected && d.dx != 0 && d.dy != 0) return std::nullopt;
-  const Coord p = grid.coord(from);
-  const Coord t{p.x + d.dx, p.y + d.dy};
-  if (!grid.is_free(t)) return std::nullopt;
-  if (d.dx != 0 && d.dy != 0 && (!grid.is_free(Coord{p.x + d.dx, p.y}) || !grid.is_free(Coord{p.x, p.y + d.dy}))) {
-    return std::nullopt;
-  }
-  return grid.index(t);
 }
 
 std::vector<Cell> MotionModel::one_step_reach(const Grid& grid, Cell from) const {
@@ -81,12 +55,6 @@ std::vector<Cell> MotionModel::one_step_reach(const Grid& grid, Cell from) const
     if (auto t = step(grid, from, a)) out.push_back(*t);
   }
   return out;
-}
-
-std::int64_t MotionModel::distance(Coord a, Coord b) const noexcept {
-  const std::int64_t dx = std::llabs(a.x - b.x);
-  const std::int64_t dy = std::llabs(a.y - b.y);
-  return kind_ == Kind::eight_connected ? std::max(dx, dy) : dx + dy;
 }
 
 Components connected_components(const Grid& grid, MotionModel motion) {

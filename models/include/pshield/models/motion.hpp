@@ -4,7 +4,9 @@
 // sensing). 4-connected is the default, 8-connected an option; a new model is
 // one more row in the table behind MotionModel.
 
+#include <algorithm>
 #include <cstdint>
+#include <cstdlib>
 #include <optional>
 #include <span>
 #include <string_view>
@@ -23,7 +25,12 @@ struct Delta {
   int dy = 0;
 };
 
-[[nodiscard]] Delta delta(Action a) noexcept;
+// Defined here (not in motion.cpp) so that the planners' inner loops inline
+// it: the same table, so the same values.
+[[nodiscard]] inline Delta delta(Action a) noexcept {
+  constexpr Delta kDeltas[kActionCount]{{0, 0}, {0, -1}, {0, 1}, {-1, 0}, {1, 0}, {-1, -1}, {1, -1}, {-1, 1}, {1, 1}};
+  return kDeltas[static_cast<std::size_t>(a)];
+}
 [[nodiscard]] std::string_view to_string(Action a) noexcept;
 [[nodiscard]] std::optional<Action> action_from_string(std::string_view name) noexcept;
 
@@ -41,8 +48,14 @@ class MotionModel {
   [[nodiscard]] Kind kind() const noexcept { return kind_; }
   [[nodiscard]] std::string_view name() const noexcept;
 
-  // The unit moves: the paper's A_i, without stay.
-  [[nodiscard]] std::span<const Action> moves() const noexcept;
+  // The unit moves: the paper's A_i, without stay (inline, like step).
+  [[nodiscard]] std::span<const Action> moves() const noexcept {
+    static constexpr Action kFour[]{Action::up, Action::down, Action::left, Action::right};
+    static constexpr Action kEight[]{Action::up,      Action::down,     Action::left,      Action::right,
+                                     Action::up_left, Action::up_right, Action::down_left, Action::down_right};
+    if (kind_ == Kind::eight_connected) return kEight;
+    return kFour;
+  }
   // The actions a policy chooses among (its Q-table's columns, in order): the
   // moves, then stay when `with_stay` (docs/semantics.md, "Actions").
   [[nodiscard]] std::span<const Action> policy_actions(bool with_stay) const noexcept;
@@ -50,14 +63,30 @@ class MotionModel {
   // T_i(p, a) when the move is possible: the target is on the map and free,
   // and a diagonal move does not cut a blocked corner (both orthogonal
   // neighbours it passes must be free). nullopt otherwise. stay always
-  // returns p.
-  [[nodiscard]] std::optional<Cell> step(const Grid& grid, Cell from, Action a) const noexcept;
+  // returns p. Inline: every planner and the shield call it in their inner
+  // loops.
+  [[nodiscard]] std::optional<Cell> step(const Grid& grid, Cell from, Action a) const noexcept {
+    if (a == Action::stay) return from;
+    const Delta d = delta(a);
+    if (kind_ == Kind::four_connected && d.dx != 0 && d.dy != 0) return std::nullopt;
+    const Coord p = grid.coord(from);
+    const Coord t{p.x + d.dx, p.y + d.dy};
+    if (!grid.is_free(t)) return std::nullopt;
+    if (d.dx != 0 && d.dy != 0 && (!grid.is_free(Coord{p.x + d.dx, p.y}) || !grid.is_free(Coord{p.x, p.y + d.dy}))) {
+      return std::nullopt;
+    }
+    return grid.index(t);
+  }
 
   // R_i(1 | p): p itself, then every possible move target, in moves() order.
   [[nodiscard]] std::vector<Cell> one_step_reach(const Grid& grid, Cell from) const;
 
   // The step metric: Manhattan (4-connected), Chebyshev (8-connected).
-  [[nodiscard]] std::int64_t distance(Coord a, Coord b) const noexcept;
+  [[nodiscard]] std::int64_t distance(Coord a, Coord b) const noexcept {
+    const std::int64_t dx = std::llabs(a.x - b.x);
+    const std::int64_t dy = std::llabs(a.y - b.y);
+    return kind_ == Kind::eight_connected ? std::max(dx, dy) : dx + dy;
+  }
 
   friend bool operator==(MotionModel, MotionModel) = default;
 
