@@ -142,36 +142,56 @@ FrameQ StaticFrameProblem::solve_sampled(Rng& rng) const {
   FrameQ q = empty_table(true);
   const std::size_t A = q.actions_;
   const int max_len = 4 * settings_.horizon + 4;
-  // The model is deterministic: each (cell, action) outcome is computed on
-  // its first sample and looked up afterwards (the sampled transitions of
-  // M_i, without paying for the step function again).
-  std::vector<Outcome> outcome(frame_.size() * A);
-  std::vector<std::size_t> next(frame_.size() * A, SIZE_MAX);
-  std::vector<std::uint8_t> known(frame_.size() * A, 0);
+  // The model is deterministic and step() draws no random number, so each
+  // (cell, action) outcome is computed once up front (the sampled
+  // transitions of M_i, without paying for the step function on every
+  // sample), with the frame index of where it lands.
+  struct Transition {
+    double value;
+    std::size_t next;  // frame index (valid when not terminal)
+    bool terminal;
+  };
+  std::vector<Transition> model(frame_.size() * A);
+  for (std::size_t k = 0; k < frame_.size(); ++k) {
+    for (std::size_t a = 0; a < A; ++a) {
+      const Outcome o = step(frame_[k], a);
+      model[k * A + a] = {o.value, o.terminal ? SIZE_MAX : q.index(o.next), o.terminal};
+    }
+  }
+  // The first best action of every row (what std::max_element returns),
+  // kept up to date as the row's entries change: only the updated row can
+  // change, so the greedy choice and the target's max are lookups.
   auto row_max = [&](std::size_t k) {
     const auto b = q.q_.begin() + static_cast<std::ptrdiff_t>(k * A);
     return static_cast<std::size_t>(std::max_element(b, b + static_cast<std::ptrdiff_t>(A)) - b);
   };
+  std::vector<std::size_t> best(frame_.size());
+  for (std::size_t k = 0; k < frame_.size(); ++k) best[k] = row_max(k);
   const std::size_t start = q.index(start_);
   int calm = 0;
   for (int e = 0; e < settings_.max_episodes && calm < settings_.patience; ++e) {
     std::size_t k = start;
     double biggest = 0;
     for (int t = 0; t < max_len; ++t) {
-      const std::size_t a = rng.unit() < settings_.epsilon ? rng.below(A) : row_max(k);
+      const std::size_t a = rng.unit() < settings_.epsilon ? rng.below(A) : best[k];
       const std::size_t ka = k * A + a;
-      if (known[ka] == 0) {
-        outcome[ka] = step(frame_[k], a);
-        if (!outcome[ka].terminal) next[ka] = q.index(outcome[ka].next);
-        known[ka] = 1;
+      const Transition& o = model[ka];
+      const double target = o.terminal ? o.value : o.value + settings_.gamma * q.q_[o.next * A + best[o.next]];
+      const float old = q.q_[ka];
+      const double dq = settings_.alpha * (target - old);
+      const float now = q.q_[ka] += static_cast<float>(dq);
+      // Row k's first best after the update: a when it rose above (or tied
+      // from an earlier column) the best; a search again only when the best
+      // itself fell.
+      const std::size_t b = best[k];
+      if (a == b) {
+        if (now < old) best[k] = row_max(k);
+      } else if (const float top = q.q_[k * A + b]; now > top || (now == top && a < b)) {
+        best[k] = a;
       }
-      const Outcome& o = outcome[ka];
-      const double target = o.terminal ? o.value : o.value + settings_.gamma * q.q_[next[ka] * A + row_max(next[ka])];
-      const double dq = settings_.alpha * (target - q.q_[ka]);
-      q.q_[ka] += static_cast<float>(dq);
       biggest = std::max(biggest, std::abs(dq));
       if (o.terminal) break;
-      k = next[ka];
+      k = o.next;
     }
     calm = biggest < settings_.tolerance ? calm + 1 : 0;
   }
