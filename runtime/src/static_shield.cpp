@@ -8,31 +8,43 @@
 namespace pshield {
 
 LocalReach local_reach(const Grid& g, MotionModel m, Cell start, int depth) {
-  std::vector<std::pair<Cell, std::uint8_t>> seen{{start, 0}};
-  std::vector<Cell> sorted{start};
-  std::vector<Cell> frontier{start};
-  std::vector<Cell> next;
-  for (int d = 1; d <= depth && !frontier.empty(); ++d) {
-    next.clear();
-    for (Cell c : frontier) {
-      for (Action a : m.moves()) {
-        if (const auto t = m.step(g, c, a); t && !std::binary_search(sorted.begin(), sorted.end(), *t)) {
-          next.push_back(*t);
-        }
-      }
+  // Breadth-first search marked in the square of cells within `depth` of
+  // start along each axis (clipped to the map), which holds every cell
+  // within `depth` moves of it: a move changes each coordinate by at most
+  // one. The square read row by row is in cell order, so no sort is needed.
+  const Coord s = g.coord(start);
+  const std::int64_t x0 = std::max<std::int64_t>(0, s.x - depth);
+  const std::int64_t y0 = std::max<std::int64_t>(0, s.y - depth);
+  const std::int64_t x1 = std::min<std::int64_t>(g.width() - 1, s.x + depth);
+  const std::int64_t y1 = std::min<std::int64_t>(g.height() - 1, s.y + depth);
+  const std::int64_t w = x1 - x0 + 1;
+  auto slot = [&](Coord c) { return static_cast<std::size_t>((c.y - y0) * w + (c.x - x0)); };
+  std::vector<std::int32_t> level(static_cast<std::size_t>(w * (y1 - y0 + 1)), -1);  // fewest moves; -1: not reached
+  std::vector<Cell> queue{start};
+  level[slot(s)] = 0;
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const Cell c = queue[head];
+    const std::int32_t d = level[slot(g.coord(c))];
+    if (d >= depth) continue;
+    for (Action a : m.moves()) {
+      const auto t = m.step(g, c, a);
+      if (!t) continue;
+      std::int32_t& l = level[slot(g.coord(*t))];
+      if (l >= 0) continue;
+      l = d + 1;
+      queue.push_back(*t);
     }
-    std::sort(next.begin(), next.end());
-    next.erase(std::unique(next.begin(), next.end()), next.end());
-    for (Cell c : next) seen.emplace_back(c, static_cast<std::uint8_t>(d));
-    sorted.insert(sorted.end(), next.begin(), next.end());
-    std::inplace_merge(sorted.begin(), sorted.end() - static_cast<std::ptrdiff_t>(next.size()), sorted.end());
-    frontier.swap(next);
   }
-  std::sort(seen.begin(), seen.end());
   LocalReach out;
-  for (const auto& [c, d] : seen) {
-    out.cells.push_back(c);
-    out.depth.push_back(d);
+  out.cells.reserve(queue.size());
+  out.depth.reserve(queue.size());
+  for (std::int64_t y = y0; y <= y1; ++y) {
+    for (std::int64_t x = x0; x <= x1; ++x) {
+      const std::int32_t l = level[slot(Coord{x, y})];
+      if (l < 0) continue;
+      out.cells.push_back(g.index(Coord{x, y}));
+      out.depth.push_back(static_cast<std::uint8_t>(l));
+    }
   }
   return out;
 }
