@@ -417,25 +417,81 @@ struct Planner {
   std::vector<Action> actions;     // the candidates, in tie-breaking order
   std::vector<std::size_t> index;  // each move's index among the agent's moves
   std::vector<std::vector<Neighbour>> bufs;
+  // Scratch per plan step t: the neighbours' cells and the movers' headings
+  // after step t (what step t + 1 starts from).
+  std::vector<std::vector<Cell>> cell_bufs;
+  std::vector<std::vector<Coord>> heading_bufs;
+  std::vector<double> block_penalty;  // per plan step t: block_penalty x decay^t
+  // The plan's cells all lie within `horizon` moves of o.self, so inside
+  // this window: the frame's outcomes and the terminal values depend on the
+  // cell alone and are computed once per plan, on first use, by slot.
+  Window window;
+  std::vector<std::uint8_t> outcome_known;  // [slot * actions + a]
+  std::vector<StaticFrameProblem::Outcome> outcomes;
+  std::vector<std::uint8_t> max_known;  // [slot]
+  std::vector<float> max_value;
+
+  void prepare() {
+    const auto h = static_cast<std::size_t>(std::max(settings.horizon, 1));
+    bufs.resize(h);
+    cell_bufs.resize(h);
+    heading_bufs.resize(h);
+    for (std::size_t t = 0; t < h; ++t) {
+      block_penalty.push_back(settings.block_penalty * std::pow(settings.penalty_decay, static_cast<int>(t)));
+    }
+    window = Window::around(shield.scenario().grid().coord(o.self), std::max(settings.horizon, 0));
+    outcome_known.assign(window.size() * actions.size(), 0);
+    outcomes.resize(window.size() * actions.size());
+    max_known.assign(window.size(), 0);
+    max_value.resize(window.size());
+  }
+
+  // frame.step(c, index[a]), memoised.
+  StaticFrameProblem::Outcome outcome(Cell c, std::size_t a) {
+    const Coord p = shield.scenario().grid().coord(c);
+    if (!window.inside(p)) return frame.step(c, index[a]);
+    const std::size_t k = window.slot(p) * actions.size() + a;
+    if (outcome_known[k] == 0) {
+      outcomes[k] = frame.step(c, index[a]);
+      outcome_known[k] = 1;
+    }
+    return outcomes[k];
+  }
+
+  // terminal.max(c), memoised.
+  float terminal_max(Cell c) {
+    const Coord p = shield.scenario().grid().coord(c);
+    if (!window.inside(p)) return terminal.max(c);
+    const std::size_t k = window.slot(p);
+    if (max_known[k] == 0) {
+      max_value[k] = terminal.max(c);
+      max_known[k] = 1;
+    }
+    return max_value[k];
+  }
 
   double value(int t, Cell self, const std::vector<Cell>& cells, const std::vector<Coord>& headings,
                std::optional<Action>* first) {
-    if (t == settings.horizon) return terminal.max(self);
+    if (t == settings.horizon) return terminal_max(self);
     const Rewards& r = shield.scenario().rewards();
     std::vector<Neighbour>& buf = bufs[static_cast<std::size_t>(t)];
     double best = -std::numeric_limits<double>::infinity();
     double best_key = -std::numeric_limits<double>::infinity();
     // The neighbours' next cells do not depend on the agent's action (they
     // see where it stands now), so compute them once per node.
-    std::vector<Cell> next_cells = cells;
-    std::vector<Coord> next_headings = headings;
+    std::vector<Cell>& next_cells = cell_bufs[static_cast<std::size_t>(t)];
+    std::vector<Coord>& next_headings = heading_bufs[static_cast<std::size_t>(t)];
+    next_cells.assign(cells.begin(), cells.end());
+    next_headings.assign(headings.begin(), headings.end());
     double penalty = 0;
     for (std::size_t k = 0; k < model.mover_count(); ++k) {
       const auto s = model.mover_step(k, self, cells, headings[k], buf);
       next_cells[model.mover_neighbour(k)] = s.next;
       next_headings[k] = s.heading;
-      if (s.blocked_by_agent) penalty += settings.block_penalty * std::pow(settings.penalty_decay, t);
+      if (s.blocked_by_agent) penalty += block_penalty[static_cast<std::size_t>(t)];
     }
+    // The tie key (below) is read only at the root under wait_on_ties.
+    const bool keyed = first != nullptr && settings.wait_on_ties;
     const Observation mine = model.mine(t, self, cells, buf);
     for (std::size_t a = 0; a < actions.size(); ++a) {
       double v = -penalty;
@@ -445,7 +501,7 @@ struct Planner {
         v += r.step;
       } else {
         if (!shield.is_safe(mine, actions[a])) continue;  // the shield would make it a stay
-        const StaticFrameProblem::Outcome out = frame.step(self, index[a]);
+        const StaticFrameProblem::Outcome out = outcome(self, a);
         if (!out.terminal && out.next == self) continue;  // a static constraint: no better than stay
         v += out.value;
         next = out.next;
@@ -457,8 +513,9 @@ struct Planner {
       // step leaves the agent: take the one whose next cell is worth most
       // (progress now, and otherwise waiting in place rather than wandering
       // off and back within the horizon).
-      const double key = terminal_hit ? std::numeric_limits<double>::infinity() : terminal.max(next);
-      if (v > best + kTie || (first && settings.wait_on_ties && v >= best - kTie && key > best_key)) {
+      const double key =
+          !keyed || terminal_hit ? std::numeric_limits<double>::infinity() : static_cast<double>(terminal_max(next));
+      if (v > best + kTie || (keyed && v >= best - kTie && key > best_key)) {
         best = std::max(best, v);
         best_key = key;
         if (first) *first = actions[a];
@@ -483,18 +540,18 @@ Action best_response(const Shield& shield, const Observation& o, std::size_t obs
   for (std::size_t a = 0; a < order.size(); ++a) order[a] = a;
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t x, std::size_t y) { return terminal.at(o.self, x) > terminal.at(o.self, y); });
-  Planner p{shield, o, frame, terminal, model, settings, previous, {}, {}, {}};
+  Planner p{shield, o, frame, terminal, model, settings, previous, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}};
   for (std::size_t a : order) {
     p.actions.push_back(moves[a]);
     p.index.push_back(a);
   }
   p.actions.push_back(Action::stay);
   p.index.push_back(0);
-  p.bufs.resize(static_cast<std::size_t>(std::max(settings.horizon, 1)));
   std::vector<Cell> cells;
   for (const Neighbour& n : o.neighbours) cells.push_back(n.cell);
   std::optional<Action> first;
   if (settings.horizon <= 0) return Action::stay;
+  p.prepare();
   std::vector<Coord> headings;
   for (std::size_t k = 0; k < model.mover_count(); ++k) headings.push_back(model.mover_heading(k));
   p.value(0, o.self, cells, headings, &first);
