@@ -121,19 +121,54 @@ Pretrained pretrain_q_learning(const AgentMdp& mdp, const PretrainSettings& sett
                  false};
   Rng rng(settings.seed);
   const int max_steps = settings.max_steps > 0 ? settings.max_steps : static_cast<int>(4 * mdp.state_count());
+  const std::size_t S = mdp.state_count();
+  const std::size_t A = mdp.action_count();
+  // The MDP is deterministic: every transition and every state's
+  // terminality is computed once up front rather than on every step (the
+  // same function, so the same values), unless the table would be large
+  // (then they are computed as they are needed).
+  const bool tabulated = S * A <= (std::size_t{1} << 22);
+  std::vector<AgentMdp::Outcome> transitions;
+  std::vector<std::uint8_t> terminal;
+  if (tabulated) {
+    transitions.resize(S * A);
+    terminal.resize(S);
+    for (std::size_t s = 0; s < S; ++s) {
+      terminal[s] = mdp.terminal(s) ? 1 : 0;
+      for (std::size_t a = 0; a < A; ++a) transitions[s * A + a] = mdp.step(s, a);
+    }
+  }
+  auto step = [&](std::size_t s, std::size_t a) { return tabulated ? transitions[s * A + a] : mdp.step(s, a); };
+  auto is_terminal = [&](std::size_t s) { return tabulated ? terminal[s] != 0 : mdp.terminal(s); };
+  // Each state's first best action (QTable::argmax), kept up to date as its
+  // row changes: only the updated row can change, so the greedy choice and
+  // the target's max are lookups. The table starts at zero: action 0 first.
+  std::vector<std::size_t> best(S, 0);
+  auto row_argmax = [&](std::size_t s) { return out.q.argmax(s); };
   int calm = 0;
   for (int e = 0; e < settings.episodes; ++e) {
     const double frac = settings.episodes > 1 ? static_cast<double>(e) / (settings.episodes - 1) : 1.0;
     const double eps = settings.epsilon_start + (settings.epsilon_end - settings.epsilon_start) * frac;
     std::size_t s = mdp.start();
     double biggest = 0;
-    for (int t = 0; t < max_steps && !mdp.terminal(s); ++t) {
-      const std::size_t a = rng.unit() < eps ? rng.below(mdp.action_count()) : out.q.argmax(s);
-      const auto [next, reward] = mdp.step(s, a);
+    for (int t = 0; t < max_steps && !is_terminal(s); ++t) {
+      const std::size_t a = rng.unit() < eps ? rng.below(A) : best[s];
+      const auto [next, reward] = step(s, a);
       out.model->record(s, a, reward, next);
-      const double target = reward + (mdp.terminal(next) ? 0.0 : settings.gamma * out.q.max(next));
-      const double dq = settings.alpha * (target - out.q.at(s, a));
-      out.q.at(s, a) += static_cast<float>(dq);
+      const double target = reward + (is_terminal(next) ? 0.0 : settings.gamma * out.q.at(next, best[next]));
+      float& q = out.q.at(s, a);
+      const float old = q;
+      const double dq = settings.alpha * (target - old);
+      q += static_cast<float>(dq);
+      // Row s's first best after the update: a when it rose above (or tied
+      // from an earlier column) the best; a search again only when the best
+      // itself fell.
+      const std::size_t b = best[s];
+      if (a == b) {
+        if (q < old) best[s] = row_argmax(s);
+      } else if (const float top = out.q.at(s, b); q > top || (q == top && a < b)) {
+        best[s] = a;
+      }
       biggest = std::max(biggest, std::abs(dq));
       s = next;
     }
