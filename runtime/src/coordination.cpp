@@ -430,6 +430,19 @@ struct Planner {
   std::vector<StaticFrameProblem::Outcome> outcomes;
   std::vector<std::uint8_t> max_known;  // [slot]
   std::vector<float> max_value;
+  // Below the root, a node's value depends on (t, self, cells, headings)
+  // alone (the root's `previous` and tie key are read at t = 0 only), and
+  // different plans often reach the same node (stay then move, move then
+  // stay, with the movers unaffected): each is valued once per plan.
+  struct KeyHash {
+    std::size_t operator()(const std::vector<std::int64_t>& k) const noexcept {
+      std::uint64_t h = 0xCBF29CE484222325ULL;
+      for (const std::int64_t x : k) h = (h ^ static_cast<std::uint64_t>(x)) * 0x100000001B3ULL;
+      return static_cast<std::size_t>(h ^ (h >> 29U));
+    }
+  };
+  std::unordered_map<std::vector<std::int64_t>, double, KeyHash> memo;
+  std::vector<std::int64_t> key_buf;
 
   void prepare() {
     const auto h = static_cast<std::size_t>(std::max(settings.horizon, 1));
@@ -473,6 +486,27 @@ struct Planner {
   double value(int t, Cell self, const std::vector<Cell>& cells, const std::vector<Coord>& headings,
                std::optional<Action>* first) {
     if (t == settings.horizon) return terminal_max(self);
+    if (t > 0) {
+      key_buf.clear();
+      key_buf.push_back(t);
+      key_buf.push_back(self);
+      for (const Cell c : cells) key_buf.push_back(c);
+      for (const Coord& h : headings) {
+        key_buf.push_back(h.x);
+        key_buf.push_back(h.y);
+      }
+      if (const auto it = memo.find(key_buf); it != memo.end()) return it->second;
+      std::vector<std::int64_t> key = key_buf;
+      const double v = expand(t, self, cells, headings, first);
+      memo.emplace(std::move(key), v);
+      return v;
+    }
+    return expand(t, self, cells, headings, first);
+  }
+
+  // value() of a node not yet valued: its children.
+  double expand(int t, Cell self, const std::vector<Cell>& cells, const std::vector<Coord>& headings,
+                std::optional<Action>* first) {
     const Rewards& r = shield.scenario().rewards();
     std::vector<Neighbour>& buf = bufs[static_cast<std::size_t>(t)];
     double best = -std::numeric_limits<double>::infinity();
@@ -540,7 +574,7 @@ Action best_response(const Shield& shield, const Observation& o, std::size_t obs
   for (std::size_t a = 0; a < order.size(); ++a) order[a] = a;
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t x, std::size_t y) { return terminal.at(o.self, x) > terminal.at(o.self, y); });
-  Planner p{shield, o, frame, terminal, model, settings, previous, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}};
+  Planner p{shield, o, frame, terminal, model, settings, previous, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}};
   for (std::size_t a : order) {
     p.actions.push_back(moves[a]);
     p.index.push_back(a);
