@@ -160,14 +160,14 @@ FrameQ StaticFrameProblem::solve_sampled(Rng& rng) const {
   // sample), with the frame index of where it lands.
   struct Transition {
     double value;
-    std::size_t next;  // frame index (valid when not terminal)
+    std::uint32_t next;  // frame index (valid when not terminal)
     bool terminal;
   };
   std::vector<Transition> model(frame_.size() * A);
   for (std::size_t k = 0; k < frame_.size(); ++k) {
     for (std::size_t a = 0; a < A; ++a) {
       const Outcome o = step(frame_[k], a);
-      model[k * A + a] = {o.value, o.terminal ? SIZE_MAX : q.index(o.next), o.terminal};
+      model[k * A + a] = {o.value, o.terminal ? UINT32_MAX : static_cast<std::uint32_t>(q.index(o.next)), o.terminal};
     }
   }
   // The first best action of every row (what std::max_element returns),
@@ -180,25 +180,33 @@ FrameQ StaticFrameProblem::solve_sampled(Rng& rng) const {
   std::vector<std::size_t> best(frame_.size());
   for (std::size_t k = 0; k < frame_.size(); ++k) best[k] = row_max(k);
   const std::size_t start = q.index(start_);
+  // The generator and the settings in locals, so that the loop keeps them
+  // in registers (a reference parameter could alias the tables); the
+  // caller's generator continues from where this one stops.
+  Rng local = rng;
+  const double epsilon = settings_.epsilon;
+  const double alpha = settings_.alpha;
+  const double gamma = settings_.gamma;
+  float* const table = q.q_.data();
   int calm = 0;
   for (int e = 0; e < settings_.max_episodes && calm < settings_.patience; ++e) {
     std::size_t k = start;
     double biggest = 0;
     for (int t = 0; t < max_len; ++t) {
-      const std::size_t a = rng.unit() < settings_.epsilon ? rng.below(A) : best[k];
+      const std::size_t a = local.unit() < epsilon ? local.below(A) : best[k];
       const std::size_t ka = k * A + a;
       const Transition& o = model[ka];
-      const double target = o.terminal ? o.value : o.value + settings_.gamma * q.q_[o.next * A + best[o.next]];
-      const float old = q.q_[ka];
-      const double dq = settings_.alpha * (target - old);
-      const float now = q.q_[ka] += static_cast<float>(dq);
+      const double target = o.terminal ? o.value : o.value + gamma * table[o.next * A + best[o.next]];
+      const float old = table[ka];
+      const double dq = alpha * (target - old);
+      const float now = table[ka] += static_cast<float>(dq);
       // Row k's first best after the update: a when it rose above (or tied
       // from an earlier column) the best; a search again only when the best
       // itself fell.
       const std::size_t b = best[k];
       if (a == b) {
         if (now < old) best[k] = row_max(k);
-      } else if (const float top = q.q_[k * A + b]; now > top || (now == top && a < b)) {
+      } else if (const float top = table[k * A + b]; now > top || (now == top && a < b)) {
         best[k] = a;
       }
       biggest = std::max(biggest, std::abs(dq));
@@ -207,6 +215,7 @@ FrameQ StaticFrameProblem::solve_sampled(Rng& rng) const {
     }
     calm = biggest < settings_.tolerance ? calm + 1 : 0;
   }
+  rng = local;
   return q;
 }
 
