@@ -55,6 +55,7 @@ void OursController::reset(const Scenario& scenario, std::uint64_t seed) {
   salt_ = seed;
   agents_.clear();
   agents_.resize(scenario.agents().size());
+  frames_.resize(scenario.agents().size());
   for (std::size_t i = 0; i < agents_.size(); ++i) agents_[i].rng.seed(stream_seed(seed, i));
 }
 
@@ -139,6 +140,22 @@ bool OursController::static_trigger(std::size_t agent, std::size_t state, const 
     c = *target;
   }
   return false;
+}
+
+StaticFrameProblem OursController::frame_problem(std::size_t agent, std::size_t state, const Observation& o,
+                                                 std::span<const Cell> parked) {
+  const Scenario& sc = shield_.scenario();
+  const AgentMdp& mdp = fleet_.mdps[agent];
+  if (sc.grid().cell_count() > kFrameCacheCells) {
+    return {sc, agent, mdp, q_tr(agent), state, o, parked, settings_.stat};
+  }
+  const Cell at = mdp.cell_of(state);
+  auto& frames = frames_[agent];
+  auto it = frames.find(at);
+  if (it == frames.end()) {
+    it = frames.emplace(at, local_reach(sc.grid(), sc.agents()[agent].motion, at, settings_.stat.horizon).cells).first;
+  }
+  return {sc, agent, mdp, q_tr(agent), state, o, parked, settings_.stat, it->second};
 }
 
 const FrameQ* OursController::static_table(std::size_t agent, std::size_t state, const Observation& o,
@@ -307,7 +324,7 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
   const bool second_conservative = st.pending == Pending::conservative;
   const bool needs_game = !o.neighbours.empty();
   std::optional<StaticFrameProblem> frame;
-  if (needs_static || needs_game) frame.emplace(sc, agent, mdp, q_tr, state, o, parked, settings_.stat);
+  if (needs_static || needs_game) frame.emplace(frame_problem(agent, state, o, parked));
   const FrameQ* frame_q = needs_static ? static_table(agent, state, o, *frame) : nullptr;
   const StaticValues q_st(mdp, q_tr, coins, frame_q);
   const std::size_t a_nom = q_st.argmax(o.self);
@@ -351,7 +368,7 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     st.activated = true;
     ++st.stats.protocol_activations;
     ++st.coordination;
-    if (!frame) frame.emplace(sc, agent, mdp, q_tr, state, o, parked, settings_.stat);
+    if (!frame) frame.emplace(frame_problem(agent, state, o, parked));
     // Waiting out a tie has a patience: an agent held on one cell for
     // wait_patience decisions breaks ties by moving again. Under the
     // precedence rule agents pass closer and ties are broken by moving

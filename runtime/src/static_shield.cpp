@@ -65,18 +65,36 @@ std::size_t FrameQ::argmax(Cell c) const {
 StaticFrameProblem::StaticFrameProblem(const Scenario& scenario, std::size_t agent, const AgentMdp& mdp,
                                        const QTable& q_tr, std::size_t state, const Observation& observation,
                                        std::span<const Cell> blocked, const StaticShieldSettings& settings)
+    // R_{i,k}(p) on the real map, by breadth-first search to depth k.
+    : StaticFrameProblem(
+          scenario, agent, mdp, q_tr, state, observation, blocked, settings,
+          local_reach(scenario.grid(), scenario.agents()[agent].motion, mdp.cell_of(state), settings.horizon).cells) {}
+
+StaticFrameProblem::StaticFrameProblem(const Scenario& scenario, std::size_t agent, const AgentMdp& mdp,
+                                       const QTable& q_tr, std::size_t state, const Observation& observation,
+                                       std::span<const Cell> blocked, const StaticShieldSettings& settings,
+                                       std::span<const Cell> frame)
     : scenario_(scenario),
       agent_(agent),
       mdp_(mdp),
       q_tr_(q_tr),
       coins_left_(static_cast<std::uint32_t>(state / scenario.grid().cell_count())),
       start_(mdp.cell_of(state)),
+      frame_(frame.begin(), frame.end()),
       blocked_(blocked.begin(), blocked.end()),
       hazard_believed_(observation.coin_believed.begin(), observation.coin_believed.end()),
       settings_(settings) {
   std::sort(blocked_.begin(), blocked_.end());
-  // R_{i,k}(p) on the real map, by breadth-first search to depth k.
-  frame_ = local_reach(scenario.grid(), scenario.agents()[agent].motion, start_, settings.horizon).cells;
+  // The hazards step() avoids, found once: coin_at(t) is the first coin on
+  // t, so a later coin on the same cell does not count.
+  const auto& coins = scenario.coins();
+  for (std::size_t c = 0; c < coins.size(); ++c) {
+    if (scenario.coin_at(coins[c].cell) != c) continue;
+    if (c < hazard_believed_.size() && hazard_believed_[c] != 0 && coin_is_hazard_for(scenario, agent, c)) {
+      hazard_cells_.push_back(coins[c].cell);
+    }
+  }
+  std::sort(hazard_cells_.begin(), hazard_cells_.end());
 }
 
 StaticFrameProblem::Outcome StaticFrameProblem::step(Cell c, std::size_t a) const {
@@ -84,11 +102,8 @@ StaticFrameProblem::Outcome StaticFrameProblem::step(Cell c, std::size_t a) cons
   const Rewards& r = scenario_.rewards();
   const MotionModel m = scenario_.agents()[agent_].motion;
   const auto t = m.step(g, c, mdp_.action(a));
-  const bool hazard = t && [&] {
-    const auto coin = scenario_.coin_at(*t);
-    return coin && hazard_believed_[*coin] != 0 && coin_is_hazard_for(scenario_, agent_, *coin);
-  }();
-  if (!t || hazard || std::binary_search(blocked_.begin(), blocked_.end(), *t)) {
+  if (!t || std::binary_search(hazard_cells_.begin(), hazard_cells_.end(), *t) ||
+      std::binary_search(blocked_.begin(), blocked_.end(), *t)) {
     return {false, c, r.step + r.obstacle};  // a static constraint: the agent stays
   }
   // The move itself is possible on the real map, so the pretraining model

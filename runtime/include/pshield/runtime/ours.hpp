@@ -21,6 +21,7 @@
 #include <memory>
 #include <span>
 #include <tuple>
+#include <unordered_map>
 #include <vector>
 #include "pshield/models/rng.hpp"
 
@@ -159,6 +160,11 @@ class OursController final : public Controller {
   // o with the neighbours remembered from the last kMemory steps added.
   [[nodiscard]] Observation recalled(std::size_t agent, const Observation& o, std::vector<Neighbour>& buf) const;
 
+  // The static frame problem of the agent's decision; its frame
+  // R_{i,k_stat}(p) from frames_ when the map is small enough.
+  [[nodiscard]] StaticFrameProblem frame_problem(std::size_t agent, std::size_t state, const Observation& o,
+                                                 std::span<const Cell> parked);
+
   const Shield& shield_;
   const PretrainedFleet& fleet_;
   OursSettings settings_;
@@ -167,6 +173,13 @@ class OursController final : public Controller {
   MisController known_{fleet_};
   std::vector<AgentState> agents_;
   std::uint64_t salt_ = 0;  // the episode's seed, mixed into the ranks
+  // Per agent, by cell: the cells of R_{i,k_stat}(p) (local_reach on the
+  // map, which does not change, so kept across episodes), on maps of at
+  // most kFrameCacheCells cells; larger maps compute it per decision. Each
+  // agent's entry is touched by its own decisions only (threads decide
+  // disjoint agents).
+  static constexpr std::size_t kFrameCacheCells = 1024;
+  std::vector<std::unordered_map<Cell, std::vector<Cell>>> frames_;
 };
 
 // The local planner of DMPS (Banerjee et al. 2024): when the greedy rollout

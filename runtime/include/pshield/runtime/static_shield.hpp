@@ -68,6 +68,12 @@ class StaticFrameProblem {
   StaticFrameProblem(const Scenario& scenario, std::size_t agent, const AgentMdp& mdp, const QTable& q_tr,
                      std::size_t state, const Observation& observation, std::span<const Cell> blocked,
                      const StaticShieldSettings& settings);
+  // The same with the frame given: `frame` must be local_reach(grid, the
+  // agent's motion, its cell, settings.horizon).cells, which depends on the
+  // map alone, so a caller may compute it once per cell.
+  StaticFrameProblem(const Scenario& scenario, std::size_t agent, const AgentMdp& mdp, const QTable& q_tr,
+                     std::size_t state, const Observation& observation, std::span<const Cell> blocked,
+                     const StaticShieldSettings& settings, std::span<const Cell> frame);
 
   [[nodiscard]] FrameQ solve_exact() const;
   [[nodiscard]] FrameQ solve_sampled(Rng& rng) const;
@@ -94,6 +100,9 @@ class StaticFrameProblem {
   std::vector<Cell> frame_;  // sorted
   std::vector<Cell> blocked_;
   std::vector<std::uint8_t> hazard_believed_;  // per coin
+  // Sorted: the cells whose coin (Scenario::coin_at's, the first on the
+  // cell) is believed present and a hazard for the agent.
+  std::vector<Cell> hazard_cells_;
   StaticShieldSettings settings_;
 };
 
