@@ -406,6 +406,64 @@ class Model {
 
 constexpr double kTie = 1e-4;  // plan values closer than this are equal (float tables)
 
+// Values by key (a list of integers) for one plan: open addressing over a
+// power-of-two table with the keys in one arena, so that neither a lookup
+// nor an insertion allocates (but for the occasional growth).
+class NodeMemo {
+ public:
+  // The value stored under `key`, null when there is none.
+  [[nodiscard]] const double* find(std::span<const std::int64_t> key) const {
+    if (slots_.empty()) return nullptr;
+    const std::uint64_t h = hash(key);
+    for (std::size_t i = h & mask(); slots_[i].at != kEmpty; i = (i + 1) & mask()) {
+      const Slot& s = slots_[i];
+      if (s.hash == h && s.length == key.size() &&
+          std::equal(key.begin(), key.end(), arena_.begin() + static_cast<std::ptrdiff_t>(s.at))) {
+        return &s.value;
+      }
+    }
+    return nullptr;
+  }
+  // \pre no value is stored under `key`.
+  void insert(std::span<const std::int64_t> key, double value) {
+    if (2 * (used_ + 1) > slots_.size()) grow();
+    const std::uint64_t h = hash(key);
+    std::size_t i = h & mask();
+    while (slots_[i].at != kEmpty) i = (i + 1) & mask();
+    slots_[i] = {h, arena_.size(), key.size(), value};
+    arena_.insert(arena_.end(), key.begin(), key.end());
+    ++used_;
+  }
+
+ private:
+  static constexpr std::size_t kEmpty = SIZE_MAX;
+  struct Slot {
+    std::uint64_t hash = 0;
+    std::size_t at = kEmpty;  // the key's start in arena_
+    std::size_t length = 0;
+    double value = 0;
+  };
+  [[nodiscard]] static std::uint64_t hash(std::span<const std::int64_t> key) noexcept {
+    std::uint64_t h = 0xCBF29CE484222325ULL;  // FNV-1a over the words, then a splitmix64 finish
+    for (const std::int64_t x : key) h = (h ^ static_cast<std::uint64_t>(x)) * 0x100000001B3ULL;
+    return stream_seed(h, 0);
+  }
+  [[nodiscard]] std::size_t mask() const noexcept { return slots_.size() - 1; }
+  void grow() {
+    std::vector<Slot> old = std::move(slots_);
+    slots_.assign(std::max<std::size_t>(64, 2 * old.size()), Slot{});
+    for (const Slot& s : old) {
+      if (s.at == kEmpty) continue;
+      std::size_t i = s.hash & mask();
+      while (slots_[i].at != kEmpty) i = (i + 1) & mask();
+      slots_[i] = s;
+    }
+  }
+  std::vector<Slot> slots_;
+  std::vector<std::int64_t> arena_;
+  std::size_t used_ = 0;
+};
+
 struct Planner {
   const Shield& shield;
   const Observation& o;
@@ -434,19 +492,13 @@ struct Planner {
   // alone (the root's `previous` and tie key are read at t = 0 only), and
   // different plans often reach the same node (stay then move, move then
   // stay, with the movers unaffected): each is valued once per plan.
-  struct KeyHash {
-    std::size_t operator()(const std::vector<std::int64_t>& k) const noexcept {
-      std::uint64_t h = 0xCBF29CE484222325ULL;
-      for (const std::int64_t x : k) h = (h ^ static_cast<std::uint64_t>(x)) * 0x100000001B3ULL;
-      return static_cast<std::size_t>(h ^ (h >> 29U));
-    }
-  };
-  std::unordered_map<std::vector<std::int64_t>, double, KeyHash> memo;
-  std::vector<std::int64_t> key_buf;
+  NodeMemo memo;
+  std::vector<std::vector<std::int64_t>> key_bufs;  // per plan step t: the key of the node valued there
 
   void prepare() {
     const auto h = static_cast<std::size_t>(std::max(settings.horizon, 1));
     bufs.resize(h);
+    key_bufs.resize(h);
     cell_bufs.resize(h);
     heading_bufs.resize(h);
     for (std::size_t t = 0; t < h; ++t) {
@@ -487,18 +539,18 @@ struct Planner {
                std::optional<Action>* first) {
     if (t == settings.horizon) return terminal_max(self);
     if (t > 0) {
-      key_buf.clear();
-      key_buf.push_back(t);
-      key_buf.push_back(self);
-      for (const Cell c : cells) key_buf.push_back(c);
+      std::vector<std::int64_t>& key = key_bufs[static_cast<std::size_t>(t)];
+      key.clear();
+      key.push_back(t);
+      key.push_back(self);
+      for (const Cell c : cells) key.push_back(c);
       for (const Coord& h : headings) {
-        key_buf.push_back(h.x);
-        key_buf.push_back(h.y);
+        key.push_back(h.x);
+        key.push_back(h.y);
       }
-      if (const auto it = memo.find(key_buf); it != memo.end()) return it->second;
-      std::vector<std::int64_t> key = key_buf;
+      if (const double* known = memo.find(key)) return *known;
       const double v = expand(t, self, cells, headings, first);
-      memo.emplace(std::move(key), v);
+      memo.insert(key, v);
       return v;
     }
     return expand(t, self, cells, headings, first);
