@@ -97,6 +97,38 @@ TEST(StaticShield, LeavingTheFrameIsTerminalWithTheTrainedValue) {
   EXPECT_NEAR(out.value, -1.0 + 0.99 * f.tr.q.max(f.mdp.state(f.sc.grid().index({3, 0}), 0)), 1e-4);
 }
 
+// local_reach is the breadth-first search of the whole map cut at `depth`:
+// the same cells, in cell order, with the same fewest moves (bfs_distances
+// is the reference), on random maps under both motion models, from cells
+// near the border and inside, with depths beyond the map's size.
+TEST(StaticShield, LocalReachIsTheBreadthFirstSearchCutAtTheDepth) {
+  Rng rng(20261221);
+  std::size_t compared = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const auto w = static_cast<std::int64_t>(1 + rng.below(12));
+    const auto h = static_cast<std::int64_t>(1 + rng.below(12));
+    std::vector<std::uint8_t> blocked(static_cast<std::size_t>(w * h));
+    for (auto& b : blocked) b = rng.unit() < 0.3 ? 1 : 0;
+    const Grid g(w, h, blocked);
+    const MotionModel m(trial % 2 == 0 ? MotionModel::Kind::four_connected : MotionModel::Kind::eight_connected);
+    const auto start = static_cast<Cell>(rng.below(g.cell_count()));
+    if (!g.is_free(start)) continue;
+    const int depth = static_cast<int>(rng.below(15));
+    const std::vector<std::int32_t> dist = bfs_distances(g, m, start);
+    LocalReach want;
+    for (Cell c = 0; c < g.cell_count(); ++c) {
+      if (dist[c] < 0 || dist[c] > depth) continue;
+      want.cells.push_back(c);
+      want.depth.push_back(static_cast<std::uint8_t>(dist[c]));
+    }
+    const LocalReach got = local_reach(g, m, start, depth);
+    ASSERT_EQ(got.cells, want.cells) << "trial " << trial;
+    ASSERT_EQ(got.depth, want.depth) << "trial " << trial;
+    compared += got.cells.size();
+  }
+  EXPECT_GT(compared, 1000u);  // the maps were not all walls
+}
+
 }  // namespace
 }  // namespace pshield
 
