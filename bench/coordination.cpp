@@ -223,23 +223,26 @@ std::shared_ptr<const Scenario> headon(int range) {
 }
 
 // Opposite traffic in a two-lane corridor (length x 2, no walls): `per_side`
-// agents start at each end, staggered over both lanes, each bound for the
-// far end (docs/benchmarks.md, "Two-lane traffic"). Under the paper's rule
-// two agents pass only by moving at once from three cells apart; the
-// optimum is `pshield optimal` of the same scenario.
+// agents start at each end, two columns apart and alternating lanes, each
+// bound for the mirror cell at the far end, so that agents parked on their
+// goals never shut both lanes of a column (in any order of arrival, every
+// instance stays solvable). Under the paper's rule two agents pass only by
+// moving at once from three cells apart (docs/benchmarks.md, "The first in
+// rank goes on, and standoffs").
 std::shared_ptr<const Scenario> lanes(int length, int per_side, int range) {
   const Grid grid(length, 2, std::vector<std::uint8_t>(static_cast<std::size_t>(2 * length), 0));
   std::vector<AgentSpec> agents;
   for (int k = 0; k < per_side; ++k) {
     const std::int64_t lane = k % 2;
+    const std::int64_t near = 2 * k;  // two columns apart: no column ever holds two parked agents
     AgentSpec east;
     east.name = "e" + std::to_string(k + 1);
-    east.start = grid.index({k, lane});
-    east.task = GoalTask{grid.index({length - 1 - k, lane})};
+    east.start = grid.index({near, lane});
+    east.task = GoalTask{grid.index({length - 1 - near, lane})};
     AgentSpec west;
     west.name = "w" + std::to_string(k + 1);
-    west.start = grid.index({length - 1 - k, 1 - lane});
-    west.task = GoalTask{grid.index({k, 1 - lane})};
+    west.start = grid.index({length - 1 - near, 1 - lane});
+    west.task = GoalTask{grid.index({near, 1 - lane})};
     agents.push_back(east);
     agents.push_back(west);
   }
