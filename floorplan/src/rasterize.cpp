@@ -107,6 +107,24 @@ Rasterized rasterize(const FloorPlan& plan) {
                 "the plan would be " + std::to_string(wd) + " x " + std::to_string(hd) +
                     " cells, beyond the grid's limits; use a larger cell_size");
   }
+  // The work, bounded before it starts: every cell tests the boundary's
+  // edges and vertices and every obstacle's box, and the cells near an
+  // obstacle (its box grown by r and a cell) its edges. A plan of many
+  // vertices at a fine cell size would otherwise run for days.
+  double work = wd * hd * (16.0 + static_cast<double>(boundary.points.size() + obstacles.size()));
+  for (const ExactPolygon& o : obstacles) {
+    const double near_w = std::ceil((o.box.x1 - o.box.x0 + 2 * r) / c) + 2;
+    const double near_h = std::ceil((o.box.y1 - o.box.y0 + 2 * r) / c) + 2;
+    work += std::min(near_w * near_h, wd * hd) * static_cast<double>(o.points.size());
+  }
+  if (work > kRasterizeBudget) {
+    throw Error(errc::map_too_large, {plan.name, "/cell_size", 0, 0},
+                "rasterising the plan would take about " + std::to_string(static_cast<long long>(work / 1e6)) +
+                    " million exact tests (" + std::to_string(static_cast<long long>(wd)) + " x " +
+                    std::to_string(static_cast<long long>(hd)) + " cells), beyond the limit of " +
+                    std::to_string(static_cast<long long>(kRasterizeBudget / 1e6)) +
+                    " million; use a larger cell_size or polygons with fewer points");
+  }
   const auto width = static_cast<std::int64_t>(wd);
   const auto height = static_cast<std::int64_t>(hd);
   Rasterized out{Grid(1, 1, {0}), {}, boundary.box.x0, boundary.box.y1};

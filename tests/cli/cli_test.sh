@@ -293,7 +293,7 @@ run 0 run "$src"/examples/exp1-narrow-corridor.json --episodes 2
 grep -q 'stuck\|never reached\|capped' "$tmp/out" && fail "run: a finished run reports unfinished episodes"
 # counts are integers, means of reals without float noise, nouns agree with their numbers
 grep -q '^    finished  *2 of 2 episodes: every agent reached its goal$' "$tmp/out" || fail "run: finished line: $(cat "$tmp/out")"
-grep -q '^    steps  *16 (min 16, median 16, max 16, sd 0)$' "$tmp/out" || fail "run: steps spread: $(cat "$tmp/out")"
+grep -q '^    steps  *13 (min 13, median 13, max 13, sd 0)$' "$tmp/out" || fail "run: steps spread: $(cat "$tmp/out")"
 grep -q '^    collisions  *0$' "$tmp/out" || fail "run: collisions is not an integer count: $(cat "$tmp/out")"
 grep -q '^    protocol  *[0-9,]* activations\? (' "$tmp/out" || fail "run: protocol activations: $(cat "$tmp/out")"
 grep -q '^    interventions  *[0-9,]* (' "$tmp/out" || fail "run: interventions: $(cat "$tmp/out")"

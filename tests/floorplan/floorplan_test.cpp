@@ -279,6 +279,33 @@ TEST(Floorplan, BadInputNamesTheFileAndField) {
   }
 }
 
+// A boundary of 20,000 points at a fine cell size (3,000 x 3,000 cells, well
+// inside the grid's limits) would take days of exact tests: refused at once,
+// naming the field. The same polygon at a coarse cell size is rasterised.
+TEST(Floorplan, ThePlansWorkIsBoundedBeforeItStarts) {
+  std::string ring;
+  for (int k = 0; k < 20000; ++k) {
+    const double a = 2 * 3.141592653589793 * k / 20000;
+    ring +=
+        (k ? ", [" : "[") + std::to_string(15 + 15 * std::cos(a)) + ", " + std::to_string(15 + 15 * std::sin(a)) + "]";
+  }
+  auto plan = [&](const char* cell) {
+    return parse_floorplan(std::string(R"({"format": "pshield-floorplan/1", "name": "ring", "cell_size": )") + cell +
+                               R"(, "robot_radius": 0.001, "boundary": [)" + ring + "]}",
+                           "ring.json");
+  };
+  try {
+    (void)rasterize(plan("0.01"));
+    ADD_FAILURE() << "20,000 points at 3,000 x 3,000 cells were accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.id(), errc::map_too_large);
+    EXPECT_EQ(e.where().pointer, "/cell_size");
+    EXPECT_NE(std::string(e.what()).find("million exact tests"), std::string::npos) << e.what();
+  }
+  const Rasterized coarse = rasterize(plan("3"));  // the control: 10 x 10 cells
+  EXPECT_EQ(coarse.grid.width(), 10);
+}
+
 TEST(Floorplan, AScenarioMayNameAFloorPlanAsItsMap) {
   enable_floorplan_maps();
   const auto path = std::filesystem::path(PSHIELD_EXAMPLES_DIR) / "warehouse.json";

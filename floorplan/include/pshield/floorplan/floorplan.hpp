@@ -52,7 +52,13 @@ struct Rasterized {
   double max_y = 0;
 };
 
-// \throws Error (pshield.map.E004) when the grid would be too large.
+// The most exact tests rasterize() runs (cells x (boundary points +
+// obstacles + 16), plus each obstacle's points x the cells near it): about
+// two minutes on one core of the 2-core test machine.
+inline constexpr double kRasterizeBudget = 2e9;
+
+// \throws Error (pshield.map.E004) when the grid would be too large, or its
+// work would exceed kRasterizeBudget (refused before any cell is tested).
 [[nodiscard]] Rasterized rasterize(const FloorPlan& plan);
 
 // Registers the floor plan loader with the scenario loader (scenario_io.hpp).
