@@ -279,13 +279,13 @@ TEST(Floorplan, BadInputNamesTheFileAndField) {
   }
 }
 
-// A boundary of 20,000 points at a fine cell size (3,000 x 3,000 cells, well
+// A boundary of 1,000 points at a fine cell size (3,000 x 3,000 cells, well
 // inside the grid's limits) would take days of exact tests: refused at once,
 // naming the field. The same polygon at a coarse cell size is rasterised.
 TEST(Floorplan, ThePlansWorkIsBoundedBeforeItStarts) {
   std::string ring;
-  for (int k = 0; k < 20000; ++k) {
-    const double a = 2 * 3.141592653589793 * k / 20000;
+  for (int k = 0; k < 1000; ++k) {
+    const double a = 2 * 3.141592653589793 * k / 1000;
     ring +=
         (k ? ", [" : "[") + std::to_string(15 + 15 * std::cos(a)) + ", " + std::to_string(15 + 15 * std::sin(a)) + "]";
   }
@@ -296,7 +296,7 @@ TEST(Floorplan, ThePlansWorkIsBoundedBeforeItStarts) {
   };
   try {
     (void)rasterize(plan("0.01"));
-    ADD_FAILURE() << "20,000 points at 3,000 x 3,000 cells were accepted";
+    ADD_FAILURE() << "1,000 points at 3,000 x 3,000 cells were accepted";
   } catch (const Error& e) {
     EXPECT_EQ(e.id(), errc::map_too_large);
     EXPECT_EQ(e.where().pointer, "/cell_size");
