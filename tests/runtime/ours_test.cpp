@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <map>
 
@@ -690,6 +691,25 @@ TEST(Coordination, AParkedAgentSeenOnceStaysAnObstacle) {
   EXPECT_TRUE(at.y == 18 || at.y == 19) << to_string(at);
 }
 
+namespace {
+// exp1's steps summed over seeds 1 to 5 (Q-learned Q^tr with the same
+// seed), Ours at the scenario's horizons with `configure` applied; every
+// episode must finish without a collision.
+int exp1_steps(const std::function<void(OursSettings&)>& configure) {
+  const Scenario sc = load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / "exp1-narrow-corridor.json", {});
+  int steps = 0;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    OursSettings os = at_horizons(sc);
+    configure(os);
+    const EpisodeResult r = run_ours(sc, q_learned(sc, seed), os, seed);
+    EXPECT_TRUE(r.steps.has_value()) << "seed " << seed;
+    EXPECT_EQ(r.collisions, 0u);
+    steps += r.steps.value_or(sc.episode().max_steps);
+  }
+  return steps;
+}
+}  // namespace
+
 // exp1, the paper's narrow corridor: each agent reads from the other's
 // trail that it is heading for the gap, so the one that yields waits a step
 // back from it instead of fleeing a path the other never takes (under the
@@ -697,29 +717,12 @@ TEST(Coordination, AParkedAgentSeenOnceStaysAnObstacle) {
 // yielder: it backs off two cells, and the episode takes 16 steps; the
 // optimum under the shield is 13).
 TEST(Coordination, AMoversTrailSaysWhereItGoes) {
-  const Scenario sc = load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / "exp1-narrow-corridor.json", {});
-  int by_trail = 0;
-  int by_heading = 0;
-  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-    const PretrainedFleet fleet = q_learned(sc, seed);
-    OursSettings os = at_horizons(sc);
-    os.response.infer_intent = true;
-    const EpisodeResult r = run_ours(sc, fleet, os, seed);
-    ASSERT_TRUE(r.steps.has_value()) << "seed " << seed;
-    EXPECT_EQ(r.collisions, 0u);
-    by_trail += *r.steps;
-    // The negative control: the heading model with the first in rank
-    // planning around the yielder (before 2026-12-21). Going on along its
-    // way, the first in rank makes the heading model right here too (the
-    // next test).
-    os.response.infer_intent = false;
-    os.leader_goes_on = false;
-    const EpisodeResult h = run_ours(sc, fleet, os, seed);
-    ASSERT_TRUE(h.steps.has_value()) << "seed " << seed;
-    by_heading += *h.steps;
-  }
-  EXPECT_LE(by_trail, 5 * 14);
-  EXPECT_GT(by_heading, 5 * 14);
+  EXPECT_LE(exp1_steps([](OursSettings& os) { os.response.infer_intent = true; }), 5 * 14);
+  // The negative control: the heading model with the first in rank
+  // planning around the yielder (before 2026-12-21). Going on along its
+  // way, the first in rank makes the heading model right here too (the
+  // next test).
+  EXPECT_GT(exp1_steps([](OursSettings& os) { os.leader_goes_on = false; }), 5 * 14);
 }
 
 // exp1 again, under the heading model (the default): the first in rank goes
@@ -729,23 +732,8 @@ TEST(Coordination, AMoversTrailSaysWhereItGoes) {
 // the yielder where it stands (the control, the behaviour before
 // 2026-12-21), the first in rank swerves, and the episode takes 16.
 TEST(Coordination, TheFirstInRankGoesOn) {
-  const Scenario sc = load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / "exp1-narrow-corridor.json", {});
-  int going_on = 0;
-  int planning = 0;
-  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-    const PretrainedFleet fleet = q_learned(sc, seed);
-    OursSettings os = at_horizons(sc);
-    const EpisodeResult r = run_ours(sc, fleet, os, seed);
-    ASSERT_TRUE(r.steps.has_value()) << "seed " << seed;
-    EXPECT_EQ(r.collisions, 0u);
-    going_on += *r.steps;
-    os.leader_goes_on = false;  // the negative control
-    const EpisodeResult p = run_ours(sc, fleet, os, seed);
-    ASSERT_TRUE(p.steps.has_value()) << "seed " << seed;
-    planning += *p.steps;
-  }
-  EXPECT_LE(going_on, 5 * 14);
-  EXPECT_GT(planning, 5 * 14);
+  EXPECT_LE(exp1_steps([](OursSettings&) {}), 5 * 14);
+  EXPECT_GT(exp1_steps([](OursSettings& os) { os.leader_goes_on = false; }), 5 * 14);  // the negative control
 }
 
 // A two-lane corridor whose west end is a wall: b stands in the corner, a
