@@ -60,6 +60,7 @@ struct Config {
   bool blocked_by_any = false;  // --held-by-any: a mover is held up by the agent if the agent alone would hold it
   double decay = 0.7;
   int standoff = -1;           // --standoff N: OursSettings::standoff_patience (< 0: the default; 0: never)
+  int stall = -1;              // --stall N: OursSettings::stall_patience (< 0: the default; 0: never)
   bool leader_plans = false;   // --leader-plans: the first in rank plans around the others (leader_goes_on off)
   int horizon = 0;             // best response horizon (0: the default)
   double block = -1;           // block penalty (< 0: the default)
@@ -113,6 +114,7 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
     if (cfg.epoch > 0) os.epoch_steps = cfg.epoch;
     if (cfg.stale >= 0) os.stale_heading_steps = cfg.stale;
     if (cfg.standoff >= 0) os.standoff_patience = cfg.standoff;
+    if (cfg.stall >= 0) os.stall_patience = cfg.stall;
     os.leader_goes_on = !cfg.leader_plans;
     os.response.infer_intent = cfg.intent;
     if (cfg.intent_share >= 0) os.response.intent_share = cfg.intent_share;
@@ -322,6 +324,8 @@ int main(int argc, char** argv) {
       cfg.leader_plans = true;
     } else if (a == "--standoff") {
       cfg.standoff = std::stoi(value());
+    } else if (a == "--stall") {
+      cfg.stall = std::stoi(value());
     } else if (a == "--decay") {
       cfg.decay = std::stod(value());
     } else if (a == "--ranges") {
@@ -350,7 +354,8 @@ int main(int argc, char** argv) {
           "usage: pshield_coordination [--cases paper,headon,lanes,random,file:PATH] [--methods ours,mis,dynaq,dmps] "
           "[--episodes N] [--inits N] [--ranges 2,4,6] [--seed S] [--protocol priority|paper] "
           "[--r-shield paper|collision] [--rule paper|precedence] [--actions paper|with_stay] "
-          "[--horizon N] [--block X] [--epoch N] [--decay X] [--standoff N] [--leader-plans] [--drift] [--wait-ties] "
+          "[--horizon N] [--block X] [--epoch N] [--decay X] [--standoff N] [--stall N] [--leader-plans] [--drift] "
+          "[--wait-ties] "
           "[--held-by-any] "
           "[--patience N] [--stale N] [--forget-parked] [--held-after N] [--intent] [--intent-share X] "
           "[--explore X] [--exact-pretrain] [--dump DIR] [--trace DIR]\n");

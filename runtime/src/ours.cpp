@@ -194,9 +194,10 @@ std::vector<Mover> OursController::movers(std::size_t agent, const Observation& 
     const Coord p = g.coord(nb.cell);
     if (nb.parked || m.distance(self, p) > settings_.response.horizon + 2) continue;  // a parked one never moves
     const auto it = std::find_if(st.seen.begin(), st.seen.end(), [&](const Seen& x) { return x.agent == nb.agent; });
+    const bool self_held = (st.last_cell == o.self && st.still + 1 >= settings_.standoff_patience) ||
+                           (settings_.stall_patience > 0 && st.stalled >= settings_.stall_patience);
     const bool standoff = settings_.standoff_patience > 0 && it != st.seen.end() && it->age == 0 &&
-                          it->cell == nb.cell && st.last_cell == o.self &&
-                          st.still + 1 >= settings_.standoff_patience && it->held + 1 >= settings_.standoff_patience;
+                          it->cell == nb.cell && self_held && it->held + 1 >= settings_.standoff_patience;
     if (!standoff && priority_rank(sc.agents()[nb.agent].name, epoch) <= mine) continue;
     Coord heading{0, 0};
     double drift_x = 0;
@@ -321,6 +322,13 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     if (settings_.replan_around_parked && st.parked_seen.size() > st.detoured.size()) replan(agent, o.self);
   }
   const QTable& q_tr = this->q_tr(agent);
+  // Progress: the best max Q^tr it has stood at (stall_patience).
+  if (const float v = q_tr.at(state, q_tr.argmax(state)); v > st.best_value + 1e-6F) {
+    st.best_value = v;
+    st.stalled = 0;
+  } else {
+    ++st.stalled;
+  }
 
   // Steps 1 and 2: Q^st.
   const bool needs_static = static_trigger(agent, state, o, parked);

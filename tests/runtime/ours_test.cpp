@@ -768,6 +768,34 @@ TEST(Coordination, AStandoffMakesTheLowerRankedAMover) {
   EXPECT_GE(worst_without, 16);
 }
 
+// Opposite traffic in a two-lane corridor, two agents a side (the lanes case
+// of bench/coordination.cpp). In some episodes an agent oscillates beside
+// neighbours that stand for good: it never stands still three decisions in a
+// row, so it never sees a standoff. Counting twelve decisions without
+// progress as standing lets it make way; without that (the control) fewer
+// episodes get every agent home.
+TEST(Coordination, AnAgentMakingNoProgressSeesAStandoff) {
+  const Scenario sc = parse(R"({"format": "pshield-scenario/1", "name": "lanes",
+      "map": {"rows": ["............", "............"]},
+      "agents": [{"name": "e1", "start": [0, 0], "goal": [11, 0]}, {"name": "w1", "start": [11, 1], "goal": [0, 1]},
+                 {"name": "e2", "start": [2, 1], "goal": [9, 1]}, {"name": "w2", "start": [9, 0], "goal": [2, 0]}],
+      "episode": {"max_steps": 200}, "shield": {"k_stat": 7, "k_dyna": 2}})");
+  int home = 0;
+  int home_without = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const PretrainedFleet fleet = q_learned(sc, seed);
+    OursSettings os = at_horizons(sc);
+    const EpisodeResult r = run_ours(sc, fleet, os, seed);
+    EXPECT_EQ(r.collisions, 0u);
+    if (r.steps) ++home;
+    os.stall_patience = 0;  // the negative control
+    if (run_ours(sc, fleet, os, seed).steps) ++home_without;
+  }
+  std::cout << "lanes: every agent home in " << home << " of 20 episodes, " << home_without
+            << " without counting no progress as standing\n";
+  EXPECT_GT(home, home_without);
+}
+
 // The two-lane head-on meeting at sensing range 6: the first in rank stands
 // before the other, whose trail leaves it two ways on (straight on, or the
 // other lane). Read from the trail alone, the yielder expects it to change

@@ -75,6 +75,14 @@ struct OursSettings {
   // in rank until an epoch swaps their ranks). Both counts are the agent's
   // own observations; nothing is communicated (0: never).
   int standoff_patience = 3;
+  // priority: the standoff above also when the agent, standing or not, has
+  // made no progress for this many decisions (max Q^tr where it stands has
+  // not risen above the best it has stood at): an agent oscillating at the
+  // edge of a jam never stands still long enough to see a standoff, and the
+  // neighbours it holds stand for good. Its own observations again (0: only
+  // standing counts, the behaviour before 2026-12-21; docs/benchmarks.md,
+  // "No progress is a standoff too").
+  int stall_patience = 12;
   // priority: the first in rank among the neighbours it sees goes on along
   // argmax Q^st (its shield makes it wait where it must) instead of planning
   // a best response around the others where they stand; held on one cell
@@ -144,7 +152,9 @@ class OursController final : public Controller {
     std::vector<Cell> parked_seen;                      // sorted: cells of parked agents seen so far
     Cell last_cell = std::numeric_limits<Cell>::max();  // where it stood at its last decision
     int still = 0;                                      // consecutive decisions on the same cell
-    std::uint64_t coordination = 0;                     // c_i
+    float best_value = -std::numeric_limits<float>::infinity();  // the highest max Q^tr it has stood at
+    int stalled = 0;                                             // consecutive decisions without a new best_value
+    std::uint64_t coordination = 0;                              // c_i
     Pending pending = Pending::none;
     Cell previous = 0;  // s_{i,t} of a conservative first step
     bool activated = false;
