@@ -61,6 +61,7 @@ struct Config {
   double decay = 0.7;
   int standoff = -1;           // --standoff N: OursSettings::standoff_patience (< 0: the default; 0: never)
   int stall = -1;              // --stall N: OursSettings::stall_patience (< 0: the default; 0: never)
+  int freeze = -1;             // --freeze N: OursSettings::freeze_patience (< 0: the default; 0: never)
   bool leader_plans = false;   // --leader-plans: the first in rank plans around the others (leader_goes_on off)
   int horizon = 0;             // best response horizon (0: the default)
   double block = -1;           // block penalty (< 0: the default)
@@ -115,6 +116,7 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
     if (cfg.stale >= 0) os.stale_heading_steps = cfg.stale;
     if (cfg.standoff >= 0) os.standoff_patience = cfg.standoff;
     if (cfg.stall >= 0) os.stall_patience = cfg.stall;
+    if (cfg.freeze >= 0) os.freeze_patience = cfg.freeze;
     os.leader_goes_on = !cfg.leader_plans;
     os.response.infer_intent = cfg.intent;
     if (cfg.intent_share >= 0) os.response.intent_share = cfg.intent_share;
@@ -326,6 +328,8 @@ int main(int argc, char** argv) {
       cfg.standoff = std::stoi(value());
     } else if (a == "--stall") {
       cfg.stall = std::stoi(value());
+    } else if (a == "--freeze") {
+      cfg.freeze = std::stoi(value());
     } else if (a == "--decay") {
       cfg.decay = std::stod(value());
     } else if (a == "--ranges") {
@@ -354,7 +358,8 @@ int main(int argc, char** argv) {
           "usage: pshield_coordination [--cases paper,headon,lanes,random,file:PATH] [--methods ours,mis,dynaq,dmps] "
           "[--episodes N] [--inits N] [--ranges 2,4,6] [--seed S] [--protocol priority|paper] "
           "[--r-shield paper|collision] [--rule paper|precedence] [--actions paper|with_stay] "
-          "[--horizon N] [--block X] [--epoch N] [--decay X] [--standoff N] [--stall N] [--leader-plans] [--drift] "
+          "[--horizon N] [--block X] [--epoch N] [--decay X] [--standoff N] [--stall N] [--freeze N] [--leader-plans] "
+          "[--drift] "
           "[--wait-ties] "
           "[--held-by-any] "
           "[--patience N] [--stale N] [--forget-parked] [--held-after N] [--intent] [--intent-share X] "

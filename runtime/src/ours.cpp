@@ -291,6 +291,25 @@ Observation OursController::recalled(std::size_t agent, const Observation& o, st
   return Observation{o.agent, o.self, buf, o.coin_believed};
 }
 
+bool OursController::freezes(std::size_t agent, const Observation& o, Action a) const {
+  if (a == Action::stay) return false;
+  const Scenario& sc = shield_.scenario();
+  const MotionModel m = sc.agents()[agent].motion;
+  const auto target = m.step(sc.grid(), o.self, a);
+  const std::optional<Cell>& goal = fleet_.mdps[agent].goal();
+  if (!target || (goal && *goal == *target)) return false;
+  // Whether the shield allows no move from `c`, with the agent there and the
+  // neighbours where they stand now.
+  auto frozen = [&](Cell c) {
+    const Observation at{o.agent, c, o.neighbours, o.coin_believed};
+    for (Action b : m.moves()) {
+      if (m.step(sc.grid(), c, b) && shield_.is_safe(at, b)) return false;
+    }
+    return true;
+  };
+  return frozen(*target) && !frozen(o.self);
+}
+
 Action OursController::propose(std::size_t agent, const Observation& o) {
   AgentState& st = agents_[agent];
   st.activated = false;
@@ -375,7 +394,15 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     const Cell previous = st.last_cell;
     st.still = previous == o.self ? st.still + 1 : 0;
     st.last_cell = o.self;
-    if (!conflict) return moves[a_safe];
+    // Not into a cell where the shield, with the neighbours where they
+    // are, would leave the agent no move (but for its goal), for up to
+    // freeze_patience decisions on one cell.
+    auto unless_freezing = [&](Action a) {
+      return settings_.freeze_patience > 0 && st.still < settings_.freeze_patience && freezes(agent, o, a)
+                 ? Action::stay
+                 : a;
+    };
+    if (!conflict) return unless_freezing(moves[a_safe]);
     st.activated = true;
     ++st.stats.protocol_activations;
     ++st.coordination;
@@ -386,7 +413,7 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     // Held on one cell standoff_patience decisions or more, it plans again
     // (a way round, or making way).
     if (mv.empty() && settings_.leader_goes_on && (!refused || st.still < settings_.standoff_patience)) {
-      return moves[a_safe];
+      return unless_freezing(moves[a_safe]);
     }
     if (!frame) frame.emplace(frame_problem(agent, state, o, parked));
     // Waiting out a tie has a patience: an agent held on one cell for
@@ -396,7 +423,7 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     ResponseSettings response = settings_.response;
     response.wait_on_ties =
         response.wait_on_ties && sc.shield().rule == Rule::paper && st.still < response.wait_patience;
-    return best_response(shield_, known, o.neighbours.size(), *frame, q_st, mv, previous, response);
+    return unless_freezing(best_response(shield_, known, o.neighbours.size(), *frame, q_st, mv, previous, response));
   }
 
   std::vector<float> values(moves.size());

@@ -785,6 +785,7 @@ TEST(Coordination, AnAgentMakingNoProgressSeesAStandoff) {
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     const PretrainedFleet fleet = q_learned(sc, seed);
     OursSettings os = at_horizons(sc);
+    os.freeze_patience = 0;  // measured before freeze_patience, which also gets some of these home
     const EpisodeResult r = run_ours(sc, fleet, os, seed);
     EXPECT_EQ(r.collisions, 0u);
     if (r.steps) ++home;
@@ -852,6 +853,28 @@ TEST(Coordination, AnAgentPlansAroundTheParkedAgentsItKnowsOf) {
   const EpisodeResult shut = run_ours(sc, fleet, os, 3);
   EXPECT_FALSE(shut.steps.has_value());
   EXPECT_LE(shut.success_share(), 0.8);
+}
+
+// 20 random agents on room-32-32-4 drawn with seed 20, the episode of seed
+// 22 (`pshield experiment fleet --map ... --agents 20 --episodes 6 --seed
+// 20`, its third episode). Without freeze_patience (the control) agents
+// crowd into cells in which the shield leaves them no move, and one agent
+// never arrives; not stepping into such cells, every agent does.
+TEST(Coordination, AnAgentDoesNotStepIntoACellThatFreezesIt) {
+  FleetSpec spec;
+  spec.map = std::filesystem::path(PSHIELD_SOURCE_DIR) / "data/movingai/room-32-32-4.map";
+  spec.count = 20;
+  spec.seed = 20;
+  const Scenario sc = fleet_scenario(spec);
+  const PretrainedFleet fleet = pretrain_with_walls(sc);
+  OursSettings os = at_horizons(sc);
+  const EpisodeResult r = run_ours(sc, fleet, os, 22);
+  EXPECT_TRUE(r.steps.has_value()) << "success " << r.success_share();
+  EXPECT_EQ(r.collisions, 0u);
+  os.freeze_patience = 0;  // the negative control
+  const EpisodeResult packed = run_ours(sc, fleet, os, 22);
+  EXPECT_FALSE(packed.steps.has_value());
+  EXPECT_EQ(packed.collisions, 0u);
 }
 
 }  // namespace

@@ -83,6 +83,14 @@ struct OursSettings {
   // standing counts, the behaviour before 2026-12-21; docs/benchmarks.md,
   // "No progress is a standoff too").
   int stall_patience = 12;
+  // priority: the agent does not step into a cell (other than its goal) in
+  // which the shield, with the neighbours it sees where they stand now,
+  // would allow it no move, while it is free to move where it stands: it
+  // stays instead, for up to this many decisions on one cell (0: never).
+  // Crowds under the paper's rule otherwise pack into lattices in which no
+  // agent may move at all, and stay so for good (docs/benchmarks.md, "Not
+  // into a cell that freezes").
+  int freeze_patience = 4;
   // priority: the first in rank among the neighbours it sees goes on along
   // argmax Q^st (its shield makes it wait where it must) instead of planning
   // a best response around the others where they stand; held on one cell
@@ -182,6 +190,10 @@ class OursController final : public Controller {
   // meet within the plan's horizon), from the neighbours' observed headings.
   [[nodiscard]] std::vector<Mover> movers(std::size_t agent, const Observation& o) const;
   void remember(std::size_t agent, const Observation& o);
+  // Whether move `a` takes the agent from a cell where its shield allows it
+  // some move into one, not its goal, where (with the neighbours of o where
+  // they stand) it allows none (freeze_patience).
+  [[nodiscard]] bool freezes(std::size_t agent, const Observation& o, Action a) const;
   // o with the neighbours remembered from the last kMemory steps added.
   [[nodiscard]] Observation recalled(std::size_t agent, const Observation& o, std::vector<Neighbour>& buf) const;
 
