@@ -41,4 +41,18 @@ import json, sys
 r = json.load(open(sys.argv[1]))
 assert all(e["success"] == 1.0 for e in r["episodes"]), [e["success"] for e in r["episodes"]]
 PY
+# And section 3's: all six home in every episode under either method; under
+# --parked mobile Ours still gets all six home and MIS five of six.
+cd "$t"
+for run in "ours" "mis" "ours --parked mobile" "mis --parked mobile"; do
+  # shellcheck disable=SC2086
+  PSHIELD_MAP_PATH="$src/data/movingai" "$pshield" run room-6.json --method $run --policy room-6.policy.json --episodes 5 --json >"$work/claim.json"
+  python3 - "$work/claim.json" "$run" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+want = 5 / 6 if sys.argv[2] == "mis --parked mobile" else 1.0
+got = [e["success"] for e in r["episodes"]]
+assert all(abs(s - want) < 1e-9 for s in got), (sys.argv[2], got)
+PY
+done
 echo "tutorial: every command ran"
