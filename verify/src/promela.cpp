@@ -359,7 +359,8 @@ class PromelaWriter {
 
   void initial_all(int ind) {
     line(ind,
-         "/* W_0 for initial \"all\" (semantics.md \"Safety property\", detail::Exhaustive::run()): every agent on");
+         "/* W_0 for initial \"all\" (semantics.md \"Safety property\", detail::Exhaustive::seed_all()): every agent "
+         "on");
     line(ind, " * any free cell that holds no coin, all coins present; under \"vanish\" a done agent is off the grid;");
     line(ind, " * the states that are not safe are discarded. */");
     std::vector<Cell> cands;

@@ -129,7 +129,7 @@ class Exhaustive {
     for (std::size_t i = 0; i < n_; ++i) {
       std::uint64_t m = 0;
       if (const auto* t = std::get_if<CoinTask>(&sc_.agents()[i].task)) {
-        // More than 63 coins never fit the index (run() refuses them); keep
+        // More than 63 coins never fit the index (set_up() refuses them); keep
         // the shifts defined meanwhile.
         for (std::size_t c = 0; c < std::min<std::size_t>(sc_.coins().size(), 63); ++c) {
           if (sc_.coins()[c].colour == t->colour) m |= std::uint64_t{1} << c;
@@ -144,6 +144,9 @@ class Exhaustive {
  private:
   static constexpr std::uint8_t kUnseen = 255;
 
+  // A violation: the state's index, and the joint action that violates.
+  using Witness = std::pair<std::uint64_t, std::vector<Action>>;
+
   struct Workspace {
     JointState state;
     ObservationBuffer buf;
@@ -153,7 +156,16 @@ class Exhaustive {
     std::uint64_t enumerated = 0;
     std::uint64_t new_states = 0;
     // The violation found with the smallest state index in this level.
-    std::optional<std::pair<std::uint64_t, std::vector<Action>>> witness;
+    std::optional<Witness> witness;
+  };
+
+  // The states of the level being expanded: a sorted list of state indices,
+  // or, when that list would be large, implicit: every index whose level
+  // byte is `byte`.
+  struct Frontier {
+    std::vector<std::uint64_t> list;
+    bool implicit = false;
+    std::uint8_t byte = 0;
   };
 
   bool test_and_set(std::uint64_t idx) {
@@ -181,6 +193,15 @@ class Exhaustive {
     }
   }
 
+  // The phases of run(), in its order.
+  void set_up(ExhaustiveResult& res);
+  void seed(const JointState& s, Frontier& frontier);
+  bool seed_given(ExhaustiveResult& res, Frontier& frontier);
+  void seed_all(Frontier& frontier);
+  void expand_level(const Frontier& frontier, std::uint8_t byte, std::vector<Workspace>& ws);
+  std::optional<Witness> next_frontier(Frontier& frontier, std::uint8_t byte, std::vector<Workspace>& ws);
+  void tally(ExhaustiveResult& res, const std::vector<Workspace>& ws) const;
+
   void choices_of(Workspace& ws) const;
   std::optional<std::vector<Action>> find_violation(const Workspace& ws) const;
   void expand(std::uint64_t idx, std::uint8_t level_byte, Workspace& ws);
@@ -199,6 +220,7 @@ class Exhaustive {
   std::vector<std::uint8_t> level_;
   std::atomic<std::uint64_t> visited_count_{0};
   std::atomic<bool> overflow_{false};
+  std::uint64_t space_ = 0;  // the index space, once set_up has checked the budget
   std::uint64_t frontier_cap_ = 0;
   std::uint64_t capacity_ = 0;  // safe states in the flag-free layer (0: not known)
 };
@@ -339,84 +361,20 @@ void Exhaustive<S>::expand(std::uint64_t idx, std::uint8_t level_byte, Workspace
   enumerate(0, 0, coins, level_byte, ws, pick);
 }
 
+// The search of docs/verification.md, "Exhaustive method": W_0, then
+// W_t = Post(W_{t-1}) level by level (proofs/THEOREM.md, section 1.4) up to
+// the fixpoint, or up to the first level with a violating state, whose
+// counterexample is rebuilt. The figures are those of docs/semantics.md,
+// "Joint state, for counting".
 template <ShieldModel S>
 ExhaustiveResult Exhaustive<S>::run() {
   ExhaustiveResult res;
-  if (codec_.space() > static_cast<long double>(opt_.max_states)) {
-    throw Error(errc::verify_budget, {},
-                "the joint state space has " + state_count_text(codec_.space()) + " states, beyond the budget of " +
-                    state_count_text(static_cast<long double>(opt_.max_states)) +
-                    " (--max-states); use --method compositional, or raise --max-states (about 1.25 bytes each)");
-  }
-  const auto space = static_cast<std::uint64_t>(codec_.space());
-  res.index_space = space;
-  try {
-    visited_.assign((space + 63) / 64, 0);
-    level_.assign(space, kUnseen);
-  } catch (const std::bad_alloc&) {
-    throw Error(errc::verify_budget, {},
-                "not enough memory for " + state_count_text(static_cast<long double>(space)) +
-                    " joint states; lower --max-states or use --method compositional");
-  }
-  if (!codec_.has_flags() && opt_.skip_complete_layers) {
-    capacity_ = 1;
-    for (std::size_t i = 0; i < n_; ++i) capacity_ *= codec_.free_cells() - i;
-  }
-
-  // W_0. A frontier is a sorted list of state indices, or, when that list
-  // would be large, implicit: every index whose level byte marks the level.
-  frontier_cap_ =
-      opt_.frontier_cap != 0 ? opt_.frontier_cap : std::max<std::uint64_t>(std::uint64_t{1} << 16, space / 64);
-  std::vector<std::uint64_t> frontier;
-  bool implicit = false;
-  std::uint8_t frontier_byte = 0;
-  auto seed = [&](const JointState& s) {
-    const std::uint64_t idx = codec_.encode(s);
-    if (test_and_set(idx)) {
-      level_[idx] = 0;
-      visited_count_.fetch_add(1, std::memory_order_relaxed);
-      if (!implicit && frontier.size() < frontier_cap_) {
-        frontier.push_back(idx);
-      } else if (!implicit) {
-        implicit = true;
-        std::vector<std::uint64_t>().swap(frontier);
-      }
-    }
-  };
+  set_up(res);
+  Frontier frontier;
   if (opt_.initial == Initial::given) {
-    const JointState s0 = initial_state(sc_);
-    if (auto v = check_state(sc_, s0)) {
-      res.verdict = Verdict::violated;
-      res.counterexample = Counterexample{{s0}, {}, {}, *v};
-      res.states = 1;
-      res.level_sizes = {1};
-      return res;
-    }
-    seed(s0);
+    if (!seed_given(res, frontier)) return res;  // the start is unsafe: it is the counterexample
   } else {
-    JointState s;
-    s.coin_present.assign(sc_.coins().size(), 1);
-    s.on_grid.assign(n_, 1);
-    s.positions.assign(n_, 0);
-    std::vector<std::uint32_t> r(n_, 0);
-    const auto F = static_cast<std::uint32_t>(codec_.free_cells());
-    bool more = F > 0;
-    while (more) {
-      bool ok = true;
-      for (std::size_t i = 0; i < n_ && ok; ++i) {
-        s.positions[i] = codec_.cell(r[i]);
-        if (sc_.coin_at(s.positions[i])) ok = false;
-      }
-      if (ok) {
-        if (codec_.vanish()) {
-          for (std::size_t i = 0; i < n_; ++i) s.on_grid[i] = agent_done(sc_, s, i) ? 0 : 1;
-        }
-        if (!check_state(sc_, s)) seed(s);
-      }
-      std::size_t k = 0;
-      while (k < n_ && ++r[k] == F) r[k++] = 0;
-      more = k < n_;
-    }
+    seed_all(frontier);
   }
   res.level_sizes.push_back(visited_count_.load());
 
@@ -424,73 +382,11 @@ ExhaustiveResult Exhaustive<S>::run() {
   std::vector<Workspace> ws(threads);
   std::uint64_t frontier_size = visited_count_.load();
   for (std::size_t level = 0;; ++level) {
-    if (opt_.progress) opt_.progress({level, visited_count_.load(), frontier_size, space});
+    if (opt_.progress) opt_.progress({level, visited_count_.load(), frontier_size, space_});
     const auto byte = static_cast<std::uint8_t>((level + 1) % kUnseen);
     const std::uint64_t before = visited_count_.load();
-    overflow_ = false;
-    constexpr std::uint64_t kChunk = 4096;
-    const std::uint64_t range = implicit ? space : frontier.size();
-    std::atomic<std::uint64_t> cursor{0};
-    // An exception in a worker (bad_alloc growing a frontier, say) must not
-    // reach std::terminate: the first one is kept, the other workers stop at
-    // their next chunk, and the main thread rethrows it after the join.
-    std::exception_ptr failure;
-    std::mutex failure_mutex;
-    std::atomic<bool> stop{false};
-    auto work = [&](Workspace& w) {
-      for (;;) {
-        if (stop.load(std::memory_order_relaxed)) break;
-        const std::uint64_t begin = cursor.fetch_add(kChunk);
-        if (begin >= range) break;
-        const std::uint64_t end = std::min(range, begin + kChunk);
-        for (std::uint64_t k = begin; k < end; ++k) {
-          if (implicit) {
-            if (level_[k] == frontier_byte) expand(k, byte, w);
-          } else {
-            expand(frontier[k], byte, w);
-          }
-          if (w.new_states > 0) {
-            visited_count_.fetch_add(w.new_states, std::memory_order_relaxed);
-            w.new_states = 0;
-          }
-        }
-      }
-    };
-    auto worker = [&](Workspace& w) noexcept {
-      try {
-        work(w);
-      } catch (...) {
-        stop.store(true, std::memory_order_relaxed);
-        const std::lock_guard<std::mutex> lock(failure_mutex);
-        if (!failure) failure = std::current_exception();
-      }
-    };
-    if (threads == 1) {
-      worker(ws[0]);
-    } else {
-      std::vector<std::thread> pool;
-      try {
-        for (unsigned t = 0; t < threads; ++t) pool.emplace_back(worker, std::ref(ws[t]));
-      } catch (...) {
-        // Could not start a thread (no memory): stop and join the started ones.
-        stop.store(true, std::memory_order_relaxed);
-        for (auto& t : pool) t.join();
-        throw;
-      }
-      for (auto& t : pool) t.join();
-    }
-    if (failure) std::rethrow_exception(failure);
-    std::optional<std::pair<std::uint64_t, std::vector<Action>>> witness;
-    frontier.clear();
-    implicit = overflow_.load();
-    frontier_byte = byte;
-    for (auto& w : ws) {
-      if (w.witness && (!witness || w.witness->first < witness->first)) witness = w.witness;
-      w.witness.reset();
-      if (!implicit) frontier.insert(frontier.end(), w.next.begin(), w.next.end());
-      std::vector<std::uint64_t>().swap(w.next);
-    }
-    if (witness) {
+    expand_level(frontier, byte, ws);
+    if (const auto witness = next_frontier(frontier, byte, ws)) {
       res.verdict = Verdict::violated;
       res.depth = level;  // the level whose expansion broke the property
       res.counterexample = reconstruct(witness->first, level, witness->second);
@@ -504,17 +400,209 @@ ExhaustiveResult Exhaustive<S>::run() {
     // Sorted frontiers (and implicit ones, scanned in index order) make the
     // order of exploration, and so every reported figure, independent of
     // the number of threads.
-    std::sort(frontier.begin(), frontier.end());
+    std::sort(frontier.list.begin(), frontier.list.end());
     res.level_sizes.push_back(visited_count_.load());
   }
+  tally(res, ws);
+  return res;
+}
+
+// Set-up and limits (docs/verification.md, "State numbering"): the index
+// space within --max-states before anything is allocated
+// (pshield.verify.E001 otherwise), the visited bits and level bytes, the
+// number of safe states of a flag-free layer (for skipping complete layers,
+// "Product structure"), and the largest explicit frontier.
+template <ShieldModel S>
+void Exhaustive<S>::set_up(ExhaustiveResult& res) {
+  if (codec_.space() > static_cast<long double>(opt_.max_states)) {
+    throw Error(errc::verify_budget, {},
+                "the joint state space has " + state_count_text(codec_.space()) + " states, beyond the budget of " +
+                    state_count_text(static_cast<long double>(opt_.max_states)) +
+                    " (--max-states); use --method compositional, or raise --max-states (about 1.25 bytes each)");
+  }
+  space_ = static_cast<std::uint64_t>(codec_.space());
+  res.index_space = space_;
+  try {
+    visited_.assign((space_ + 63) / 64, 0);
+    level_.assign(space_, kUnseen);
+  } catch (const std::bad_alloc&) {
+    throw Error(errc::verify_budget, {},
+                "not enough memory for " + state_count_text(static_cast<long double>(space_)) +
+                    " joint states; lower --max-states or use --method compositional");
+  }
+  if (!codec_.has_flags() && opt_.skip_complete_layers) {
+    capacity_ = 1;
+    for (std::size_t i = 0; i < n_; ++i) capacity_ *= codec_.free_cells() - i;
+  }
+  frontier_cap_ =
+      opt_.frontier_cap != 0 ? opt_.frontier_cap : std::max<std::uint64_t>(std::uint64_t{1} << 16, space_ / 64);
+}
+
+// Puts a joint state into W_0 (nothing when it is there already).
+template <ShieldModel S>
+void Exhaustive<S>::seed(const JointState& s, Frontier& frontier) {
+  const std::uint64_t idx = codec_.encode(s);
+  if (test_and_set(idx)) {
+    level_[idx] = 0;
+    visited_count_.fetch_add(1, std::memory_order_relaxed);
+    if (!frontier.implicit && frontier.list.size() < frontier_cap_) {
+      frontier.list.push_back(idx);
+    } else if (!frontier.implicit) {
+      frontier.implicit = true;
+      std::vector<std::uint64_t>().swap(frontier.list);
+    }
+  }
+}
+
+// W_0 for initial "given" (docs/semantics.md, "Safety property"): the
+// scenario's start. False when the start is itself unsafe: then it is the
+// counterexample, and res is complete.
+template <ShieldModel S>
+bool Exhaustive<S>::seed_given(ExhaustiveResult& res, Frontier& frontier) {
+  const JointState s0 = initial_state(sc_);
+  if (auto v = check_state(sc_, s0)) {
+    res.verdict = Verdict::violated;
+    res.counterexample = Counterexample{{s0}, {}, {}, *v};
+    res.states = 1;
+    res.level_sizes = {1};
+    return false;
+  }
+  seed(s0, frontier);
+  return true;
+}
+
+// W_0 for initial "all" (docs/semantics.md, "Safety property"): every agent
+// on any free cell that holds no coin, all coins present, under "vanish" an
+// agent that is done off the grid; the states that are not safe are left
+// out.
+template <ShieldModel S>
+void Exhaustive<S>::seed_all(Frontier& frontier) {
+  JointState s;
+  s.coin_present.assign(sc_.coins().size(), 1);
+  s.on_grid.assign(n_, 1);
+  s.positions.assign(n_, 0);
+  std::vector<std::uint32_t> r(n_, 0);
+  const auto F = static_cast<std::uint32_t>(codec_.free_cells());
+  bool more = F > 0;
+  while (more) {
+    bool ok = true;
+    for (std::size_t i = 0; i < n_ && ok; ++i) {
+      s.positions[i] = codec_.cell(r[i]);
+      if (sc_.coin_at(s.positions[i])) ok = false;
+    }
+    if (ok) {
+      if (codec_.vanish()) {
+        for (std::size_t i = 0; i < n_; ++i) s.on_grid[i] = agent_done(sc_, s, i) ? 0 : 1;
+      }
+      if (!check_state(sc_, s)) seed(s, frontier);
+    }
+    std::size_t k = 0;
+    while (k < n_ && ++r[k] == F) r[k++] = 0;
+    more = k < n_;
+  }
+}
+
+// Level expansion: every state of the frontier expanded (expand: its
+// successors are the product of each agent's allowed targets, THEOREM.md,
+// section 1.4 and (F3); its violations are found on single target sets and
+// pairs of them, Lemma 3), the level split into chunks among the threads
+// (docs/verification.md, "Threads"). The new states are recorded with the
+// level byte `byte`.
+template <ShieldModel S>
+void Exhaustive<S>::expand_level(const Frontier& frontier, std::uint8_t byte, std::vector<Workspace>& ws) {
+  overflow_ = false;
+  constexpr std::uint64_t kChunk = 4096;
+  const bool implicit = frontier.implicit;
+  const std::uint8_t frontier_byte = frontier.byte;
+  const std::vector<std::uint64_t>& list = frontier.list;
+  const std::uint64_t range = implicit ? space_ : list.size();
+  std::atomic<std::uint64_t> cursor{0};
+  // An exception in a worker (bad_alloc growing a frontier, say) must not
+  // reach std::terminate: the first one is kept, the other workers stop at
+  // their next chunk, and the main thread rethrows it after the join.
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  std::atomic<bool> stop{false};
+  auto work = [&](Workspace& w) {
+    for (;;) {
+      if (stop.load(std::memory_order_relaxed)) break;
+      const std::uint64_t begin = cursor.fetch_add(kChunk);
+      if (begin >= range) break;
+      const std::uint64_t end = std::min(range, begin + kChunk);
+      for (std::uint64_t k = begin; k < end; ++k) {
+        if (implicit) {
+          if (level_[k] == frontier_byte) expand(k, byte, w);
+        } else {
+          expand(list[k], byte, w);
+        }
+        if (w.new_states > 0) {
+          visited_count_.fetch_add(w.new_states, std::memory_order_relaxed);
+          w.new_states = 0;
+        }
+      }
+    }
+  };
+  auto worker = [&](Workspace& w) noexcept {
+    try {
+      work(w);
+    } catch (...) {
+      stop.store(true, std::memory_order_relaxed);
+      const std::lock_guard<std::mutex> lock(failure_mutex);
+      if (!failure) failure = std::current_exception();
+    }
+  };
+  if (ws.size() == 1) {
+    worker(ws[0]);
+  } else {
+    std::vector<std::thread> pool;
+    try {
+      for (auto& w : ws) pool.emplace_back(worker, std::ref(w));
+    } catch (...) {
+      // Could not start a thread (no memory): stop and join the started ones.
+      stop.store(true, std::memory_order_relaxed);
+      for (auto& t : pool) t.join();
+      throw;
+    }
+    for (auto& t : pool) t.join();
+  }
+  if (failure) std::rethrow_exception(failure);
+}
+
+// After a level's expansion: the next frontier, the workers' lists of new
+// states joined (or implicit: the states whose level byte is `byte`), and
+// the level's violation, if any: the violating state of smallest index, the
+// same for any number of threads (docs/verification.md, "Counterexamples").
+template <ShieldModel S>
+std::optional<typename Exhaustive<S>::Witness> Exhaustive<S>::next_frontier(Frontier& frontier, std::uint8_t byte,
+                                                                            std::vector<Workspace>& ws) {
+  std::optional<Witness> witness;
+  frontier.list.clear();
+  frontier.implicit = overflow_.load();
+  frontier.byte = byte;
+  for (auto& w : ws) {
+    if (w.witness && (!witness || w.witness->first < witness->first)) witness = w.witness;
+    w.witness.reset();
+    if (!frontier.implicit) frontier.list.insert(frontier.list.end(), w.next.begin(), w.next.end());
+    std::vector<std::uint64_t>().swap(w.next);
+  }
+  return witness;
+}
+
+// The figures (docs/semantics.md, "Joint state, for counting"): the states
+// seen, and the transitions and enumerated successors summed over the
+// workers.
+template <ShieldModel S>
+void Exhaustive<S>::tally(ExhaustiveResult& res, const std::vector<Workspace>& ws) const {
   res.states = visited_count_.load();
   for (const auto& w : ws) {
     res.transitions += w.transitions;
     res.enumerated += w.enumerated;
   }
-  return res;
 }
 
+// Counterexample rebuild (docs/verification.md, "Counterexamples"): the
+// path from W_0 to the violating state idx of level `level`, then the
+// violating joint action `last`, replayed through T.
 template <ShieldModel S>
 Counterexample Exhaustive<S>::reconstruct(std::uint64_t idx, std::size_t level, const std::vector<Action>& last) const {
   // Walk back level by level: a predecessor of x at level L is a state of
