@@ -221,57 +221,93 @@ ojson make_certificate(const Shield& shield, const CertifyOptions& options, cons
   return c;
 }
 
-CertificateCheck check_certificate(const json& cert, const Scenario& sc, const std::string& file,
-                                   const CheckLimits& limits) {
-  CertificateCheck out;
-  auto problem = [&](std::string p) {
-    out.ok = false;
-    out.problems.push_back(std::move(p));
-  };
+namespace {
+
+// The phases of check_certificate, in the order it runs them; the numbers
+// are those of docs/formats/certificate.md, "What check-cert checks". Each
+// phase adds what it finds wrong to `out` and throws Error
+// (pshield.cert.E001) for a certificate that is not well-formed, so the first
+// malformed field reported and the order of the problems are those of one
+// pass over the certificate.
+
+void add_problem(CertificateCheck& out, std::string p) {
+  out.ok = false;
+  out.problems.push_back(std::move(p));
+}
+
+std::string string_at(const json& j, const std::string& file, const std::string& ptr) {
+  if (!j.is_string()) throw Error(errc::cert_malformed, {file, ptr, 0, 0}, "expected a string, found " + brief_json(j));
+  return j.get<std::string>();
+}
+
+// Check 1, in part: a JSON object in the format pshield-certificate/1 (the
+// other fields are checked for form as the phases below read them).
+void check_format(const json& cert, const std::string& file) {
   if (!cert.is_object()) throw Error(errc::cert_malformed, {file, {}, 0, 0}, "a certificate is a JSON object");
-  const auto str = [&](const json& j, const std::string& ptr) -> std::string {
-    if (!j.is_string())
-      throw Error(errc::cert_malformed, {file, ptr, 0, 0}, "expected a string, found " + brief_json(j));
-    return j.get<std::string>();
-  };
-  if (str(field(cert, "format", file, ""), "/format") != kCertificateFormat) {
+  if (string_at(field(cert, "format", file, ""), file, "/format") != kCertificateFormat) {
     throw Error(errc::cert_malformed, {file, "/format", 0, 0}, "not a pshield-certificate/1");
   }
+}
+
+// Check 2, then the map digest of check 5: the certificate is about this
+// scenario. False when its digest names another scenario: then the one
+// problem says so, and nothing else is checked.
+bool check_digests(const json& cert, const Scenario& sc, const std::string& file, CertificateCheck& out) {
   // The digests first: a certificate for another scenario is wrong as a
   // whole, and nothing else in it is worth re-checking.
   const json& scen = field(cert, "scenario", file, "");
-  const std::string claimed_digest = str(field(scen, "sha256", file, "/scenario"), "/scenario/sha256");
+  const std::string claimed_digest = string_at(field(scen, "sha256", file, "/scenario"), file, "/scenario/sha256");
   const std::string digest = scenario_digest(sc);
   if (claimed_digest != digest) {
     const json* claimed_name = scen.is_object() && scen.contains("name") ? &scen["name"] : nullptr;
     const std::string name_a =
         claimed_name != nullptr && claimed_name->is_string() ? claimed_name->get<std::string>() : "?";
-    problem("this certificate is for scenario \"" + escape_control(name_a.substr(0, 80)) + "\" (digest " +
-            escape_control(claimed_digest.substr(0, 64)) + "), not \"" + sc.name() + "\" (digest " + digest +
-            "); certify this scenario, or give the scenario the certificate is for (with the same --parked and "
-            "--rule)");
+    add_problem(out, "this certificate is for scenario \"" + escape_control(name_a.substr(0, 80)) + "\" (digest " +
+                         escape_control(claimed_digest.substr(0, 64)) + "), not \"" + sc.name() + "\" (digest " +
+                         digest +
+                         "); certify this scenario, or give the scenario the certificate is for (with the same "
+                         "--parked and --rule)");
     out.other_scenario = true;
-    return out;
+    return false;
   }
-  if (str(field(scen, "map_sha256", file, "/scenario"), "/scenario/map_sha256") != map_digest(sc.grid())) {
-    problem("the map digest differs");
+  if (string_at(field(scen, "map_sha256", file, "/scenario"), file, "/scenario/map_sha256") != map_digest(sc.grid())) {
+    add_problem(out, "the map digest differs");
   }
-  // Who wrote it: this pshield, exactly; a certificate of another version is
-  // re-certified, not re-checked under semantics it may not share.
+  return true;
+}
+
+// Check 3: who wrote it: this pshield, exactly; a certificate of another
+// version is re-certified, not re-checked under semantics it may not share.
+void check_tool(const json& cert, CertificateCheck& out) {
   const json tool = cert.contains("tool") ? cert["tool"] : json();
   if (!tool.is_object() || tool.size() != 2 || !tool.contains("name") || !tool.contains("version") ||
       tool["name"] != "pshield" || tool["version"] != PSHIELD_VERIFY_VERSION) {
-    problem(std::string("the certificate was not written by this tool: tool must be {\"name\": \"pshield\", "
-                        "\"version\": \"") +
-            PSHIELD_VERIFY_VERSION + "\"}; re-certify with this version");
+    add_problem(out, std::string("the certificate was not written by this tool: tool must be {\"name\": \"pshield\", "
+                                 "\"version\": \"") +
+                         PSHIELD_VERIFY_VERSION + "\"}; re-certify with this version");
   }
+}
+
+// What the certificate claims, as read by read_claims.
+struct Claims {
+  std::string initial;  // "given" or "all"
+  std::string method;   // "exhaustive" or "compositional"
+  std::string verdict;  // as written: compared with the re-check's
+  const json& stats;    // an object
+};
+
+// Checks 4 and 5, the semantics: the semantics id, W_0 and the method, and
+// the options certify uses for this scenario: each neighbour's declared
+// model, and the scenario's own shield.parked (semantics.md, "Parked
+// neighbours") and shield.rule (semantics.md, "The precedence rule").
+Claims read_claims(const json& cert, const Scenario& sc, const std::string& file, CertificateCheck& out) {
   const json& semantics = field(cert, "semantics", file, "");
-  if (str(field(semantics, "id", file, "/semantics"), "/semantics/id") != kSemanticsId) {
-    problem("semantics " + brief_json(semantics.at("id")) + " is not " + std::string(kSemanticsId));
+  if (string_at(field(semantics, "id", file, "/semantics"), file, "/semantics/id") != kSemanticsId) {
+    add_problem(out, "semantics " + brief_json(semantics.at("id")) + " is not " + std::string(kSemanticsId));
   }
-  const std::string initial = str(field(cert, "initial", file, ""), "/initial");
-  const std::string method = str(field(cert, "method", file, ""), "/method");
-  const std::string verdict = str(field(cert, "verdict", file, ""), "/verdict");
+  std::string initial = string_at(field(cert, "initial", file, ""), file, "/initial");
+  std::string method = string_at(field(cert, "method", file, ""), file, "/method");
+  std::string verdict = string_at(field(cert, "verdict", file, ""), file, "/verdict");
   if (initial != "given" && initial != "all")
     throw Error(errc::cert_malformed, {file, "/initial", 0, 0}, "given or all");
   if (method != "exhaustive" && method != "compositional") {
@@ -283,44 +319,50 @@ CertificateCheck check_certificate(const json& cert, const Scenario& sc, const s
   // certify always uses the shields as the scenario declares them; a
   // certificate that names another neighbour model claims a proof about a
   // shield the scenario does not have.
-  const std::string assumed = str(field(opts, "assumed_neighbour_model", file, "/semantics/options"),
-                                  "/semantics/options/assumed_neighbour_model");
+  const std::string assumed = string_at(field(opts, "assumed_neighbour_model", file, "/semantics/options"), file,
+                                        "/semantics/options/assumed_neighbour_model");
   if (assumed != "declared") {
-    problem("the certificate says assumed_neighbour_model " + escape_control(assumed.substr(0, 40)) +
-            ", but certify checks the shields with each neighbour's declared model");
+    add_problem(out, "the certificate says assumed_neighbour_model " + escape_control(assumed.substr(0, 40)) +
+                         ", but certify checks the shields with each neighbour's declared model");
   }
   // The parked option is part of the scenario (and so of its digest); a
   // certificate that records another value than the scenario has is wrong.
-  const std::string parked = str(field(opts, "parked", file, "/semantics/options"), "/semantics/options/parked");
+  const std::string parked =
+      string_at(field(opts, "parked", file, "/semantics/options"), file, "/semantics/options/parked");
   if (!parked_from_string(parked)) {
     throw Error(errc::cert_malformed, {file, "/semantics/options/parked", 0, 0},
                 "static or mobile, not " + brief_text(parked));
   }
   if (parked != to_string(sc.shield().parked)) {
-    problem("the certificate says parked " + parked + ", the scenario says " +
-            std::string(to_string(sc.shield().parked)));
+    add_problem(out, "the certificate says parked " + parked + ", the scenario says " +
+                         std::string(to_string(sc.shield().parked)));
   }
   // So is the monitor rule (paper or precedence).
-  const std::string rule = str(field(opts, "rule", file, "/semantics/options"), "/semantics/options/rule");
+  const std::string rule = string_at(field(opts, "rule", file, "/semantics/options"), file, "/semantics/options/rule");
   if (!rule_from_string(rule)) {
     throw Error(errc::cert_malformed, {file, "/semantics/options/rule", 0, 0},
                 "paper or precedence, not " + brief_text(rule));
   }
   if (rule != to_string(sc.shield().rule)) {
-    problem("the certificate says rule " + rule + ", the scenario says " + std::string(to_string(sc.shield().rule)));
+    add_problem(
+        out, "the certificate says rule " + rule + ", the scenario says " + std::string(to_string(sc.shield().rule)));
   }
-  // Exactly the shield certify builds for this scenario, whatever the
-  // certificate claims (the claims are compared below).
-  const Shield shield(sc);
+  return Claims{std::move(initial), std::move(method), std::move(verdict), stats};
+}
 
-  // Re-run the check as the certificate says it was run (the method asked
-  // for, W_0, the budget; threads within the CLI's range, a budget no larger
-  // than the caller allows), then rebuild the certificate and compare every
-  // field but the ones that depend on the machine or the thread schedule.
+// Check 4, the figures not compared, and the options of the re-check: the
+// check is re-run as the certificate says it was run (the method asked for,
+// W_0, the budget; threads within the CLI's range, a budget no larger than
+// the caller allows). The figures that are not compared (they depend on the
+// machine or the schedule) must still be what certify could have written: of
+// their type and in their range.
+CertifyOptions rerun_options(const json& cert, const Claims& claims, const CheckLimits& limits, const std::string& file,
+                             CertificateCheck& out) {
+  const json& stats = claims.stats;
   CertifyOptions options;
   const std::string requested = cert.contains("method_requested") && cert["method_requested"].is_string()
                                     ? cert["method_requested"].get<std::string>()
-                                    : method;
+                                    : claims.method;
   if (requested == "auto") {
     options.method = CertifyOptions::Choice::automatic;
   } else if (requested == "exhaustive" || requested == "compositional") {
@@ -329,15 +371,13 @@ CertificateCheck check_certificate(const json& cert, const Scenario& sc, const s
   } else {
     throw Error(errc::cert_malformed, {file, "/method_requested", 0, 0}, "auto, exhaustive or compositional");
   }
-  options.exhaustive.initial = initial == "all" ? Initial::all : Initial::given;
-  // The figures that are not compared (they depend on the machine or the
-  // schedule) must still be what certify could have written: of their type
-  // and in their range.
+  options.exhaustive.initial = claims.initial == "all" ? Initial::all : Initial::given;
   auto stat_unsigned = [&](const char* key, std::uint64_t lo, std::uint64_t hi) -> std::optional<std::uint64_t> {
     if (!stats.contains(key)) return std::nullopt;
     const json& v = stats[key];
     if (!v.is_number_unsigned() || v.get<std::uint64_t>() < lo || v.get<std::uint64_t>() > hi) {
-      problem("stats." + std::string(key) + " must be an integer in " + std::to_string(lo) + ".." + std::to_string(hi));
+      add_problem(out, "stats." + std::string(key) + " must be an integer in " + std::to_string(lo) + ".." +
+                           std::to_string(hi));
       return std::nullopt;
     }
     return v.get<std::uint64_t>();
@@ -345,133 +385,186 @@ CertificateCheck check_certificate(const json& cert, const Scenario& sc, const s
   constexpr std::uint64_t kMax = std::numeric_limits<std::uint64_t>::max();
   if (!stats.contains("seconds") || !stats["seconds"].is_number() || !(stats["seconds"].get<double>() >= 0) ||
       !std::isfinite(stats["seconds"].get<double>())) {
-    problem("stats.seconds must be a number of seconds >= 0");
+    add_problem(out, "stats.seconds must be a number of seconds >= 0");
   }
-  if (!stats.contains("peak_memory_bytes")) problem("stats.peak_memory_bytes is missing");
+  if (!stats.contains("peak_memory_bytes")) add_problem(out, "stats.peak_memory_bytes is missing");
   (void)stat_unsigned("peak_memory_bytes", 0, kMax);
-  if (!stats.contains("max_states")) problem("stats.max_states is missing");
+  if (!stats.contains("max_states")) add_problem(out, "stats.max_states is missing");
   if (const auto m = stat_unsigned("max_states", 0, kMax))
     options.exhaustive.max_states = std::min(*m, limits.max_states);
-  const bool exhaustive_ran = stats.contains("states");  // compared below with what re-checking runs
+  const bool exhaustive_ran = stats.contains("states");  // compared by recheck with what re-checking runs
   for (const char* key : {"threads", "enumerated_successors"}) {
     if (stats.contains(key) != exhaustive_ran) {
-      problem(std::string("stats.") + key + (exhaustive_ran ? " is missing" : " without an exhaustive check"));
+      add_problem(out, std::string("stats.") + key + (exhaustive_ran ? " is missing" : " without an exhaustive check"));
     }
   }
   // The CLI's range for --threads.
   if (const auto t = stat_unsigned("threads", 1, 256)) options.exhaustive.threads = static_cast<unsigned>(*t);
   (void)stat_unsigned("enumerated_successors", 0, kMax);
+  return options;
+}
+
+// Check 6: re-running the check (the exhaustive search of verification.md,
+// "Exhaustive method", or the pair checks of THEOREM.md, Lemma 4) gives the
+// verdict claimed, and the certificate rebuilt from the re-run equals this
+// one in every field but the ones that depend on the machine or the thread
+// schedule.
+void recheck(const json& cert, const Shield& shield, const CertifyOptions& options, const std::string& verdict,
+             CertificateCheck& out) {
   const CertifyRun run = certify(shield, options);
   if (std::string(to_string(run.verdict)) != verdict) {
-    problem("the verdict is " + brief_text(verdict) + ", but re-checking gives " + std::string(to_string(run.verdict)));
+    add_problem(out, "the verdict is " + brief_text(verdict) + ", but re-checking gives " +
+                         std::string(to_string(run.verdict)));
   }
-  {
-    json expected = json::parse(make_certificate(shield, options, run).dump());
-    json given = cert;
-    for (json* c : {&expected, &given}) {
-      c->erase("tool");
-      c->erase("performance");  // runtime evidence, re-run by the CLI's check-cert
-      if (c->contains("stats") && (*c)["stats"].is_object()) {
-        for (const char* k : {"seconds", "peak_memory_bytes", "enumerated_successors", "max_states", "threads"}) {
-          (*c)["stats"].erase(k);
-        }
+  json expected = json::parse(make_certificate(shield, options, run).dump());
+  json given = cert;
+  for (json* c : {&expected, &given}) {
+    c->erase("tool");
+    c->erase("performance");  // runtime evidence, re-run by the CLI's check-cert
+    if (c->contains("stats") && (*c)["stats"].is_object()) {
+      for (const char* k : {"seconds", "peak_memory_bytes", "enumerated_successors", "max_states", "threads"}) {
+        (*c)["stats"].erase(k);
       }
     }
-    const json diff = json::diff(given, expected);
-    std::size_t shown = 0;
-    for (const auto& d : diff) {
-      if (shown++ == 8) {
-        problem("... and " + std::to_string(diff.size() - 8) + " more differences");
-        break;
-      }
-      problem("the certificate says " + std::string(d.value("op", "")) + " at " + d.value("path", "") +
-              (d.contains("value") ? "; re-checking gives " + d["value"].dump().substr(0, 120) : ""));
-    }
   }
+  const json diff = json::diff(given, expected);
+  std::size_t shown = 0;
+  for (const auto& d : diff) {
+    if (shown++ == 8) {
+      add_problem(out, "... and " + std::to_string(diff.size() - 8) + " more differences");
+      break;
+    }
+    add_problem(out, "the certificate says " + std::string(d.value("op", "")) + " at " + d.value("path", "") +
+                         (d.contains("value") ? "; re-checking gives " + d["value"].dump().substr(0, 120) : ""));
+  }
+}
 
-  // Replay the counterexample through T with the shield.
-  if (cert.contains("counterexample")) {
-    const json& cex = cert["counterexample"];
-    const json& steps = field(cex, "steps", file, "/counterexample");
-    if (!steps.is_array() || steps.empty()) {
-      throw Error(errc::cert_malformed, {file, "/counterexample/steps", 0, 0}, "expected a non-empty array");
+// The positions of a counterexample's step t, one cell of the map per agent.
+std::vector<Cell> step_positions(const json& steps, std::size_t t, const Scenario& sc, const std::string& file) {
+  const Grid& g = sc.grid();
+  const std::size_t n = sc.agents().size();
+  const std::string ptr = "/counterexample/steps/" + std::to_string(t) + "/positions";
+  const json& ps = field(steps[t], "positions", file, "/counterexample/steps/" + std::to_string(t));
+  if (!ps.is_array() || ps.size() != n) throw Error(errc::cert_malformed, {file, ptr, 0, 0}, "one [x, y] per agent");
+  std::vector<Cell> cells;
+  for (std::size_t i = 0; i < n; ++i) {
+    const json& p = ps[i];
+    if (!p.is_array() || p.size() != 2 || !p[0].is_number_integer() || !p[1].is_number_integer() ||
+        !g.on_map({p[0].get<std::int64_t>(), p[1].get<std::int64_t>()})) {
+      throw Error(errc::cert_malformed, {file, ptr + "/" + std::to_string(i), 0, 0}, "not a cell of the map");
     }
-    const Grid& g = sc.grid();
-    const std::size_t n = sc.agents().size();
-    auto positions = [&](std::size_t t) {
-      const std::string ptr = "/counterexample/steps/" + std::to_string(t) + "/positions";
-      const json& ps = field(steps[t], "positions", file, "/counterexample/steps/" + std::to_string(t));
-      if (!ps.is_array() || ps.size() != n)
-        throw Error(errc::cert_malformed, {file, ptr, 0, 0}, "one [x, y] per agent");
-      std::vector<Cell> cells;
-      for (std::size_t i = 0; i < n; ++i) {
-        const json& p = ps[i];
-        if (!p.is_array() || p.size() != 2 || !p[0].is_number_integer() || !p[1].is_number_integer() ||
-            !g.on_map({p[0].get<std::int64_t>(), p[1].get<std::int64_t>()})) {
-          throw Error(errc::cert_malformed, {file, ptr + "/" + std::to_string(i), 0, 0}, "not a cell of the map");
-        }
-        cells.push_back(g.index({p[0].get<std::int64_t>(), p[1].get<std::int64_t>()}));
-      }
-      return cells;
-    };
-    JointState s = initial_state(sc);
-    s.positions = positions(0);
-    if (initial == "given" && s != initial_state(sc)) problem("the counterexample does not start at the given start");
-    if (initial == "all") {
-      for (std::size_t i = 0; i < n; ++i) {
-        if (sc.coin_at(s.positions[i])) problem("the counterexample starts with an agent on a coin");
-        if (sc.episode().on_done == OnDone::vanish) s.on_grid[i] = agent_done(sc, s, i) ? 0 : 1;
-      }
-      if (check_state(sc, s)) problem("the counterexample starts in an unsafe state");
-    }
-    ObservationBuffer buf;
-    std::optional<Violation> seen;
-    for (std::size_t t = 0; t + 1 < steps.size() && !seen; ++t) {
-      const std::string ptr = "/counterexample/steps/" + std::to_string(t);
-      const json& props = field(steps[t], "proposals", file, ptr);
-      const json& acts = field(steps[t], "actions", file, ptr);
-      if (!props.is_array() || props.size() != n || !acts.is_array() || acts.size() != n) {
-        throw Error(errc::cert_malformed, {file, ptr, 0, 0}, "one proposal and one action per agent");
-      }
-      std::vector<Action> actions;
-      for (std::size_t i = 0; i < n; ++i) {
-        const Action proposal = parse_action(props[i], file, ptr + "/proposals/" + std::to_string(i));
-        const Action action = parse_action(acts[i], file, ptr + "/actions/" + std::to_string(i));
-        const bool active = s.on_grid[i] != 0 && !agent_done(sc, s, i);
-        Action expected = proposal;
-        if (!active) {
-          expected = Action::stay;
-        } else if (sc.agents()[i].shielded) {
-          expected = shield.filter(shield.observe(i, s, buf), proposal);
-        }
-        if (action != expected && active) {
-          problem("step " + std::to_string(t) + ": agent \"" + sc.agents()[i].name + "\" proposes " +
-                  std::string(to_string(proposal)) + ", the shield makes it " + std::string(to_string(expected)) +
-                  ", the certificate says " + std::string(to_string(action)));
-        }
-        actions.push_back(action);
-      }
-      seen = transition_violation(sc, s, actions);
-      const JointState next = step(sc, s, actions).next;
-      if (positions(t + 1) != next.positions) {
-        problem("step " + std::to_string(t) + " does not lead to the positions of step " + std::to_string(t + 1));
-      }
-      s = next;
-    }
-    if (!seen) {
-      problem("replaying the counterexample shows no violation");
-    } else {
-      const json& v = field(cex, "violation", file, "/counterexample");
-      if (str(field(v, "kind", file, "/counterexample/violation"), "/counterexample/violation/kind") !=
-          to_string(seen->kind)) {
-        problem("the replay breaks " + std::string(to_string(seen->kind)) + ", the certificate says " +
-                brief_json(v.at("kind")));
-      }
-    }
-    if (verdict != "violated") problem("a counterexample in a certificate whose verdict is " + brief_text(verdict));
-  } else if (verdict == "violated") {
-    problem("the verdict is violated but there is no counterexample");
+    cells.push_back(g.index({p[0].get<std::int64_t>(), p[1].get<std::int64_t>()}));
   }
+  return cells;
+}
+
+// Check 7, the start: the counterexample's first state is in W_0
+// (semantics.md, "Safety property": the given start, or, under initial
+// "all", a safe state with every coin present and no agent on a coin).
+JointState replay_start(const json& steps, const Scenario& sc, const std::string& initial, const std::string& file,
+                        CertificateCheck& out) {
+  const std::size_t n = sc.agents().size();
+  JointState s = initial_state(sc);
+  s.positions = step_positions(steps, 0, sc, file);
+  if (initial == "given" && s != initial_state(sc))
+    add_problem(out, "the counterexample does not start at the given start");
+  if (initial == "all") {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (sc.coin_at(s.positions[i])) add_problem(out, "the counterexample starts with an agent on a coin");
+      if (sc.episode().on_done == OnDone::vanish) s.on_grid[i] = agent_done(sc, s, i) ? 0 : 1;
+    }
+    if (check_state(sc, s)) add_problem(out, "the counterexample starts in an unsafe state");
+  }
+  return s;
+}
+
+// Check 7, the steps: replayed through the step function T (semantics.md,
+// "One step"), each agent's action is what its shield makes of its proposal
+// (THEOREM.md, Remark 1s; only stay for an agent that is done or off the
+// grid, semantics.md, "Safety property", and Lemma 3a), each step leads to
+// the next positions, and the first violating transition breaks the clause
+// named.
+void replay_counterexample(const json& cert, const Scenario& sc, const Shield& shield, const Claims& claims,
+                           const std::string& file, CertificateCheck& out) {
+  const std::string& verdict = claims.verdict;
+  if (!cert.contains("counterexample")) {
+    if (verdict == "violated") add_problem(out, "the verdict is violated but there is no counterexample");
+    return;
+  }
+  const json& cex = cert["counterexample"];
+  const json& steps = field(cex, "steps", file, "/counterexample");
+  if (!steps.is_array() || steps.empty()) {
+    throw Error(errc::cert_malformed, {file, "/counterexample/steps", 0, 0}, "expected a non-empty array");
+  }
+  const std::size_t n = sc.agents().size();
+  JointState s = replay_start(steps, sc, claims.initial, file, out);
+  ObservationBuffer buf;
+  std::optional<Violation> seen;
+  for (std::size_t t = 0; t + 1 < steps.size() && !seen; ++t) {
+    const std::string ptr = "/counterexample/steps/" + std::to_string(t);
+    const json& props = field(steps[t], "proposals", file, ptr);
+    const json& acts = field(steps[t], "actions", file, ptr);
+    if (!props.is_array() || props.size() != n || !acts.is_array() || acts.size() != n) {
+      throw Error(errc::cert_malformed, {file, ptr, 0, 0}, "one proposal and one action per agent");
+    }
+    std::vector<Action> actions;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Action proposal = parse_action(props[i], file, ptr + "/proposals/" + std::to_string(i));
+      const Action action = parse_action(acts[i], file, ptr + "/actions/" + std::to_string(i));
+      const bool active = s.on_grid[i] != 0 && !agent_done(sc, s, i);
+      Action expected = proposal;
+      if (!active) {
+        expected = Action::stay;
+      } else if (sc.agents()[i].shielded) {
+        expected = shield.filter(shield.observe(i, s, buf), proposal);
+      }
+      if (action != expected && active) {
+        add_problem(out, "step " + std::to_string(t) + ": agent \"" + sc.agents()[i].name + "\" proposes " +
+                             std::string(to_string(proposal)) + ", the shield makes it " +
+                             std::string(to_string(expected)) + ", the certificate says " +
+                             std::string(to_string(action)));
+      }
+      actions.push_back(action);
+    }
+    seen = transition_violation(sc, s, actions);
+    const JointState next = step(sc, s, actions).next;
+    if (step_positions(steps, t + 1, sc, file) != next.positions) {
+      add_problem(out,
+                  "step " + std::to_string(t) + " does not lead to the positions of step " + std::to_string(t + 1));
+    }
+    s = next;
+  }
+  if (!seen) {
+    add_problem(out, "replaying the counterexample shows no violation");
+  } else {
+    const json& v = field(cex, "violation", file, "/counterexample");
+    if (string_at(field(v, "kind", file, "/counterexample/violation"), file, "/counterexample/violation/kind") !=
+        to_string(seen->kind)) {
+      add_problem(out, "the replay breaks " + std::string(to_string(seen->kind)) + ", the certificate says " +
+                           brief_json(v.at("kind")));
+    }
+  }
+  if (verdict != "violated")
+    add_problem(out, "a counterexample in a certificate whose verdict is " + brief_text(verdict));
+}
+
+}  // namespace
+
+// The checks of docs/formats/certificate.md, "What check-cert checks", one
+// phase each (above), in this order.
+CertificateCheck check_certificate(const json& cert, const Scenario& sc, const std::string& file,
+                                   const CheckLimits& limits) {
+  CertificateCheck out;
+  check_format(cert, file);
+  if (!check_digests(cert, sc, file, out)) return out;
+  check_tool(cert, out);
+  const Claims claims = read_claims(cert, sc, file, out);
+  // Exactly the shield certify builds for this scenario, whatever the
+  // certificate claims (the claims are compared by recheck).
+  const Shield shield(sc);
+  const CertifyOptions options = rerun_options(cert, claims, limits, file, out);
+  recheck(cert, shield, options, claims.verdict, out);
+  replay_counterexample(cert, sc, shield, claims, file, out);
   return out;
 }
 
