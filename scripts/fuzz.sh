@@ -15,6 +15,8 @@
 #   --self-test    show that the harness can fail: a target made to abort on a
 #                  seed (PSHIELD_FUZZ_SELFTEST) must make this script fail,
 #                  and the same target without it must pass; exits 0 when both hold
+#   --list-seeds T print target T's seed files, one per line, and exit (needs no
+#                  clang: the test suite's fuzz.replay.T replays them)
 #   target         scenario map scen floorplan trace counterexample policy
 #                  certificate explain (default: all)
 # Needs clang++ and libFuzzer (Debian 12: clang and libclang-rt-14-dev).
@@ -26,6 +28,7 @@ runs=1000000
 jobs=1
 build=$src/build-fuzz
 self_test=0
+list_seeds=
 targets=()
 usage() { sed -n '2,/^set -uo/p' "${BASH_SOURCE[0]}" | sed '$d; s/^# \{0,1\}//'; }
 while [ $# -gt 0 ]; do
@@ -34,6 +37,7 @@ while [ $# -gt 0 ]; do
     --jobs) jobs=${2:?--jobs needs a number}; shift 2 ;;
     --build-dir) build=${2:?--build-dir needs a folder}; shift 2 ;;
     --self-test) self_test=1; shift ;;
+    --list-seeds) list_seeds=${2:?--list-seeds needs a target}; shift 2 ;;
     -h | --help) usage; exit 0 ;;
     -*) echo "fuzz.sh: unknown option $1" >&2; usage >&2; exit 2 ;;
     *) targets+=("$1"); shift ;;
@@ -44,22 +48,6 @@ case $runs$jobs in *[!0-9]*) echo "fuzz.sh: --runs and --jobs take positive inte
 for t in "${targets[@]}"; do
   case " ${all_targets[*]} " in *" $t "*) ;; *) echo "fuzz.sh: unknown target $t (one of: ${all_targets[*]})" >&2; exit 2 ;; esac
 done
-if ! command -v clang++ >/dev/null; then
-  echo "fuzz.sh: clang++ not found; on Debian 12: apt-get install clang libclang-rt-14-dev" >&2
-  exit 2
-fi
-
-# The build: only what the fuzz targets need (no tests, benchmarks or Python).
-launcher=()
-if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
-if [ ! -f "$build/build.ninja" ]; then
-  cmake -S "$src" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ -DPSHIELD_FUZZ=ON \
-    -DPSHIELD_BUILD_TESTS=OFF -DPSHIELD_BUILD_BENCH=OFF -DPSHIELD_BUILD_PYTHON=OFF "${launcher[@]}" >"$build.cmake.log" 2>&1 ||
-    { cat "$build.cmake.log" >&2; echo "fuzz.sh: configuring $build failed" >&2; exit 2; }
-fi
-ninja -C "$build" $(printf 'pshield_fuzz_%s ' "${targets[@]}") >"$build/fuzz-build.log" 2>&1 ||
-  { tail -40 "$build/fuzz-build.log" >&2; echo "fuzz.sh: building the fuzz targets failed" >&2; exit 2; }
-
 # Seeds: the repository's own files of each kind (small ones only), the bad-
 # input corpus, and what pshield writes (tests/fuzz/corpus, tests/fuzz/make_seeds.sh).
 small() { for f in "$@"; do [ -f "$f" ] && [ "$(stat -c %s "$f")" -le 8192 ] && printf '%s\n' "$f"; done; }
@@ -76,6 +64,27 @@ seed_files() {
     certificate | counterexample | explain) small "$corpus"/certificate/* "$bad"/certificates/* ;;
   esac
 }
+
+if [ -n "$list_seeds" ]; then
+  case " ${all_targets[*]} " in *" $list_seeds "*) ;; *) echo "fuzz.sh: unknown target $list_seeds" >&2; exit 2 ;; esac
+  seed_files "$list_seeds"
+  exit 0
+fi
+if ! command -v clang++ >/dev/null; then
+  echo "fuzz.sh: clang++ not found; on Debian 12: apt-get install clang libclang-rt-14-dev" >&2
+  exit 2
+fi
+
+# The build: only what the fuzz targets need (no tests, benchmarks or Python).
+launcher=()
+if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+if [ ! -f "$build/build.ninja" ]; then
+  cmake -S "$src" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ -DPSHIELD_FUZZ=ON \
+    -DPSHIELD_BUILD_TESTS=OFF -DPSHIELD_BUILD_BENCH=OFF -DPSHIELD_BUILD_PYTHON=OFF "${launcher[@]}" >"$build.cmake.log" 2>&1 ||
+    { cat "$build.cmake.log" >&2; echo "fuzz.sh: configuring $build failed" >&2; exit 2; }
+fi
+ninja -C "$build" $(printf 'pshield_fuzz_%s ' "${targets[@]}") >"$build/fuzz-build.log" 2>&1 ||
+  { tail -40 "$build/fuzz-build.log" >&2; echo "fuzz.sh: building the fuzz targets failed" >&2; exit 2; }
 
 # A libFuzzer dictionary for a JSON format, from its seeds: JSON's own
 # tokens, every key and every short string value the seeds use.
