@@ -81,15 +81,15 @@ struct OursSettings {
   // edge of a jam never stands still long enough to see a standoff, and the
   // neighbours it holds stand for good. Its own observations again (0: only
   // standing counts, the behaviour before 2026-12-21; docs/benchmarks.md,
-  // "No progress is a standoff too").
+  // "Jams").
   int stall_patience = 12;
   // priority: the agent does not step into a cell (other than its goal) in
   // which the shield, with the neighbours it sees where they stand now,
   // would allow it no move, while it is free to move where it stands: it
   // stays instead, for up to this many decisions on one cell (0: never).
   // Crowds under the paper's rule otherwise pack into lattices in which no
-  // agent may move at all, and stay so for good (docs/benchmarks.md, "Not
-  // into a cell that freezes").
+  // agent may move at all, and stay so for good (docs/benchmarks.md,
+  // "Jams"; the cost: fleets that all arrive anyway can get slower).
   int freeze_patience = 4;
   // priority: the first in rank among the neighbours it sees goes on along
   // argmax Q^st (its shield makes it wait where it must) instead of planning
