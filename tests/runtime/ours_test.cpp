@@ -831,6 +831,16 @@ TEST(Coordination, AMoverStandingBesideAFreeMoveIsNotGoingThere) {
 namespace pshield {
 namespace {
 
+// `count` random agents on the MovingAI room-32-32-4 map, drawn with `seed` as
+// `pshield run --map ... --agents COUNT --seed SEED` draws them.
+Scenario room_fleet(std::size_t count, std::uint64_t seed) {
+  FleetSpec spec;
+  spec.map = std::filesystem::path(PSHIELD_SOURCE_DIR) / "data/movingai/room-32-32-4.map";
+  spec.count = count;
+  spec.seed = seed;
+  return fleet_scenario(spec);
+}
+
 // 10 random agents on the MovingAI room-32-32-4 map (rooms joined by
 // one-cell doors), drawn with seed 3 as `pshield run --map ... --agents 10
 // --seed 3` draws them. a2 parks on its goal right below a door that a4's
@@ -839,11 +849,7 @@ namespace {
 // round is longer than the static frame. Planning around the parked agents
 // it knows of, each takes the way round and every agent arrives.
 TEST(Coordination, AnAgentPlansAroundTheParkedAgentsItKnowsOf) {
-  FleetSpec spec;
-  spec.map = std::filesystem::path(PSHIELD_SOURCE_DIR) / "data/movingai/room-32-32-4.map";
-  spec.count = 10;
-  spec.seed = 3;
-  const Scenario sc = fleet_scenario(spec);
+  const Scenario sc = room_fleet(10, 3);
   const PretrainedFleet fleet = pretrain_with_walls(sc);
   OursSettings os = at_horizons(sc);
   const EpisodeResult replanned = run_ours(sc, fleet, os, 3);
@@ -861,11 +867,7 @@ TEST(Coordination, AnAgentPlansAroundTheParkedAgentsItKnowsOf) {
 // crowd into cells in which the shield leaves them no move, and one agent
 // never arrives; not stepping into such cells, every agent does.
 TEST(Coordination, AnAgentDoesNotStepIntoACellThatFreezesIt) {
-  FleetSpec spec;
-  spec.map = std::filesystem::path(PSHIELD_SOURCE_DIR) / "data/movingai/room-32-32-4.map";
-  spec.count = 20;
-  spec.seed = 20;
-  const Scenario sc = fleet_scenario(spec);
+  const Scenario sc = room_fleet(20, 20);
   const PretrainedFleet fleet = pretrain_with_walls(sc);
   OursSettings os = at_horizons(sc);
   const EpisodeResult r = run_ours(sc, fleet, os, 22);
