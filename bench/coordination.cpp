@@ -359,10 +359,8 @@ int main(int argc, char** argv) {
           "[--episodes N] [--inits N] [--ranges 2,4,6] [--seed S] [--protocol priority|paper] "
           "[--r-shield paper|collision] [--rule paper|precedence] [--actions paper|with_stay] "
           "[--horizon N] [--block X] [--epoch N] [--decay X] [--standoff N] [--stall N] [--freeze N] [--leader-plans] "
-          "[--drift] "
-          "[--wait-ties] "
-          "[--held-by-any] "
-          "[--patience N] [--stale N] [--forget-parked] [--held-after N] [--intent] [--intent-share X] "
+          "[--drift] [--wait-ties] [--held-by-any] [--patience N] [--stale N] [--forget-parked] [--held-after N] "
+          "[--intent] [--intent-share X] "
           "[--explore X] [--exact-pretrain] [--dump DIR] [--trace DIR]\n");
       return help ? 0 : 2;
     }

@@ -45,7 +45,7 @@ while [ $# -gt 0 ]; do
 done
 case $runs$jobs in *[!0-9]*) echo "fuzz.sh: --runs and --jobs take positive integers" >&2; exit 2 ;; esac
 [ ${#targets[@]} -gt 0 ] || targets=("${all_targets[@]}")
-for t in "${targets[@]}"; do
+for t in "${targets[@]}" ${list_seeds:+"$list_seeds"}; do
   case " ${all_targets[*]} " in *" $t "*) ;; *) echo "fuzz.sh: unknown target $t (one of: ${all_targets[*]})" >&2; exit 2 ;; esac
 done
 # Seeds: the repository's own files of each kind (small ones only), the bad-
@@ -66,7 +66,6 @@ seed_files() {
 }
 
 if [ -n "$list_seeds" ]; then
-  case " ${all_targets[*]} " in *" $list_seeds "*) ;; *) echo "fuzz.sh: unknown target $list_seeds" >&2; exit 2 ;; esac
   seed_files "$list_seeds"
   exit 0
 fi

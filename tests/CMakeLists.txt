@@ -186,30 +186,19 @@ set_tests_properties(cli.bad_corpus PROPERTIES TIMEOUT 900 ENVIRONMENT "PSHIELD_
 # every target compiles in this build and reads its seeds with no finding;
 # scripts/fuzz.sh runs the real campaigns under clang. The self-test makes a
 # target abort on a seed, as a broken reader would, and must fail.
+include(${CMAKE_CURRENT_SOURCE_DIR}/fuzz/targets.cmake)
 add_library(pshield_fuzz_replay_main OBJECT fuzz/replay_main.cpp)
 target_link_libraries(pshield_fuzz_replay_main PRIVATE pshield_warnings)
 function(pshield_fuzz_replay name)
-  cmake_parse_arguments(F "" "" "SOURCES;LIBRARIES" ${ARGN})
   set(target pshield_fuzz_replay_${name})
-  add_executable(${target} fuzz/${name}_fuzz.cpp ${F_SOURCES} $<TARGET_OBJECTS:pshield_fuzz_replay_main>)
-  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz ${PROJECT_SOURCE_DIR}/cli)
-  target_compile_definitions(${target} PRIVATE PSHIELD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_link_libraries(${target} PRIVATE pshield::models ${F_LIBRARIES} pshield_warnings)
+  pshield_fuzz_executable(${target} ${name} ${ARGN})
+  target_sources(${target} PRIVATE $<TARGET_OBJECTS:pshield_fuzz_replay_main>)
   add_test(NAME fuzz.replay.${name}
            COMMAND bash -c "set -o pipefail; bash \"$1\" --list-seeds ${name} | xargs -d '\\n' \"$2\"" replay
                    ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh $<TARGET_FILE:${target}>)
   set_tests_properties(fuzz.replay.${name} PROPERTIES TIMEOUT 300)
 endfunction()
-pshield_fuzz_replay(scenario)
-pshield_fuzz_replay(map)
-pshield_fuzz_replay(scen)
-pshield_fuzz_replay(floorplan LIBRARIES pshield::floorplan)
-pshield_fuzz_replay(trace LIBRARIES pshield::render)
-pshield_fuzz_replay(counterexample LIBRARIES pshield::render)
-pshield_fuzz_replay(policy SOURCES ${PROJECT_SOURCE_DIR}/cli/policy.cpp LIBRARIES pshield::runtime pshield::verify)
-pshield_fuzz_replay(certificate SOURCES ${PROJECT_SOURCE_DIR}/cli/performance.cpp LIBRARIES pshield::runtime
-                    pshield::verify)
-pshield_fuzz_replay(explain SOURCES ${PROJECT_SOURCE_DIR}/cli/explain.cpp LIBRARIES CLI11::CLI11)
+pshield_fuzz_targets(pshield_fuzz_replay)
 add_test(NAME fuzz.replay.self_test
          COMMAND bash -c "out=$(\"$1\" \"$2\" 2>&1) && exit 1; grep -q 'fuzz self-test' <<<\"$out\"" self_test
                  $<TARGET_FILE:pshield_fuzz_replay_scenario> ${PROJECT_SOURCE_DIR}/examples/exp1-narrow-corridor.json)

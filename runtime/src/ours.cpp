@@ -188,14 +188,16 @@ std::vector<Mover> OursController::movers(std::size_t agent, const Observation& 
       (st.clock / static_cast<std::uint64_t>(std::max(1, settings_.epoch_steps))) ^ (salt_ * 0x9E3779B97F4A7C15ULL);
   const std::uint64_t mine = priority_rank(sc.agents()[agent].name, epoch);
   const Coord self = g.coord(o.self);
+  // The agent's side of a standoff: it has stood on its cell, or made no
+  // progress, long enough (standoff_patience, stall_patience).
+  const bool self_held = (st.last_cell == o.self && st.still + 1 >= settings_.standoff_patience) ||
+                         (settings_.stall_patience > 0 && st.stalled >= settings_.stall_patience);
   std::vector<Mover> out;
   for (std::size_t n = 0; n < o.neighbours.size(); ++n) {
     const Neighbour& nb = o.neighbours[n];
     const Coord p = g.coord(nb.cell);
     if (nb.parked || m.distance(self, p) > settings_.response.horizon + 2) continue;  // a parked one never moves
     const auto it = std::find_if(st.seen.begin(), st.seen.end(), [&](const Seen& x) { return x.agent == nb.agent; });
-    const bool self_held = (st.last_cell == o.self && st.still + 1 >= settings_.standoff_patience) ||
-                           (settings_.stall_patience > 0 && st.stalled >= settings_.stall_patience);
     const bool standoff = settings_.standoff_patience > 0 && it != st.seen.end() && it->age == 0 &&
                           it->cell == nb.cell && self_held && it->held + 1 >= settings_.standoff_patience;
     if (!standoff && priority_rank(sc.agents()[nb.agent].name, epoch) <= mine) continue;
@@ -292,20 +294,17 @@ Observation OursController::recalled(std::size_t agent, const Observation& o, st
 }
 
 bool OursController::freezes(std::size_t agent, const Observation& o, Action a) const {
-  if (a == Action::stay) return false;
+  // Alone, an agent can always step back the way it came.
+  if (a == Action::stay || o.neighbours.empty()) return false;
   const Scenario& sc = shield_.scenario();
-  const MotionModel m = sc.agents()[agent].motion;
-  const auto target = m.step(sc.grid(), o.self, a);
+  const auto target = sc.agents()[agent].motion.step(sc.grid(), o.self, a);
   const std::optional<Cell>& goal = fleet_.mdps[agent].goal();
   if (!target || (goal && *goal == *target)) return false;
-  // Whether the shield allows no move from `c`, with the agent there and the
+  // Whether the shield allows only stay on `c`, with the agent there and the
   // neighbours where they stand now.
+  const ActionMask stay_only = ActionMask{1} << static_cast<int>(Action::stay);
   auto frozen = [&](Cell c) {
-    const Observation at{o.agent, c, o.neighbours, o.coin_believed};
-    for (Action b : m.moves()) {
-      if (m.step(sc.grid(), c, b) && shield_.is_safe(at, b)) return false;
-    }
-    return true;
+    return shield_.allowed(Observation{o.agent, c, o.neighbours, o.coin_believed}) == stay_only;
   };
   return frozen(*target) && !frozen(o.self);
 }
@@ -341,13 +340,6 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     if (settings_.replan_around_parked && st.parked_seen.size() > st.detoured.size()) replan(agent, o.self);
   }
   const QTable& q_tr = this->q_tr(agent);
-  // Progress: the best max Q^tr it has stood at (stall_patience).
-  if (const float v = q_tr.at(state, q_tr.argmax(state)); v > st.best_value + 1e-6F) {
-    st.best_value = v;
-    st.stalled = 0;
-  } else {
-    ++st.stalled;
-  }
 
   // Steps 1 and 2: Q^st.
   const bool needs_static = static_trigger(agent, state, o, parked);
@@ -387,6 +379,13 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     // The neighbours it sees, and those it saw a moment ago (recalled).
     std::vector<Neighbour> buf;
     const Observation known = recalled(agent, o, buf);
+    // Progress: the best max Q^tr it has stood at (stall_patience).
+    if (const float v = q_tr.max(state); v > st.best_value + 1e-6F) {
+      st.best_value = v;
+      st.stalled = 0;
+    } else {
+      ++st.stalled;
+    }
     const std::vector<Mover> mv = movers(agent, known);
     const bool conflict = (needs_game && (refused || predicted)) || !mv.empty();
     remember(agent, o);

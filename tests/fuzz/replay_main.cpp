@@ -11,7 +11,6 @@
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
-#include <iterator>
 #include <vector>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
@@ -26,7 +25,6 @@ int main(int argc, char** argv) {
       return 2;
     }
     std::vector<char> bytes;
-    bytes.reserve(4096);
     char buf[4096];
     while (in.read(buf, sizeof buf) || in.gcount() > 0) {
       bytes.insert(bytes.end(), buf, buf + in.gcount());

@@ -250,11 +250,9 @@ void check_format(const json& cert, const std::string& file) {
 }
 
 // Check 2, then the map digest of check 5: the certificate is about this
-// scenario. False when its digest names another scenario: then the one
-// problem says so, and nothing else is checked.
+// scenario. False when its digest names another scenario: such a certificate
+// is wrong as a whole, so the one problem says so and nothing else is checked.
 bool check_digests(const json& cert, const Scenario& sc, const std::string& file, CertificateCheck& out) {
-  // The digests first: a certificate for another scenario is wrong as a
-  // whole, and nothing else in it is worth re-checking.
   const json& scen = field(cert, "scenario", file, "");
   const std::string claimed_digest = string_at(field(scen, "sha256", file, "/scenario"), file, "/scenario/sha256");
   const std::string digest = scenario_digest(sc);
