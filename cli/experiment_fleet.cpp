@@ -28,12 +28,12 @@ namespace {
 const std::vector<std::string> kFleetMethods{"ours", "mis", "dynaq", "dmps", "greedy"};
 
 const std::vector<std::string> kFleetHeader{
-    "map",          "scen",          "agents",      "sensing",    "max_steps",
-    "rule",         "parked",        "protocol",    "actions",    "method",
-    "k_stat",       "k_dyna",        "episode",     "seed",       "sum_of_shortest_paths",
-    "return",       "steps",         "finished",    "success",    "arrived",
-    "sum_of_steps", "interventions", "activations", "collisions", "t_pre_s",
-    "t_dep_s"};
+    "map",     "scen",         "agents",        "sensing",     "max_steps",
+    "rule",    "parked",       "protocol",      "actions",     "method",
+    "k_stat",  "k_dyna",       "episode",       "seed",        "sum_of_shortest_paths",
+    "return",  "steps",        "finished",      "success",     "arrived",
+    "sealed",  "sum_of_steps", "interventions", "activations", "collisions",
+    "t_pre_s", "t_dep_s"};
 
 // The sum over agents of the shortest start-goal path on the map, ignoring
 // the other agents; nullopt when some goal is unreachable.
@@ -55,11 +55,13 @@ struct Group {
   std::size_t finished = 0;
   std::size_t agents = 0;  // agents x episodes
   std::size_t arrived = 0;
+  std::size_t sealed = 0;  // agents sealed off by parked ones (sealed_off)
   double sum_of_steps = 0;
   double makespan = 0;
   std::uint64_t collisions = 0;
   std::uint64_t activations = 0;
   double t_dep = 0;
+  bool timed = false;  // some row has a T_dep (not --no-timings)
 };
 
 std::string fleet_report(const Csv& csv, const std::string& file, const std::string& command) {
@@ -68,6 +70,7 @@ std::string fleet_report(const Csv& csv, const std::string& file, const std::str
   const std::size_t c_sosp = csv.column("sum_of_shortest_paths", file);
   const std::size_t c_steps = csv.column("steps", file);
   const std::size_t c_arrived = csv.column("arrived", file);
+  const std::size_t c_sealed = csv.column("sealed", file);
   const std::size_t c_sum = csv.column("sum_of_steps", file);
   const std::size_t c_coll = csv.column("collisions", file);
   const std::size_t c_act = csv.column("activations", file);
@@ -83,6 +86,7 @@ std::string fleet_report(const Csv& csv, const std::string& file, const std::str
     ++g.episodes;
     g.agents += n;
     g.arrived += static_cast<std::size_t>(parse_integer("arrived", row[c_arrived], 0, 1LL << 40));
+    g.sealed += static_cast<std::size_t>(parse_integer("sealed", row[c_sealed], 0, 1LL << 40));
     g.sum_of_steps += parse_real("sum_of_steps", row[c_sum], 0, 1e18);
     if (row[c_steps] != "inf") {
       ++g.finished;
@@ -90,17 +94,24 @@ std::string fleet_report(const Csv& csv, const std::string& file, const std::str
     }
     g.collisions += static_cast<std::uint64_t>(parse_integer("collisions", row[c_coll], 0, 1LL << 62));
     g.activations += static_cast<std::uint64_t>(parse_integer("activations", row[c_act], 0, 1LL << 62));
-    if (!row[c_dep].empty()) g.t_dep += parse_real("t_dep_s", row[c_dep], 0, 1e18);
+    if (!row[c_dep].empty()) {
+      g.t_dep += parse_real("t_dep_s", row[c_dep], 0, 1e18);
+      g.timed = true;
+    }
     sosp[row[c_agents]] = row[c_sosp];
   }
-  std::string md = "# Fleet, measured\n\n`" + command +
-                   "`\n\nPer fleet size and method: the share of agents at their goals when the episode ended "
-                   "(95 % Wilson interval over agents and episodes), episodes in which every agent arrived, the "
-                   "mean makespan of those, the agents' steps summed (an agent that never arrives counts every "
-                   "step of the episode) against the sum of their shortest paths on the empty-of-agents map, "
-                   "collisions, protocol activations and the decision time per episode.\n\n"
-                   "| agents | method | success | finished | makespan | sum of steps | x shortest | collisions | "
-                   "activations | T_dep |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  std::string md =
+      "# Fleet, measured\n\n`" + command +
+      "`\n\nPer fleet size and method: the share of agents at their goals when the episode ended "
+      "(95 % Wilson interval over agents and episodes), of the agents that did not arrive those sealed "
+      "off (parked agents cut every way from where they stood to their goals: the order of arrival lost "
+      "them, no policy could bring them home at the end), episodes in which every agent arrived, the "
+      "mean makespan of those, the agents' steps summed (an agent that never arrives counts every "
+      "step of the episode) against the sum of their shortest paths on the empty-of-agents map, "
+      "collisions, protocol activations and the decision time per episode.\n\n"
+      "| agents | method | success | lost (sealed off) | finished | makespan | sum of steps | x shortest | "
+      "collisions | activations | T_dep |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- "
+      "|\n";
   for (const auto& key : order) {
     const Group& g = groups[key];
     const double p = static_cast<double>(g.arrived) / static_cast<double>(g.agents);
@@ -112,11 +123,12 @@ std::string fleet_report(const Csv& csv, const std::string& file, const std::str
         text.empty() ? 0 : static_cast<std::uint64_t>(parse_integer("sum_of_shortest_paths", text, 0, 1LL << 62));
     const std::string ratio = lb > 0 ? fixed(mean_sum / static_cast<double>(lb), 2) : std::string("-");
     md += "| " + key.first + " | " + key.second + " | " + fixed(p, 3) + " [" + fixed(w.low, 3) + ", " +
-          fixed(w.high, 3) + "] | " + std::to_string(g.finished) + "/" + std::to_string(g.episodes) + " | " +
+          fixed(w.high, 3) + "] | " + grouped(g.agents - g.arrived) + " (" + grouped(g.sealed) + ") | " +
+          std::to_string(g.finished) + "/" + std::to_string(g.episodes) + " | " +
           (g.finished > 0 ? fixed(g.makespan / static_cast<double>(g.finished), 1) : std::string("inf")) + " | " +
           fixed(mean_sum, 0) + " (" + (text.empty() ? std::string("-") : grouped(lb)) + ") | " + ratio + " | " +
           grouped(g.collisions) + " | " + grouped(g.activations) + " | " +
-          seconds(g.t_dep / static_cast<double>(g.episodes)) + " |\n";
+          (g.timed ? seconds(g.t_dep / static_cast<double>(g.episodes)) : std::string("-")) + " |\n";
   }
   return md;
 }
@@ -207,6 +219,7 @@ int run_fleet(const FleetOptions& o, const MapSearchPath& search, bool quiet) {
                      r.steps ? "1" : "0",
                      value_text(r.success_share()),
                      std::to_string(arrived),
+                     std::to_string(r.sealed_count()),
                      std::to_string(r.agent_steps),
                      std::to_string(r.interventions),
                      std::to_string(r.protocol_activations),

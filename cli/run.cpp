@@ -191,6 +191,7 @@ void register_run(CLI::App& app, Common& common, Action& action) {
         const EpisodeResult& r = ep.result;
         const double success = r.success_share();
         nlohmann::ordered_json figures = episode_figures(r, opts->seed + static_cast<std::uint64_t>(e));
+        figures["sealed"] = r.sealed_count();
         figures["t_pre_s"] = t_pre;
         figures["t_dep_s"] = r.decision_seconds;
         figures["t_step_mean_s"] =

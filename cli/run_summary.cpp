@@ -72,6 +72,7 @@ void RunSummary::add(std::uint64_t seed, const EpisodeResult& r) {
           .total_return = r.total_return,
           .steps = r.steps,
           .arrived = static_cast<std::size_t>(std::count(r.success.begin(), r.success.end(), true)),
+          .sealed = r.sealed_count(),
           .collisions = r.collisions,
           .interventions = r.interventions,
           .protocol_activations = r.protocol_activations,
@@ -85,6 +86,7 @@ void RunSummary::add(std::uint64_t seed, const EpisodeResult& r) {
       if (r.success[i]) continue;
       s.agents.push_back(i);
       s.cells.push_back(i < r.final_cells.size() ? r.final_cells[i] : scenario_.agents()[i].start);
+      s.sealed.push_back(i < r.sealed.size() && r.sealed[i]);
     }
     stuck_ = std::move(s);
   }
@@ -113,6 +115,7 @@ nlohmann::ordered_json RunSummary::json_extras() const {
       if (const auto* goal = std::get_if<GoalTask>(&a.task)) {
         const Coord gc = g.coord(goal->goal);
         agent["goal"] = {gc.x, gc.y};
+        agent["sealed"] = static_cast<bool>(stuck_->sealed[k]);
       }
       agents.push_back(std::move(agent));
     }
@@ -137,7 +140,7 @@ std::string RunSummary::text() const {
   std::vector<std::vector<std::string>> cells{
       {"seed", "return", "steps", "arrived", "collisions", "interventions", "activations", "T_dep"}};
   std::vector<double> returns, steps;
-  std::uint64_t collisions = 0, interventions = 0, activations = 0, arrived = 0;
+  std::uint64_t collisions = 0, interventions = 0, activations = 0, arrived = 0, sealed = 0;
   double t_dep = 0, step_max = 0, joint_steps = 0;
   for (std::size_t k = 0; k < rows_.size(); ++k) {
     const Row& r = rows_[k];
@@ -147,6 +150,7 @@ std::string RunSummary::text() const {
     interventions += r.interventions;
     activations += r.protocol_activations;
     arrived += r.arrived;
+    sealed += r.sealed;
     t_dep += r.decision_seconds;
     step_max = std::max(step_max, r.max_step_seconds);
     joint_steps += r.steps ? *r.steps : max_steps;
@@ -183,7 +187,10 @@ std::string RunSummary::text() const {
   }
   summary.push_back({"arrived", percent(static_cast<double>(arrived) / (nd * static_cast<double>(n_agents))) +
                                     " of the agents (" + grouped(arrived) + " of " +
-                                    grouped(static_cast<std::uint64_t>(n * n_agents)) + ")"});
+                                    grouped(static_cast<std::uint64_t>(n * n_agents)) + ")" +
+                                    (sealed > 0 ? "; of the others " + grouped(sealed) +
+                                                      " sealed off by parked agents (no way left to their goals)"
+                                                : std::string())});
   summary.push_back({"collisions", grouped(collisions)});
   summary.push_back({"interventions", grouped(interventions) + " (" + number(static_cast<double>(interventions) / nd) +
                                           " per episode)"});
@@ -199,7 +206,9 @@ std::string RunSummary::text() const {
     for (std::size_t k = 0; k < stuck_->agents.size() && k < kNamedStuck; ++k) {
       const AgentSpec& a = scenario_.agents()[stuck_->agents[k]];
       who += (k > 0 ? ", " : "") + escape_control(a.name) + " at " + to_string(g.coord(stuck_->cells[k]));
-      if (const auto* goal = std::get_if<GoalTask>(&a.task)) who += " (goal " + to_string(g.coord(goal->goal)) + ")";
+      if (const auto* goal = std::get_if<GoalTask>(&a.task)) {
+        who += " (goal " + to_string(g.coord(goal->goal)) + (stuck_->sealed[k] ? ", sealed off" : "") + ")";
+      }
     }
     if (stuck_->agents.size() > kNamedStuck) who += " and " + grouped(stuck_->agents.size() - kNamedStuck) + " more";
     summary.push_back({"stuck", who});

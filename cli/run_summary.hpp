@@ -30,7 +30,8 @@ class RunSummary {
 
   // The fields `run --json` adds beside `episodes` and `mean`: `finished`,
   // `spread` (of return, and of steps over the finished episodes) and
-  // `stuck` (the first unfinished episode: who never arrived, and where).
+  // `stuck` (the first unfinished episode: who never arrived, where, and
+  // whether parked agents had sealed it off).
   [[nodiscard]] nlohmann::ordered_json json_extras() const;
 
   // The table and the summary for people.
@@ -42,6 +43,7 @@ class RunSummary {
     double total_return = 0;
     std::optional<int> steps;
     std::size_t arrived = 0;
+    std::size_t sealed = 0;  // of the others, those sealed off (sealed_off)
     std::uint64_t collisions = 0;
     std::uint64_t interventions = 0;
     std::uint64_t protocol_activations = 0;
@@ -52,6 +54,7 @@ class RunSummary {
     std::uint64_t seed = 0;
     std::vector<std::size_t> agents;  // who never arrived
     std::vector<Cell> cells;          // where each stood at the end
+    std::vector<bool> sealed;         // whether each was sealed off (sealed_off)
   };
   const Scenario& scenario_;
   std::string method_;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <stdexcept>
 #include <thread>
+#include <variant>
 
 namespace pshield {
 
@@ -231,6 +232,7 @@ Episode run_episode(const Shield& shield, Controller& controller, const EpisodeO
   res.success.resize(n);
   for (std::size_t i = 0; i < n; ++i) res.success[i] = agent_done(sc, s, i);
   res.final_cells = s.positions;
+  res.sealed = sealed_off(sc, res.final_cells, res.success);
   if (options.record_trace) {
     nlohmann::ordered_json final_pos = nlohmann::ordered_json::array();
     for (Cell c : s.positions) final_pos.push_back(xy(g, c));
@@ -248,6 +250,56 @@ Episode run_episode(const Shield& shield, Controller& controller, const EpisodeO
                 {"episode_steps", res.steps ? nlohmann::ordered_json(*res.steps) : nlohmann::ordered_json(nullptr)}};
   }
   return ep;
+}
+
+std::vector<bool> sealed_off(const Scenario& scenario, std::span<const Cell> final_cells,
+                             const std::vector<bool>& done) {
+  const std::size_t n = scenario.agents().size();
+  std::vector<bool> sealed(n, false);
+  if (scenario.episode().on_done != OnDone::stay || final_cells.size() != n || done.size() != n) return sealed;
+  const Grid& g = scenario.grid();
+  std::vector<std::uint8_t> parked(g.cell_count(), 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (done[i]) parked[final_cells[i]] = 1;
+  }
+  // Components of the free cells without the parked ones, per motion model
+  // (moves are reversible, so reachability is symmetric); labelled lazily.
+  constexpr std::uint32_t kNone = UINT32_MAX;
+  std::vector<std::pair<MotionModel, std::vector<std::uint32_t>>> labels;
+  auto label_of = [&](MotionModel m) -> const std::vector<std::uint32_t>& {
+    for (const auto& [model, label] : labels) {
+      if (model == m) return label;
+    }
+    std::vector<std::uint32_t> label(g.cell_count(), kNone);
+    std::uint32_t next = 0;
+    std::vector<Cell> queue;
+    for (Cell c = 0; c < g.cell_count(); ++c) {
+      if (!g.is_free(c) || parked[c] != 0 || label[c] != kNone) continue;
+      label[c] = next;
+      queue.assign(1, c);
+      while (!queue.empty()) {
+        const Cell at = queue.back();
+        queue.pop_back();
+        for (const Action a : m.moves()) {
+          const auto t = m.step(g, at, a);
+          if (t && parked[*t] == 0 && label[*t] == kNone) {
+            label[*t] = next;
+            queue.push_back(*t);
+          }
+        }
+      }
+      ++next;
+    }
+    labels.emplace_back(m, std::move(label));
+    return labels.back().second;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto* goal = std::get_if<GoalTask>(&scenario.agents()[i].task);
+    if (done[i] || goal == nullptr) continue;
+    const auto& label = label_of(scenario.agents()[i].motion);
+    sealed[i] = label[final_cells[i]] == kNone || label[final_cells[i]] != label[goal->goal];
+  }
+  return sealed;
 }
 
 }  // namespace pshield

@@ -306,7 +306,7 @@ import json, sys
 r = json.load(open(sys.argv[1]))
 assert r["finished"] == 0 and r["spread"]["steps"] is None, r
 assert r["spread"]["return"] == {"min": -800, "median": -800, "max": -800, "sd": 0}, r["spread"]
-assert r["stuck"]["seed"] == 1 and r["stuck"]["agents"][0] == {"name": "west", "at": [5, 6], "goal": [11, 6]}, r["stuck"]
+assert r["stuck"]["seed"] == 1 and r["stuck"]["agents"][0] == {"name": "west", "at": [5, 6], "goal": [11, 6], "sealed": False}, r["stuck"]
 assert r["mean"]["interventions"] > 0 and r["mean"]["protocol_activations"] == 0, r["mean"]
 PY
 "$py" "$src"/tests/lib/float_noise.py "$tmp/out" || fail "run --json: reals with float noise"

@@ -162,7 +162,7 @@ fi
 
 if [ "$part" = fleet ] || [ "$part" = all ]; then
 # --- fleet: schema, row counts, determinism, the lower bound ---------------
-fl_header='map,scen,agents,sensing,max_steps,rule,parked,protocol,actions,method,k_stat,k_dyna,episode,seed,sum_of_shortest_paths,return,steps,finished,success,arrived,sum_of_steps,interventions,activations,collisions,t_pre_s,t_dep_s'
+fl_header='map,scen,agents,sensing,max_steps,rule,parked,protocol,actions,method,k_stat,k_dyna,episode,seed,sum_of_shortest_paths,return,steps,finished,success,arrived,sealed,sum_of_steps,interventions,activations,collisions,t_pre_s,t_dep_s'
 maps=$src/data/movingai
 fl=(experiment fleet --map "$maps/random-32-32-10.map" --scen "$maps/random-32-32-10-random-1.scen" --agents 4,8
   --methods ours,mis,greedy --episodes 2 --max-steps 300 --no-timings)
@@ -174,8 +174,9 @@ cat >"$tmp/check_fleet.py" <<'EOF'
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 for r in rows:
-    n, arrived = int(r["agents"]), int(r["arrived"])
+    n, arrived, sealed = int(r["agents"]), int(r["arrived"]), int(r["sealed"])
     assert 0 <= arrived <= n and abs(float(r["success"]) - arrived / n) < 1e-9, r
+    assert 0 <= sealed <= n - arrived, r  # only agents that did not arrive can be sealed off
     assert (r["steps"] == "inf") == (r["finished"] == "0") == (arrived < n), r
     assert r["collisions"] == "0", r  # every method here is shielded
     lb, total = int(r["sum_of_shortest_paths"]), int(r["sum_of_steps"])
@@ -187,8 +188,11 @@ assert any(r["method"] == "ours" and r["finished"] == "1" for r in rows), "Ours 
 EOF
 "$py" "$tmp/check_fleet.py" "$tmp/f1/fleet.csv" || fail "fleet.csv values"
 # a mutant: one sum of steps below the sum of shortest paths must be refused
-awk -F, -v OFS=, 'NR == 2 { $21 = 1 } { print }' "$tmp/f1/fleet.csv" >"$tmp/fleet.bad.csv"
+awk -F, -v OFS=, 'NR == 2 { $22 = 1 } { print }' "$tmp/f1/fleet.csv" >"$tmp/fleet.bad.csv"
 "$py" "$tmp/check_fleet.py" "$tmp/fleet.bad.csv" 2>/dev/null && fail "the fleet.csv check accepted a mutant"
+# and one agent sealed off beyond those that did not arrive
+awk -F, -v OFS=, 'NR == 2 { $21 = $3 - $20 + 1 } { print }' "$tmp/f1/fleet.csv" >"$tmp/fleet.bad2.csv"
+"$py" "$tmp/check_fleet.py" "$tmp/fleet.bad2.csv" 2>/dev/null && fail "the fleet.csv check accepted a sealed-off mutant"
 run 0 "${fl[@]}" -o "$tmp/f2" --jobs 2 --quiet
 cmp -s "$tmp/f1/fleet.csv" "$tmp/f2/fleet.csv" || fail "fleet.csv differs between --jobs 1 and 2"
 cmp -s "$tmp/f1/fleet.md" "$tmp/f2/fleet.md" || fail "fleet.md differs between --jobs 1 and 2"
@@ -205,6 +209,52 @@ run 0 run --map "$maps/random-32-32-10.map" --scen "$maps/random-32-32-10-random
   --max-steps 300 --json
 "$py" -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["scenario"]=="random-32-32-10-8" and len(d["episodes"])==1, d' "$tmp/out" ||
   fail "run --map --json: $(head -c 300 "$tmp/out")"
+# sealed off: on maze-32-32-2 with 60 agents (seed 3) an agent parks where it
+# cuts off a part of the maze, and the agents behind it never arrive. The
+# count run reports is recomputed here from the trace and the map alone (a
+# breadth-first search that treats the parked agents as walls).
+run 0 run --map "$maps/maze-32-32-2.map" --agents 60 --seed 3 --episodes 1 --trace "$tmp/maze.trace.json" --json
+cp "$tmp/out" "$tmp/maze.run.json"
+run 0 scen-gen "$maps/maze-32-32-2.map" -n 60 --seed 3 -o "$tmp/maze.scen"
+cat >"$tmp/check_sealed.py" <<'EOF'
+import collections, json, sys
+run, trace = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+lines = open(sys.argv[3]).read().split("\n")
+h, w = int(lines[1].split()[1]), int(lines[2].split()[1])
+grid = lines[4:4 + h]
+agents = [l.split("\t") for l in open(sys.argv[4]).read().split("\n")[1:] if l]
+goal = [(int(a[6]), int(a[7])) for a in agents]
+final = [tuple(p) for p in trace["final_positions"]]
+parked = {final[i] for i in range(len(final)) if final[i] == goal[i]}
+def home(i):
+    seen, todo = {final[i]}, collections.deque([final[i]])
+    while todo:
+        x, y = todo.popleft()
+        if (x, y) == goal[i]:
+            return True
+        for c in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
+            if 0 <= c[0] < w and 0 <= c[1] < h and grid[c[1]][c[0]] == "." and c not in parked and c not in seen:
+                seen.add(c)
+                todo.append(c)
+    return False
+sealed = {trace["agents"][i] for i in range(len(final)) if final[i] != goal[i] and not home(i)}
+assert sealed, "no agent sealed off: the case tests nothing"
+assert run["episodes"][0]["sealed"] == len(sealed), (run["episodes"][0]["sealed"], len(sealed))
+flags = {a["name"]: a["sealed"] for a in run["stuck"]["agents"]}
+assert {n for n, f in flags.items() if f} == sealed, flags
+EOF
+"$py" "$tmp/check_sealed.py" "$tmp/maze.run.json" "$tmp/maze.trace.json" "$maps/maze-32-32-2.map" "$tmp/maze.scen" ||
+  fail "run: the agents sealed off do not match the trace"
+# a mutant: one more agent marked sealed off must be refused
+"$py" - "$tmp/maze.run.json" <<'EOF'
+import json, sys
+r = json.load(open(sys.argv[1]))
+next(a for a in r["stuck"]["agents"] if not a["sealed"])["sealed"] = True
+r["episodes"][0]["sealed"] += 1
+json.dump(r, open(sys.argv[1] + ".bad", "w"))
+EOF
+"$py" "$tmp/check_sealed.py" "$tmp/maze.run.json.bad" "$tmp/maze.trace.json" "$maps/maze-32-32-2.map" "$tmp/maze.scen" \
+  2>/dev/null && fail "the sealed-off check accepted a mutant"
 id=pshield.scenario.E021
 run 2 run --map "$maps/random-32-32-10.map" --scen "$maps/random-32-32-10-random-1.scen" --agents 100000 &&
   grep -q "$id.*random-32-32-10-random-1.scen" "$tmp/err" || fail "run --agents beyond the .scen: $(cat "$tmp/err")"

@@ -243,4 +243,75 @@ TEST(Mis, AloneItFollowsItsTrainedPolicyToTheGoal) {
 }
 
 }  // namespace
+// sealed_off: an agent whose every way home crosses a parked agent is sealed
+// off; one with a way around, or whose blocker is not done, or under
+// on_done "vanish", is not. Diagonal moves pass between parked agents (only
+// walls cut corners), so an 8-connected agent slips through where a
+// 4-connected one is sealed off.
+TEST(SealedOff, ParkedAgentsCutEveryWayHome) {
+  // Row 0 is a corridor; row 1 is open only at its ends, a way round.
+  const Grid corridor(5, 1, std::vector<std::uint8_t>(5, 0));
+  auto agent = [&](const Grid& g, const char* name, Coord start, Coord goal, MotionModel m = {}) {
+    AgentSpec a;
+    a.name = name;
+    a.start = g.index(start);
+    a.task = GoalTask{g.index(goal)};
+    a.motion = m;
+    return a;
+  };
+  const std::vector<AgentSpec> two{agent(corridor, "parked", {2, 0}, {2, 0}), agent(corridor, "east", {0, 0}, {4, 0})};
+  const Scenario sc("corridor", corridor, two, {});
+  const std::vector<Cell> cells{corridor.index({2, 0}), corridor.index({1, 0})};
+  EXPECT_EQ(sealed_off(sc, cells, {true, false}), (std::vector<bool>{false, true}));
+  // Negative controls: the blocker not done; the goal on the near side;
+  // parked agents gone (vanish).
+  EXPECT_EQ(sealed_off(sc, cells, {false, false}), (std::vector<bool>{false, false}));
+  const std::vector<AgentSpec> near{two[0], agent(corridor, "east", {0, 0}, {1, 0})};
+  EXPECT_EQ(sealed_off(Scenario("near", corridor, near, {}), std::vector<Cell>{cells[0], corridor.index({0, 0})},
+                       {true, false}),
+            (std::vector<bool>{false, false}));
+  EpisodeSettings vanish;
+  vanish.on_done = OnDone::vanish;
+  EXPECT_EQ(sealed_off(Scenario("vanish", corridor, two, {}, {}, vanish), cells, {true, false}),
+            (std::vector<bool>{false, false}));
+  // A way round: the same corridor with an open second row.
+  const Grid loop(5, 2, std::vector<std::uint8_t>(10, 0));
+  const std::vector<AgentSpec> round{agent(loop, "parked", {2, 0}, {2, 0}), agent(loop, "east", {0, 0}, {4, 0})};
+  EXPECT_EQ(sealed_off(Scenario("loop", loop, round, {}), std::vector<Cell>{loop.index({2, 0}), loop.index({1, 0})},
+                       {true, false}),
+            (std::vector<bool>{false, false}));
+  // Two parked agents diagonal across a 2 x 2 square.
+  const Grid square(2, 2, std::vector<std::uint8_t>(4, 0));
+  for (const auto kind : {MotionModel::Kind::four_connected, MotionModel::Kind::eight_connected}) {
+    const std::vector<AgentSpec> three{agent(square, "p", {1, 0}, {1, 0}), agent(square, "q", {0, 1}, {0, 1}),
+                                       agent(square, "x", {0, 0}, {1, 1}, MotionModel(kind))};
+    const bool sealed = sealed_off(Scenario("square", square, three, {}),
+                                   std::vector<Cell>{square.index({1, 0}), square.index({0, 1}), square.index({0, 0})},
+                                   {true, true, false})[2];
+    EXPECT_EQ(sealed, kind == MotionModel::Kind::four_connected);
+  }
+}
+
+// run_episode reports it: on the corridor, an agent parked at once on the
+// middle cell seals off the one behind it for good.
+TEST(SealedOff, RunEpisodeReportsIt) {
+  const Grid corridor(5, 1, std::vector<std::uint8_t>(5, 0));
+  std::vector<AgentSpec> agents(2);
+  agents[0].name = "parked";
+  agents[0].start = corridor.index({1, 0});
+  agents[0].task = GoalTask{corridor.index({2, 0})};
+  agents[1].name = "east";
+  agents[1].start = corridor.index({0, 0});
+  agents[1].task = GoalTask{corridor.index({4, 0})};
+  EpisodeSettings short_episode;
+  short_episode.max_steps = 20;
+  const Shield shield(Scenario("corridor", corridor, agents, {}, {}, short_episode));
+  GreedyController greedy;
+  const EpisodeResult r = run_episode(shield, greedy, {.seed = 1}).result;
+  EXPECT_FALSE(r.steps.has_value());
+  EXPECT_EQ(r.success, (std::vector<bool>{true, false}));
+  EXPECT_EQ(r.sealed, (std::vector<bool>{false, true}));
+  EXPECT_EQ(r.sealed_count(), 1u);
+}
+
 }  // namespace pshield

@@ -11,6 +11,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <span>
 #include <vector>
 #include "pshield/models/rng.hpp"
 
@@ -111,6 +112,8 @@ struct EpisodeResult {
   std::uint64_t interventions = 0;  // proposals the shield replaced by stay
   std::uint64_t agent_steps = 0;    // active agent-steps
   std::uint64_t protocol_activations = 0;
+  // Per agent: sealed_off (below) at the end of the episode.
+  std::vector<bool> sealed;
   bool shielded = true;         // false: the controller ran without the shield (IQL)
   double decision_seconds = 0;  // time spent proposing and filtering (T_dep)
   double max_step_seconds = 0;  // the slowest joint step's decisions
@@ -120,7 +123,22 @@ struct EpisodeResult {
     if (success.empty()) return 0;
     return static_cast<double>(std::count(success.begin(), success.end(), true)) / static_cast<double>(success.size());
   }
+  // The agents sealed off at the end.
+  [[nodiscard]] std::size_t sealed_count() const {
+    return static_cast<std::size_t>(std::count(sealed.begin(), sealed.end(), true));
+  }
 };
+
+// Per agent: whether it is sealed off at the end of an episode, that is, a
+// goal task that is not done, and no sequence of its own moves on the map
+// leads from where it stands (final_cells[i]) to its goal without entering a
+// cell on which a done agent is parked (on_done "stay"; parked agents never
+// move again, so no policy can bring it home any more). Such a loss is the
+// order in which the agents arrived, not a jam: docs/benchmarks.md, "Sealed
+// off". Under on_done "vanish", and for coin tasks, nobody is sealed off.
+// `done` and `final_cells` have one entry per agent.
+[[nodiscard]] std::vector<bool> sealed_off(const Scenario& scenario, std::span<const Cell> final_cells,
+                                           const std::vector<bool>& done);
 
 struct EpisodeOptions {
   std::uint64_t seed = 1;
