@@ -15,6 +15,7 @@ void register_scen_gen(CLI::App& app, Common& common, Action& action) {
     std::string map;
     std::size_t count = 0;
     std::uint64_t seed = 1;
+    bool well_formed = false;
     std::string out;
   };
   auto opts = std::make_shared<Options>();
@@ -23,6 +24,9 @@ void register_scen_gen(CLI::App& app, Common& common, Action& action) {
   sub->add_option("map", opts->map, "MovingAI .map file")->required();
   sub->add_option("-n,--count", opts->count, "Number of agents")->required()->check(CLI::PositiveNumber);
   sub->add_option("--seed", opts->seed, "Random seed (same seed, same file)")->capture_default_str();
+  sub->add_flag("--well-formed", opts->well_formed,
+                "Draw the goals so that agents parked on them never cut anyone off from a goal, whatever the order "
+                "of arrival (the map without the goals stays connected, every goal keeps a neighbour in it)");
   auto* out = sub->add_option("-o,--output", opts->out, "Output .scen file (default: stdout)");
   sub->add_flag("--json", opts->json, "Print one JSON summary on stdout (needs -o)")->needs(out);
   add_common_options(*sub, common);
@@ -30,13 +34,14 @@ void register_scen_gen(CLI::App& app, Common& common, Action& action) {
     action = [opts, &common]() -> int {
       const auto path = common.search_path().resolve(opts->map, ".", "<command line>", "map");
       const Grid grid = read_movingai_map(path);
-      const auto entries = generate_scen(grid, path.filename().string(), opts->count, opts->seed);
+      const auto entries = generate_scen(grid, path.filename().string(), opts->count, opts->seed, opts->well_formed);
       const std::string text = write_movingai_scen(entries);
       write_output(opts->out, text);
       if (opts->json) {
         std::cout << nlohmann::ordered_json{{"map", opts->map},
                                             {"agents", entries.size()},
                                             {"seed", opts->seed},
+                                            {"well_formed", opts->well_formed},
                                             {"output", opts->out}}
                          .dump(2)
                   << '\n';

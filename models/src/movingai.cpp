@@ -205,8 +205,151 @@ void check_scen_against(const std::vector<ScenEntry>& entries, std::size_t count
   }
 }
 
+namespace {
+
+// The 4-connected free neighbours of c.
+template <typename F>
+void for_neighbours(const Grid& grid, Cell c, F&& f) {
+  const MotionModel motion;
+  for (const Action a : motion.moves()) {
+    if (const auto t = motion.step(grid, c, a)) f(*t);
+  }
+}
+
+// Goals drawn one by one such that the region R (the component's cells that
+// are no goal) stays connected and every goal keeps a neighbour in R.
+// in_region[c]: c is in R. Accepting g removes it from R; that keeps R
+// connected iff g's neighbours in R stay connected without g (R was
+// connected), and every goal beside g must keep another neighbour in R.
+class WellFormedGoals {
+ public:
+  WellFormedGoals(const Grid& grid, const std::vector<Cell>& cells)
+      : grid_(grid), in_region_(grid.cell_count(), 0), mark_(grid.cell_count(), 0) {
+    for (const Cell c : cells) in_region_[c] = 1;
+  }
+
+  // Takes g as a goal when that keeps the instance well formed.
+  bool try_add(Cell g) {
+    if (in_region_[g] == 0) return false;
+    std::vector<Cell> around;
+    bool goal_beside = false;
+    for_neighbours(grid_, g, [&](Cell t) {
+      if (in_region_[t] != 0) around.push_back(t);
+      if (in_region_[t] == 0 && is_goal(t)) goal_beside = true;
+    });
+    if (around.empty()) return false;  // g would have no neighbour in R
+    in_region_[g] = 0;
+    bool ok = connected(around);
+    if (ok && goal_beside) {
+      for_neighbours(grid_, g, [&](Cell t) {
+        if (!is_goal(t)) return;
+        bool keeps = false;
+        for_neighbours(grid_, t, [&](Cell u) { keeps = keeps || in_region_[u] != 0; });
+        ok = ok && keeps;
+      });
+    }
+    if (!ok) {
+      in_region_[g] = 1;
+      return false;
+    }
+    goals_.push_back(g);
+    return true;
+  }
+  [[nodiscard]] const std::vector<Cell>& goals() const { return goals_; }
+
+ private:
+  [[nodiscard]] bool is_goal(Cell c) const { return std::find(goals_.begin(), goals_.end(), c) != goals_.end(); }
+  // Whether the cells of `cells` (all in R) are connected in R: a search
+  // from the first that stops once it has met them all.
+  bool connected(const std::vector<Cell>& cells) {
+    ++epoch_;
+    std::size_t missing = 0;
+    for (const Cell c : cells) {
+      if (mark_[c] != epoch_) ++missing;
+      mark_[c] = epoch_;
+    }
+    // mark_ holds the targets of this search, seen_ the cells it visited.
+    std::vector<std::uint32_t>& seen = seen_;
+    seen.resize(grid_.cell_count(), 0);
+    ++visit_;
+    std::vector<Cell> stack{cells.front()};
+    seen[cells.front()] = visit_;
+    --missing;
+    while (!stack.empty() && missing > 0) {
+      const Cell c = stack.back();
+      stack.pop_back();
+      for_neighbours(grid_, c, [&](Cell t) {
+        if (in_region_[t] == 0 || seen[t] == visit_) return;
+        seen[t] = visit_;
+        if (mark_[t] == epoch_) --missing;
+        stack.push_back(t);
+      });
+    }
+    return missing == 0;
+  }
+
+  const Grid& grid_;
+  std::vector<std::uint8_t> in_region_;
+  std::vector<std::uint32_t> mark_;
+  std::vector<std::uint32_t> seen_;
+  std::uint32_t epoch_ = 0;
+  std::uint32_t visit_ = 0;
+  std::vector<Cell> goals_;
+};
+
+}  // namespace
+
+bool is_well_formed(const Grid& grid, const std::vector<ScenEntry>& entries) {
+  const MotionModel motion;
+  std::vector<std::uint8_t> goal(grid.cell_count(), 0);
+  for (const ScenEntry& e : entries) {
+    if (!grid.is_free(e.goal) || !grid.is_free(e.start)) return false;
+    goal[grid.index(e.goal)] = 1;
+  }
+  // R: the free cells that are no goal, in the component of the goals and starts.
+  const Components comp = connected_components(grid, motion);
+  if (entries.empty()) return true;
+  const std::uint32_t label = comp.label[grid.index(entries.front().goal)];
+  std::vector<std::uint8_t> seen(grid.cell_count(), 0);
+  std::vector<Cell> stack;
+  std::size_t region = 0;
+  for (Cell c = 0; c < grid.cell_count(); ++c) {
+    if (comp.label[c] != label || goal[c] != 0) continue;
+    ++region;
+    if (stack.empty() && region == 1) {
+      stack.push_back(c);
+      seen[c] = 1;
+    }
+  }
+  std::size_t reached = stack.size();
+  while (!stack.empty()) {
+    const Cell c = stack.back();
+    stack.pop_back();
+    for_neighbours(grid, c, [&](Cell t) {
+      if (goal[t] != 0 || seen[t] != 0) return;
+      seen[t] = 1;
+      ++reached;
+      stack.push_back(t);
+    });
+  }
+  if (reached != region) return false;  // R is not connected
+  auto beside_region = [&](Cell c) {
+    bool any = false;
+    for_neighbours(grid, c, [&](Cell t) { any = any || seen[t] != 0; });
+    return any;
+  };
+  for (const ScenEntry& e : entries) {
+    const Cell g = grid.index(e.goal);
+    const Cell s = grid.index(e.start);
+    if (comp.label[g] != label || comp.label[s] != label) return false;
+    if (!beside_region(g)) return false;
+    if (seen[s] == 0 && goal[s] == 0) return false;
+  }
+  return true;
+}
+
 std::vector<ScenEntry> generate_scen(const Grid& grid, const std::string& map_name, std::size_t count,
-                                     std::uint64_t seed) {
+                                     std::uint64_t seed, bool well_formed) {
   const MotionModel motion;
   const Components comp = connected_components(grid, motion);
   std::vector<std::size_t> sizes(comp.count, 0);
@@ -234,7 +377,23 @@ std::vector<ScenEntry> generate_scen(const Grid& grid, const std::string& map_na
     }
   };
   sample(starts);
-  sample(goals);
+  if (well_formed) {
+    // Candidates in a uniform random order, each taken when it keeps the
+    // goals well formed.
+    WellFormedGoals accepted(grid, cells);
+    for (std::size_t i = 0; i < goals.size() && accepted.goals().size() < count; ++i) {
+      std::swap(goals[i], goals[i + rng.below(goals.size() - i)]);
+      (void)accepted.try_add(goals[i]);
+    }
+    if (accepted.goals().size() < count) {
+      throw Error(errc::out_of_range, {map_name, {}, 0, 0},
+                  std::to_string(count) + " well-formed goals do not fit in the largest component (" +
+                      std::to_string(accepted.goals().size()) + " do)");
+    }
+    goals = accepted.goals();
+  } else {
+    sample(goals);
+  }
   // No agent is handed its own start as goal: trade goals with another agent.
   for (std::size_t i = 0; i < count; ++i) {
     for (std::size_t j = 0; j < count && starts[i] == goals[i]; ++j) {

@@ -476,6 +476,17 @@ run 0 scen-gen Berlin_1_256.map -n 50 --seed 5 -o "$tmp/b.scen"
 cmp -s "$tmp/a.scen" "$tmp/b.scen" || fail "scen-gen is not deterministic in its seed"
 [ "$(grep -vc '^version' "$tmp/a.scen")" -eq 50 ] || fail "scen-gen wrote the wrong number of agents"
 run 0 validate "$tmp/a.scen"
+# --well-formed: other goals than without it on a maze (random goals cut it),
+# the same starts, the same file for the same seed, and the JSON says so
+run 0 scen-gen maze-32-32-2.map -n 60 --seed 3 -o "$tmp/m.scen"
+run 0 scen-gen maze-32-32-2.map -n 60 --seed 3 --well-formed -o "$tmp/w1.scen"
+run 0 scen-gen maze-32-32-2.map -n 60 --seed 3 --well-formed -o "$tmp/w2.scen" --json
+cmp -s "$tmp/w1.scen" "$tmp/w2.scen" || fail "scen-gen --well-formed is not deterministic in its seed"
+cmp -s "$tmp/m.scen" "$tmp/w1.scen" && fail "scen-gen --well-formed drew the same goals as without it"
+[ "$(cut -f5,6 "$tmp/m.scen")" = "$(cut -f5,6 "$tmp/w1.scen")" ] || fail "scen-gen --well-formed changed the starts"
+grep -q '"well_formed": true' "$tmp/out" || fail "scen-gen --json: no well_formed: $(cat "$tmp/out")"
+run 2 scen-gen maze-32-32-2.map -n 600 --well-formed -o "$tmp/w3.scen" && grep -q 'well-formed goals do not fit' "$tmp/err" ||
+  fail "scen-gen --well-formed with too many agents: $(cat "$tmp/err")"
 run 0 certify "$src"/examples/movingai/berlin-200.json --quiet --performance-episodes 0 -o "$tmp/berlin.cert"
 grep -q '"verdict": "certified"' "$tmp/berlin.cert" || fail "berlin-200 not certified"
 

@@ -141,5 +141,54 @@ TEST(GenerateScen, StaysInTheLargestComponent) {
   }
 }
 
+// --well-formed: the goals leave the map connected (is_well_formed), on a
+// maze with two-wide corridors where random goals do not; the same seed
+// draws the same file, and the starts are those drawn without the flag.
+TEST(GenerateScen, WellFormedGoalsNeverCutTheMap) {
+  PSHIELD_REQUIRE_MOVINGAI(dir);
+  const Grid g = read_movingai_map(dir / "maze-32-32-2.map");
+  int plain_cut = 0;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    const auto wf = generate_scen(g, "maze-32-32-2.map", 60, seed, true);
+    const auto plain = generate_scen(g, "maze-32-32-2.map", 60, seed);
+    ASSERT_EQ(wf.size(), 60u);
+    EXPECT_TRUE(is_well_formed(g, wf)) << "seed " << seed;
+    plain_cut += is_well_formed(g, plain) ? 0 : 1;
+    EXPECT_EQ(write_movingai_scen(wf), write_movingai_scen(generate_scen(g, "maze-32-32-2.map", 60, seed, true)));
+    std::set<Coord> goals;
+    for (std::size_t i = 0; i < wf.size(); ++i) {
+      EXPECT_EQ(wf[i].start, plain[i].start);
+      EXPECT_NE(wf[i].start, wf[i].goal);
+      goals.insert(wf[i].goal);
+    }
+    EXPECT_EQ(goals.size(), 60u);
+  }
+  // The negative control: random goals do cut this maze (the check can fail).
+  EXPECT_GT(plain_cut, 0);
+}
+
+// is_well_formed on hand-made instances: a goal in a one-wide corridor cuts
+// it; at a dead end it does not; a goal whose every neighbour is a goal has
+// none in the region.
+TEST(GenerateScen, IsWellFormedOnHandMadeInstances) {
+  const Grid corridor(5, 1, std::vector<std::uint8_t>(5, 0));
+  auto entry = [](Coord start, Coord goal) {
+    ScenEntry e;
+    e.start = start;
+    e.goal = goal;
+    return e;
+  };
+  EXPECT_FALSE(is_well_formed(corridor, {entry({0, 0}, {2, 0})}));
+  EXPECT_TRUE(is_well_formed(corridor, {entry({0, 0}, {4, 0}), entry({1, 0}, {0, 0})}));
+  EXPECT_FALSE(is_well_formed(corridor, {entry({2, 0}, {0, 0}), entry({3, 0}, {1, 0}), entry({4, 0}, {3, 0})}));
+  const Grid open(3, 3, std::vector<std::uint8_t>(9, 0));
+  EXPECT_TRUE(is_well_formed(open, {entry({0, 0}, {1, 1})}));
+  // The centre's four neighbours are goals: it keeps no neighbour in the region.
+  EXPECT_FALSE(is_well_formed(open, {entry({0, 0}, {1, 1}), entry({0, 2}, {1, 0}), entry({2, 0}, {0, 1}),
+                                     entry({2, 2}, {2, 1}), entry({2, 1}, {1, 2})}));
+  // Too many well-formed goals for a corridor: a clear error.
+  test::expect_error([&] { (void)generate_scen(corridor, "c.map", 3, 1, true); }, errc::out_of_range);
+}
+
 }  // namespace
 }  // namespace pshield

@@ -4,6 +4,7 @@
 #include <rapidcheck.h>
 #include <rapidcheck/gtest.h>
 
+#include "pshield/models/movingai.hpp"
 #include "pshield/models/scenario_io.hpp"
 #include "random_scenario.hpp"
 #include "test_support.hpp"
@@ -196,6 +197,39 @@ TEST(SimulatorProp, CoveredAtLeastOneHundredThousandAgentSteps) {
   // Runs after the property above (same binary, declaration order).
   if (g_agent_steps == 0) GTEST_SKIP() << "run together with SimulatorProp.ShieldedAgentsNeverCollide";
   EXPECT_GE(g_agent_steps, 100'000u);
+}
+
+// On well-formed instances (generate_scen's well_formed) nobody is ever
+// sealed off, whatever the policy; on random goals of the same maze the
+// same policy does seal agents off (the property is not vacuous).
+TEST(SealedOff, NeverOnWellFormedInstances) {
+  PSHIELD_REQUIRE_MOVINGAI(dir);
+  const Grid g = read_movingai_map(dir / "maze-32-32-2.map");
+  std::size_t sealed_plain = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    for (const bool well_formed : {true, false}) {
+      const auto entries = generate_scen(g, "maze-32-32-2.map", 60, seed, well_formed);
+      std::vector<AgentSpec> agents;
+      for (std::size_t i = 0; i < entries.size(); ++i) {
+        AgentSpec a;
+        a.name = "a" + std::to_string(i);
+        a.start = g.index(entries[i].start);
+        a.task = GoalTask{g.index(entries[i].goal)};
+        agents.push_back(std::move(a));
+      }
+      EpisodeSettings episode;
+      episode.max_steps = 400;
+      const Shield shield(Scenario("maze", g, agents, {}, {}, episode));
+      GreedyController greedy;
+      const EpisodeResult r = run_episode(shield, greedy, {.seed = seed}).result;
+      if (well_formed) {
+        EXPECT_EQ(r.sealed_count(), 0u) << "seed " << seed;
+      } else {
+        sealed_plain += r.sealed_count();
+      }
+    }
+  }
+  EXPECT_GT(sealed_plain, 0u);
 }
 
 }  // namespace

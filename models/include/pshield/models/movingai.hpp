@@ -46,7 +46,20 @@ void check_scen_against(const std::vector<ScenEntry>& entries, std::size_t count
 // starts and pairwise distinct goals, all in the largest 4-connected
 // component, optimal_length the 4-connected shortest path. Deterministic in
 // `seed`. Throws pshield.scenario.E005 when the component is too small.
+// well_formed: the goals are drawn so that the component without them stays
+// connected and every goal keeps a neighbour in it (is_well_formed): agents
+// parked on their goals then never cut anyone off from a goal, whatever the
+// order of arrival (docs/benchmarks.md, "Sealed off"); a candidate goal that
+// would break it is skipped, and E005 says how many goals fit when fewer
+// than `count` do. The starts are drawn as without it.
 [[nodiscard]] std::vector<ScenEntry> generate_scen(const Grid& grid, const std::string& map_name, std::size_t count,
-                                                   std::uint64_t seed);
+                                                   std::uint64_t seed, bool well_formed = false);
+
+// Whether the goals of `entries` are well formed on the grid for 4-connected
+// agents that stay on their goals: the free cells of the largest component
+// that are no goal form one connected region, every goal has a neighbour in
+// it, and every start lies in it or on a goal. Then every agent, wherever it
+// stands, can reach its goal around the parked agents.
+[[nodiscard]] bool is_well_formed(const Grid& grid, const std::vector<ScenEntry>& entries);
 
 }  // namespace pshield
