@@ -165,6 +165,97 @@ FrameQ StaticFrameProblem::solve_exact() const {
   return q;
 }
 
+namespace {
+
+// A sampled transition of the frame: where (cell, action) leads, the frame
+// index of the cell (the extra row `dead` when terminal) and what it pays.
+struct Transition {
+  double value;
+  std::uint32_t next;      // frame index; `dead` (a row of value 0) when terminal
+  std::uint32_t terminal;  // 0 or 1
+};
+
+// unit() < epsilon, on the draw itself: unit() is (r >> 11) 2^-53 exactly,
+// so it is below epsilon exactly when r >> 11 is below ceil(epsilon 2^53)
+// (none when epsilon <= 0 or NaN, all when epsilon >= 1).
+std::uint64_t unit_threshold(double epsilon) {
+  const double x = epsilon * 0x1p53;
+  if (!(x > 0)) return 0;
+  if (x >= 0x1p53) return std::uint64_t{1} << 53U;
+  return static_cast<std::uint64_t>(std::ceil(x));
+}
+
+// The epsilon-greedy episodes of solve_sampled on the frame's model, with
+// kA the action count when it is a compile-time constant (0: `actions`).
+// Each row keeps its first best action (what std::max_element returns) and
+// that entry's value, kept up to date as the row's entries change: only the
+// updated row can change, so the greedy choice and the target's max are
+// lookups. The draws, the float arithmetic and the order of the updates are
+// those of the plain loop, so the table and the generator come out the same.
+template <std::size_t kA>
+void sample_episodes(const Transition* model, float* table, std::size_t cells, std::size_t actions, std::size_t start,
+                     int max_len, const StaticShieldSettings& settings, Rng& rng) {
+  const std::size_t A = kA != 0 ? kA : actions;
+  struct Row {
+    float top;           // table[k A + best]
+    std::uint32_t best;  // the first best action
+  };
+  auto row_max = [&](std::size_t k) {
+    const float* b = table + k * A;
+    return static_cast<std::uint32_t>(std::max_element(b, b + A) - b);
+  };
+  std::vector<Row> rows(cells + 1, Row{0.0F, 0});  // rows[cells]: the terminal row, never read but for its 0
+  for (std::size_t k = 0; k < cells; ++k) {
+    const std::uint32_t b = row_max(k);
+    rows[k] = {table[k * A + b], b};
+  }
+  // The generator and the settings in locals, so that the loop keeps them
+  // in registers (a reference parameter could alias the tables); the
+  // caller's generator continues from where this one stops.
+  Rng local = rng;
+  const std::uint64_t explore = unit_threshold(settings.epsilon);
+  const double alpha = settings.alpha;
+  const double gamma = settings.gamma;
+  const double tolerance = settings.tolerance;
+  int calm = 0;
+  for (int e = 0; e < settings.max_episodes && calm < settings.patience; ++e) {
+    std::size_t k = start;
+    double biggest = 0;
+    for (int t = 0; t < max_len; ++t) {
+      Row& row = rows[k];
+      const std::size_t b = row.best;
+      // unit() < epsilon ? below(A) : the greedy action, the same draws.
+      const std::size_t a = (local() >> 11U) < explore ? local.below(A) : b;
+      float* const cell = table + k * A + a;
+      const Transition& o = model[k * A + a];
+      const double target = o.terminal != 0 ? o.value : o.value + gamma * rows[o.next].top;
+      const float old = *cell;
+      const double dq = alpha * (target - old);
+      const float now = *cell = old + static_cast<float>(dq);
+      // Row k's first best after the update: a when it rose above (or tied
+      // from an earlier column) the best; a search again only when the best
+      // itself fell.
+      if (a == b) {
+        if (now < old) {
+          const std::uint32_t nb = row_max(k);
+          row = {table[k * A + nb], nb};
+        } else {
+          row.top = now;
+        }
+      } else if (const float top = row.top; now > top || (now == top && a < b)) {
+        row = {now, static_cast<std::uint32_t>(a)};
+      }
+      biggest = std::max(biggest, std::abs(dq));
+      if (o.terminal != 0) break;
+      k = o.next;
+    }
+    calm = biggest < tolerance ? calm + 1 : 0;
+  }
+  rng = local;
+}
+
+}  // namespace
+
 FrameQ StaticFrameProblem::solve_sampled(Rng& rng) const {
   FrameQ q = empty_table(true);
   const std::size_t A = q.actions_;
@@ -173,64 +264,34 @@ FrameQ StaticFrameProblem::solve_sampled(Rng& rng) const {
   // (cell, action) outcome is computed once up front (the sampled
   // transitions of M_i, without paying for the step function on every
   // sample), with the frame index of where it lands.
-  struct Transition {
-    double value;
-    std::uint32_t next;  // frame index (valid when not terminal)
-    bool terminal;
-  };
+  const auto dead = static_cast<std::uint32_t>(frame_.size());
   std::vector<Transition> model(frame_.size() * A);
   for (std::size_t k = 0; k < frame_.size(); ++k) {
     for (std::size_t a = 0; a < A; ++a) {
       const Outcome o = step(frame_[k], a);
-      model[k * A + a] = {o.value, o.terminal ? UINT32_MAX : static_cast<std::uint32_t>(q.index(o.next)), o.terminal};
+      model[k * A + a] = {o.value, o.terminal ? dead : static_cast<std::uint32_t>(q.index(o.next)),
+                          o.terminal ? 1U : 0U};
     }
   }
-  // The first best action of every row (what std::max_element returns),
-  // kept up to date as the row's entries change: only the updated row can
-  // change, so the greedy choice and the target's max are lookups.
-  auto row_max = [&](std::size_t k) {
-    const auto b = q.q_.begin() + static_cast<std::ptrdiff_t>(k * A);
-    return static_cast<std::size_t>(std::max_element(b, b + static_cast<std::ptrdiff_t>(A)) - b);
-  };
-  std::vector<std::size_t> best(frame_.size());
-  for (std::size_t k = 0; k < frame_.size(); ++k) best[k] = row_max(k);
   const std::size_t start = q.index(start_);
-  // The generator and the settings in locals, so that the loop keeps them
-  // in registers (a reference parameter could alias the tables); the
-  // caller's generator continues from where this one stops.
-  Rng local = rng;
-  const double epsilon = settings_.epsilon;
-  const double alpha = settings_.alpha;
-  const double gamma = settings_.gamma;
   float* const table = q.q_.data();
-  int calm = 0;
-  for (int e = 0; e < settings_.max_episodes && calm < settings_.patience; ++e) {
-    std::size_t k = start;
-    double biggest = 0;
-    for (int t = 0; t < max_len; ++t) {
-      const std::size_t a = local.unit() < epsilon ? local.below(A) : best[k];
-      const std::size_t ka = k * A + a;
-      const Transition& o = model[ka];
-      const double target = o.terminal ? o.value : o.value + gamma * table[o.next * A + best[o.next]];
-      const float old = table[ka];
-      const double dq = alpha * (target - old);
-      const float now = table[ka] += static_cast<float>(dq);
-      // Row k's first best after the update: a when it rose above (or tied
-      // from an earlier column) the best; a search again only when the best
-      // itself fell.
-      const std::size_t b = best[k];
-      if (a == b) {
-        if (now < old) best[k] = row_max(k);
-      } else if (const float top = table[k * A + b]; now > top || (now == top && a < b)) {
-        best[k] = a;
-      }
-      biggest = std::max(biggest, std::abs(dq));
-      if (o.terminal) break;
-      k = o.next;
-    }
-    calm = biggest < settings_.tolerance ? calm + 1 : 0;
+  switch (A) {
+    case 4:
+      sample_episodes<4>(model.data(), table, frame_.size(), A, start, max_len, settings_, rng);
+      break;
+    case 5:
+      sample_episodes<5>(model.data(), table, frame_.size(), A, start, max_len, settings_, rng);
+      break;
+    case 8:
+      sample_episodes<8>(model.data(), table, frame_.size(), A, start, max_len, settings_, rng);
+      break;
+    case 9:
+      sample_episodes<9>(model.data(), table, frame_.size(), A, start, max_len, settings_, rng);
+      break;
+    default:
+      sample_episodes<0>(model.data(), table, frame_.size(), A, start, max_len, settings_, rng);
+      break;
   }
-  rng = local;
   return q;
 }
 
