@@ -56,6 +56,7 @@ void OursController::reset(const Scenario& scenario, std::uint64_t seed) {
   agents_.clear();
   agents_.resize(scenario.agents().size());
   frames_.resize(scenario.agents().size());
+  models_.resize(scenario.agents().size());
   for (std::size_t i = 0; i < agents_.size(); ++i) agents_[i].rng.seed(stream_seed(seed, i));
 }
 
@@ -172,7 +173,20 @@ const FrameQ* OursController::static_table(std::size_t agent, std::size_t state,
     return it->second.get();
   }
   ++st.stats.static_triggers;
-  auto q = std::make_unique<FrameQ>(settings_.exact ? frame.solve_exact() : frame.solve_sampled(st.rng));
+  std::unique_ptr<FrameQ> q;
+  if (settings_.exact) {
+    q = std::make_unique<FrameQ>(frame.solve_exact());
+  } else if (st.detour) {
+    q = std::make_unique<FrameQ>(frame.solve_sampled(st.rng));
+  } else {
+    auto& models = models_[agent];
+    auto m = models.find(key);
+    if (m == models.end()) {
+      if (models.size() >= kModelCacheSize) models.clear();
+      m = models.emplace(key, frame.sampled_model()).first;
+    }
+    q = std::make_unique<FrameQ>(frame.solve_sampled(st.rng, m->second));
+  }
   if (st.static_cache.size() >= 4096) st.static_cache.clear();
   return st.static_cache.emplace(std::move(key), std::move(q)).first->second.get();
 }

@@ -167,13 +167,7 @@ FrameQ StaticFrameProblem::solve_exact() const {
 
 namespace {
 
-// A sampled transition of the frame: where (cell, action) leads, the frame
-// index of the cell (the extra row `dead` when terminal) and what it pays.
-struct Transition {
-  double value;
-  std::uint32_t next;      // frame index; `dead` (a row of value 0) when terminal
-  std::uint32_t terminal;  // 0 or 1
-};
+using Transition = SampledModel::Transition;
 
 // unit() < epsilon, on the draw itself: unit() is (r >> 11) 2^-53 exactly,
 // so it is below epsilon exactly when r >> 11 is below ceil(epsilon 2^53)
@@ -256,40 +250,59 @@ void sample_episodes(const Transition* model, float* table, std::size_t cells, s
 
 }  // namespace
 
-FrameQ StaticFrameProblem::solve_sampled(Rng& rng) const {
-  FrameQ q = empty_table(true);
-  const std::size_t A = q.actions_;
-  const int max_len = 4 * settings_.horizon + 4;
+SampledModel StaticFrameProblem::sampled_model() const {
+  const std::size_t A = mdp_.action_count();
+  SampledModel m;
   // The model is deterministic and step() draws no random number, so each
   // (cell, action) outcome is computed once up front (the sampled
   // transitions of M_i, without paying for the step function on every
   // sample), with the frame index of where it lands.
   const auto dead = static_cast<std::uint32_t>(frame_.size());
-  std::vector<Transition> model(frame_.size() * A);
+  auto index = [&](Cell c) {
+    return static_cast<std::uint32_t>(std::lower_bound(frame_.begin(), frame_.end(), c) - frame_.begin());
+  };
+  m.transitions.resize(frame_.size() * A);
+  m.initial.resize(frame_.size() * A);
   for (std::size_t k = 0; k < frame_.size(); ++k) {
     for (std::size_t a = 0; a < A; ++a) {
       const Outcome o = step(frame_[k], a);
-      model[k * A + a] = {o.value, o.terminal ? dead : static_cast<std::uint32_t>(q.index(o.next)),
-                          o.terminal ? 1U : 0U};
+      m.transitions[k * A + a] = {o.value, o.terminal ? dead : index(o.next), o.terminal ? 1U : 0U};
+      m.initial[k * A + a] = q_tr_.at(mdp_.state(frame_[k], coins_left_), a);
     }
   }
-  const std::size_t start = q.index(start_);
+  m.start = index(start_);
+  return m;
+}
+
+FrameQ StaticFrameProblem::solve_sampled(Rng& rng) const {
+  return solve_sampled(rng, sampled_model());
+}
+
+FrameQ StaticFrameProblem::solve_sampled(Rng& rng, const SampledModel& model) const {
+  FrameQ q;
+  q.cells_ = frame_;
+  q.actions_ = mdp_.action_count();
+  q.q_ = model.initial;
+  const std::size_t A = q.actions_;
+  const int max_len = 4 * settings_.horizon + 4;
+  const Transition* const m = model.transitions.data();
   float* const table = q.q_.data();
+  const std::size_t n = frame_.size();
   switch (A) {
     case 4:
-      sample_episodes<4>(model.data(), table, frame_.size(), A, start, max_len, settings_, rng);
+      sample_episodes<4>(m, table, n, A, model.start, max_len, settings_, rng);
       break;
     case 5:
-      sample_episodes<5>(model.data(), table, frame_.size(), A, start, max_len, settings_, rng);
+      sample_episodes<5>(m, table, n, A, model.start, max_len, settings_, rng);
       break;
     case 8:
-      sample_episodes<8>(model.data(), table, frame_.size(), A, start, max_len, settings_, rng);
+      sample_episodes<8>(m, table, n, A, model.start, max_len, settings_, rng);
       break;
     case 9:
-      sample_episodes<9>(model.data(), table, frame_.size(), A, start, max_len, settings_, rng);
+      sample_episodes<9>(m, table, n, A, model.start, max_len, settings_, rng);
       break;
     default:
-      sample_episodes<0>(model.data(), table, frame_.size(), A, start, max_len, settings_, rng);
+      sample_episodes<0>(m, table, n, A, model.start, max_len, settings_, rng);
       break;
   }
   return q;

@@ -217,6 +217,13 @@ class OursController final : public Controller {
   // disjoint agents).
   static constexpr std::size_t kFrameCacheCells = 1024;
   std::vector<std::unordered_map<Cell, std::vector<Cell>>> frames_;
+  // Per agent, by static_cache's key: the sampled model of the frame
+  // problem (StaticFrameProblem::sampled_model) made with the pretrained
+  // Q^tr, which does not change, so kept across episodes; a solve on it
+  // draws what one from scratch draws. Not used while the agent has a detour
+  // table. Each agent's entry is touched by its own decisions only.
+  static constexpr std::size_t kModelCacheSize = 4096;
+  std::vector<std::map<CacheKey, SampledModel>> models_;
 };
 
 // The local planner of DMPS (Banerjee et al. 2024): when the greedy rollout

@@ -16,7 +16,6 @@
 #include <cstdint>
 #include <span>
 #include <vector>
-#include "pshield/models/rng.hpp"
 
 #include "pshield/models/rng.hpp"
 #include "pshield/runtime/pretrain.hpp"
@@ -60,6 +59,22 @@ class FrameQ {
   std::vector<float> q_;
 };
 
+// The deterministic model solve_sampled learns on: each (frame cell,
+// action) outcome with the frame index of where it lands, and the table it
+// starts from (Q^tr on the frame). It depends on the problem's inputs alone
+// (the frame, the blocked and hazard cells, the task state and Q^tr), not
+// on any draw, so a caller may keep it for as long as those stay the same.
+struct SampledModel {
+  struct Transition {
+    double value;
+    std::uint32_t next;      // frame index; frame size (a row of value 0) when terminal
+    std::uint32_t terminal;  // 0 or 1
+  };
+  std::vector<Transition> transitions;  // [k * actions + a]
+  std::vector<float> initial;           // Q^tr on the frame, [k * actions + a]
+  std::uint32_t start = 0;              // the agent's cell's frame index
+};
+
 // The local problem of one agent at one moment.
 class StaticFrameProblem {
  public:
@@ -77,6 +92,10 @@ class StaticFrameProblem {
 
   [[nodiscard]] FrameQ solve_exact() const;
   [[nodiscard]] FrameQ solve_sampled(Rng& rng) const;
+  // The same on a model made by sampled_model() of a problem with the same
+  // inputs: the same table and the same draws.
+  [[nodiscard]] SampledModel sampled_model() const;
+  [[nodiscard]] FrameQ solve_sampled(Rng& rng, const SampledModel& model) const;
 
   struct Outcome {
     bool terminal;  // left the frame, changed task state, or reached the goal
