@@ -176,7 +176,7 @@ const FrameQ* OursController::static_table(std::size_t agent, std::size_t state,
   std::unique_ptr<FrameQ> q;
   if (settings_.exact) {
     q = std::make_unique<FrameQ>(frame.solve_exact());
-  } else if (st.detour) {
+  } else if (st.detour || shield_.scenario().grid().cell_count() > kFrameCacheCells) {
     q = std::make_unique<FrameQ>(frame.solve_sampled(st.rng));
   } else {
     auto& models = models_[agent];

@@ -504,6 +504,28 @@ TEST(Ours, SameSeedSameTraceForAnyThreadCount) {
   EXPECT_NE(one.trace.dump(), other.trace.dump());
 }
 
+// The sampled models of static frames are kept across episodes (by the
+// cell, the task state, the coin beliefs and the parked cells in view): an
+// episode on a controller that has run others is the one a fresh controller
+// runs, on the scenarios with coins, hazards and parked agents too.
+TEST(Ours, EpisodesOnAWarmControllerAreThoseOfAFreshOne) {
+  for (const char* name :
+       {"exp1-narrow-corridor.json", "exp3-crowded-passage.json", "exp3-crowded-passage-vanish.json"}) {
+    const Scenario sc = load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / name, {});
+    const Shield shield(sc);
+    const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::q_learning, {});
+    const OursSettings os = at_horizons(sc);
+    OursController warm(shield, fleet, os);
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+      OursController fresh(shield, fleet, os);
+      const Episode a = run_episode(shield, warm, {.seed = seed, .record_trace = true});
+      const Episode b = run_episode(shield, fresh, {.seed = seed, .record_trace = true});
+      EXPECT_EQ(a.trace.dump(), b.trace.dump()) << name << " seed " << seed;
+      EXPECT_GT(fresh.stats().static_triggers, 0u) << name;
+    }
+  }
+}
+
 TEST(Ours, SolvesThePaperExperimentsOneAndTwo) {
   for (const char* name : {"exp1-narrow-corridor.json", "exp2-symmetric.json"}) {
     const Scenario sc = load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / name, {});

@@ -220,9 +220,11 @@ class OursController final : public Controller {
   // Per agent, by static_cache's key: the sampled model of the frame
   // problem (StaticFrameProblem::sampled_model) made with the pretrained
   // Q^tr, which does not change, so kept across episodes; a solve on it
-  // draws what one from scratch draws. Not used while the agent has a detour
-  // table. Each agent's entry is touched by its own decisions only.
-  static constexpr std::size_t kModelCacheSize = 4096;
+  // draws what one from scratch draws. Only on maps of at most
+  // kFrameCacheCells cells (a few MB per agent at most), and not while the
+  // agent has a detour table. Each agent's entry is touched by its own
+  // decisions only.
+  static constexpr std::size_t kModelCacheSize = 1024;
   std::vector<std::map<CacheKey, SampledModel>> models_;
 };
 
