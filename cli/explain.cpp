@@ -9,81 +9,13 @@
 #include "pshield/models/error.hpp"
 #include "pshield/models/input_file.hpp"
 #include "pshield/models/scenario_io.hpp"
+#include "pshield/verify/certificate.hpp"
 
 namespace pshield::cli {
 
 using nlohmann::json;
 
 namespace {
-
-constexpr std::uint64_t kMaxAgents = std::uint64_t{1} << 26;  // a map has at most 2^26 cells
-
-// Reads a certificate by JSON pointer, throwing pshield.cert.E001 for a field
-// of the wrong shape. Messages say what was expected, never what was found.
-class Shape {
- public:
-  explicit Shape(std::string file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(const std::string& ptr, const std::string& what) const {
-    throw Error(errc::cert_malformed, {file_, ptr, 0, 0}, what);
-  }
-  const json& get(const json& j, const std::string& ptr, const char* key) const {
-    if (!j.is_object()) fail(ptr, "expected an object");
-    const auto it = j.find(key);
-    if (it == j.end()) fail(ptr + "/" + key, "the required field is missing");
-    return *it;
-  }
-  const json& object(const json& j, const std::string& ptr, const char* key) const {
-    const json& v = get(j, ptr, key);
-    if (!v.is_object()) fail(ptr + "/" + key, "expected an object");
-    return v;
-  }
-  const json& array(const json& j, const std::string& ptr, const char* key) const {
-    const json& v = get(j, ptr, key);
-    if (!v.is_array()) fail(ptr + "/" + key, "expected an array");
-    return v;
-  }
-  void string(const json& j, const std::string& ptr, const char* key) const {
-    if (!get(j, ptr, key).is_string()) fail(ptr + "/" + key, "expected a string");
-  }
-  void one_of(const json& j, const std::string& ptr, const char* key, std::initializer_list<const char*> values) const {
-    const json& v = get(j, ptr, key);
-    std::string list;
-    for (const char* x : values) {
-      if (v.is_string() && v.get<std::string>() == x) return;
-      list += (list.empty() ? "" : ", ") + std::string(x);
-    }
-    fail(ptr + "/" + key, "expected one of " + list);
-  }
-  void unsigned_int(const json& j, const std::string& ptr, const char* key, std::uint64_t max = UINT64_MAX) const {
-    const json& v = get(j, ptr, key);
-    if (!v.is_number_unsigned() || v.get<std::uint64_t>() > max) {
-      fail(ptr + "/" + key, "expected an integer from 0 to " + std::to_string(max));
-    }
-  }
-  void real(const json& j, const std::string& ptr, const char* key, bool non_negative = false) const {
-    const json& v = get(j, ptr, key);
-    if (!v.is_number() || (non_negative && v.get<double>() < 0)) {
-      fail(ptr + "/" + key, non_negative ? "expected a number >= 0" : "expected a number");
-    }
-  }
-  void boolean(const json& j, const std::string& ptr, const char* key) const {
-    if (!get(j, ptr, key).is_boolean()) fail(ptr + "/" + key, "expected true or false");
-  }
-  void cell(const json& v, const std::string& ptr) const {
-    if (!v.is_array() || v.size() != 2 || !v[0].is_number_integer() || !v[1].is_number_integer()) {
-      fail(ptr, "expected a cell [x, y] of two integers");
-    }
-  }
-  void strings(const json& v, const std::string& ptr) const {
-    for (std::size_t i = 0; i < v.size(); ++i) {
-      if (!v[i].is_string()) fail(ptr + "/" + std::to_string(i), "expected a string");
-    }
-  }
-
- private:
-  std::string file_;
-};
 
 std::string str(const json& j, const char* key) {
   return escape_control(j.at(key).get<std::string>());
@@ -132,121 +64,6 @@ std::string line(const std::string& label, const std::string& text) {
 }
 
 }  // namespace
-
-void validate_certificate_shape(const json& c, const std::string& file) {
-  const Shape s(file);
-  if (!c.is_object()) s.fail("", "a certificate is a JSON object");
-  if (!c.contains("format") || !c["format"].is_string() || c["format"] != "pshield-certificate/1") {
-    s.fail("/format", "expected \"pshield-certificate/1\"");
-  }
-  const json& tool = s.object(c, "", "tool");
-  s.string(tool, "/tool", "name");
-  s.string(tool, "/tool", "version");
-  const json& sem = s.object(c, "", "semantics");
-  s.string(sem, "/semantics", "id");
-  const json& opt = s.object(sem, "/semantics", "options");
-  s.one_of(opt, "/semantics/options", "on_done", {"stay", "vanish"});
-  s.one_of(opt, "/semantics/options", "parked", {"static", "mobile"});
-  s.one_of(opt, "/semantics/options", "rule", {"paper", "precedence"});
-  s.string(opt, "/semantics/options", "assumed_neighbour_model");
-  s.boolean(opt, "/semantics/options", "diagonal_corner_cutting");
-  s.boolean(opt, "/semantics/options", "attempted_unsafe_moves_are_violations");
-  const json& sc = s.object(c, "", "scenario");
-  s.string(sc, "/scenario", "name");
-  s.string(sc, "/scenario", "sha256");
-  s.string(sc, "/scenario", "map_sha256");
-  s.unsigned_int(sc, "/scenario", "agents", kMaxAgents);
-  s.unsigned_int(sc, "/scenario", "coins", kMaxAgents);
-  const std::size_t n = sc["agents"].get<std::size_t>();
-  const json& prop = s.object(c, "", "property");
-  s.string(prop, "/property", "statement");
-  s.strings(s.array(prop, "/property", "clauses"), "/property/clauses");
-  s.one_of(c, "", "initial", {"given", "all"});
-  s.one_of(c, "", "method", {"exhaustive", "compositional"});
-  if (c.contains("method_requested")) s.one_of(c, "", "method_requested", {"auto", "exhaustive", "compositional"});
-  s.one_of(c, "", "verdict", {"certified", "violated", "inconclusive"});
-  if (c.contains("fallback_reason")) s.string(c, "", "fallback_reason");
-  const json& st = s.object(c, "", "stats");
-  s.real(st, "/stats", "seconds", true);
-  s.unsigned_int(st, "/stats", "peak_memory_bytes");
-  s.unsigned_int(st, "/stats", "max_states");
-  const bool exhaustive = c["method"] == "exhaustive";
-  if (exhaustive) {
-    for (const char* k : {"states", "transitions", "index_space", "depth", "enumerated_successors"}) {
-      s.unsigned_int(st, "/stats", k);
-    }
-    s.unsigned_int(st, "/stats", "threads", 256);
-    const json& levels = s.array(st, "/stats", "level_sizes");
-    for (std::size_t i = 0; i < levels.size(); ++i) {
-      if (!levels[i].is_number_unsigned())
-        s.fail("/stats/level_sizes/" + std::to_string(i), "expected an integer >= 0");
-    }
-  }
-  if (c.contains("compositional") || !exhaustive) {
-    s.unsigned_int(st, "/stats", "configurations");
-    const json& comp = s.object(c, "", "compositional");
-    s.one_of(comp, "/compositional", "verdict", {"certified", "inconclusive"});
-    if (comp.contains("reason")) s.string(comp, "/compositional", "reason");
-    const json& kinds = s.array(comp, "/compositional", "kinds");
-    for (std::size_t k = 0; k < kinds.size(); ++k) {
-      const std::string p = "/compositional/kinds/" + std::to_string(k);
-      s.string(kinds[k], p, "motion");
-      s.unsigned_int(kinds[k], p, "sensing_range", 1U << 15);
-      s.strings(s.array(kinds[k], p, "agents"), p + "/agents");
-    }
-    for (const char* list : {"pairs", "singles"}) {
-      const json& items = s.array(comp, "/compositional", list);
-      for (std::size_t k = 0; k < items.size(); ++k) {
-        const std::string p = std::string("/compositional/") + list + "/" + std::to_string(k);
-        s.unsigned_int(items[k], p, "configurations");
-        s.one_of(items[k], p, "result", {"holds", "fails"});
-      }
-    }
-  }
-  if (c["verdict"] == "violated") {
-    const json& cex = s.object(c, "", "counterexample");
-    const json& steps = s.array(cex, "/counterexample", "steps");
-    if (steps.empty()) s.fail("/counterexample/steps", "expected a non-empty array");
-    for (std::size_t t = 0; t < steps.size(); ++t) {
-      const std::string p = "/counterexample/steps/" + std::to_string(t);
-      const json& pos = s.array(steps[t], p, "positions");
-      if (pos.size() != n) s.fail(p + "/positions", "expected one [x, y] per agent (/scenario/agents)");
-      for (std::size_t i = 0; i < n; ++i) s.cell(pos[i], p + "/positions/" + std::to_string(i));
-      if (t + 1 < steps.size()) {
-        for (const char* key : {"proposals", "actions"}) {
-          const json& a = s.array(steps[t], p, key);
-          if (a.size() != n) s.fail(p + "/" + key, "expected one action per agent");
-          s.strings(a, p + "/" + key);
-        }
-      }
-    }
-    const json& v = s.object(cex, "/counterexample", "violation");
-    s.one_of(v, "/counterexample/violation", "kind", {"blocked_cell", "hazard", "vertex_conflict", "swap"});
-    s.unsigned_int(v, "/counterexample/violation", "step", steps.size() - 1);
-    s.strings(s.array(v, "/counterexample/violation", "agents"), "/counterexample/violation/agents");
-    s.cell(s.get(v, "/counterexample/violation", "cell"), "/counterexample/violation/cell");
-    s.string(v, "/counterexample/violation", "message");
-  }
-  if (c.contains("performance")) {
-    const json& perf = s.object(c, "", "performance");
-    s.string(perf, "/performance", "method");
-    s.string(perf, "/performance", "pretrain");
-    s.unsigned_int(perf, "/performance", "seed");
-    s.unsigned_int(perf, "/performance", "k_stat");
-    s.unsigned_int(perf, "/performance", "k_dyna");
-    const json& eps = s.array(perf, "/performance", "episodes");
-    for (std::size_t k = 0; k < eps.size(); ++k) {
-      const std::string p = "/performance/episodes/" + std::to_string(k);
-      const json& steps = s.get(eps[k], p, "steps");
-      if (!steps.is_null() && !steps.is_number_unsigned()) s.fail(p + "/steps", "expected an integer or null");
-    }
-    s.real(perf, "/performance", "mean_return");
-    s.real(perf, "/performance", "mean_success", true);
-    s.unsigned_int(perf, "/performance", "collisions");
-    s.real(perf, "/performance", "t_pre_s", true);
-    s.real(perf, "/performance", "t_dep_s", true);
-  }
-}
 
 std::string explain_certificate(const json& c, const ExplainOptions& options) {
   const json& sc = c["scenario"];
@@ -466,7 +283,7 @@ void register_explain(CLI::App& app, Common& common, Action& action) {
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
       const json cert = parse_json_text(read_input_file(opts->cert), opts->cert);
-      validate_certificate_shape(cert, opts->cert);
+      check_certificate_shape(cert, opts->cert);
       if (opts->json) {
         nlohmann::ordered_json out{
             {"certificate", opts->cert},

@@ -21,13 +21,8 @@ struct ExplainOptions {
   std::size_t max_steps_shown = 50;
 };
 
-// Checks that the certificate has the shape of a pshield-certificate/1, as
-// far as describing it needs (every field read, by type and range): throws
-// pshield.cert.E001 naming the file and the JSON pointer, never echoing the
-// file's content.
-void validate_certificate_shape(const nlohmann::json& cert, const std::string& file);
-
-// The description; the certificate must have passed validate_certificate_shape.
+// The description; the certificate must have passed check_certificate_shape
+// (pshield/verify/certificate.hpp).
 [[nodiscard]] std::string explain_certificate(const nlohmann::json& cert, const ExplainOptions& options = {});
 
 }  // namespace pshield::cli

@@ -1,6 +1,7 @@
 configure_file(pshield_verify_version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/pshield_verify_version.hpp @ONLY)
 add_library(pshield_verify
   src/certificate.cpp
+  src/certificate_shape.cpp
   src/compositional.cpp
   src/exhaustive.cpp
   src/optimal.cpp

@@ -27,5 +27,6 @@ macro(pshield_fuzz_targets callback)
                  pshield::verify)
   cmake_language(CALL ${callback} certificate SOURCES ${PROJECT_SOURCE_DIR}/cli/performance.cpp LIBRARIES
                  pshield::runtime pshield::verify)
-  cmake_language(CALL ${callback} explain SOURCES ${PROJECT_SOURCE_DIR}/cli/explain.cpp LIBRARIES CLI11::CLI11)
+  cmake_language(CALL ${callback} explain SOURCES ${PROJECT_SOURCE_DIR}/cli/explain.cpp LIBRARIES CLI11::CLI11
+                 pshield::verify)
 endmacro()

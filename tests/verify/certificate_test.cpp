@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <tuple>
 
 #include "pshield/models/scenario_io.hpp"
 #include "test_support.hpp"
@@ -87,7 +88,10 @@ TEST(Certificate, TamperingIsDetected) {
   auto c9 = cert;
   c9["counterexample"]["violation"]["cell"] = nlohmann::json::parse("[1, 1]");
   expect_rejected(c9, "a violation somewhere else");
-  auto c10 = cert;
+  // (auto fell back: the certificate has the compositional check's results)
+  auto c10 = certificate_for(sc, CertifyOptions::Choice::automatic);
+  ASSERT_TRUE(c10.contains("compositional"));
+  ASSERT_TRUE(check_certificate(c10, sc, "c.json").ok);
   c10["compositional"]["pairs"][0]["result"] = "holds";
   expect_rejected(c10, "an edited pair result");
   // A certificate for another scenario is stale.
@@ -235,6 +239,233 @@ TEST(Certificate, MalformedCertificatesAreBadInput) {
   c2["counterexample"]["steps"][0]["actions"][0] = "jump";
   test::expect_error([&] { (void)check_certificate(c2, good("blind_agents_two_apart_collide.json"), "c.json"); },
                      errc::cert_malformed);
+}
+
+// The shape check (check_certificate_shape), which explain runs alone and
+// check_certificate first: every certificate certify writes passes it.
+TEST(CertificateShape, GenuineCertificatesPass) {
+  for (const char* file : {"two_agents_see_each_other.json", "blind_agents_two_apart_collide.json",
+                           "two_agents_precedence.json", "coin_hazard_passage.json"}) {
+    const Scenario sc = good(file);
+    for (auto m : {CertifyOptions::Choice::exhaustive, CertifyOptions::Choice::compositional,
+                   CertifyOptions::Choice::automatic}) {
+      for (auto init : {Initial::given, Initial::all}) {
+        const auto cert = certificate_for(sc, m, init);
+        EXPECT_NO_THROW(check_certificate_shape(cert, "c.json")) << file << " " << cert["method"];
+        std::vector<std::string> claims;
+        EXPECT_NO_THROW(check_certificate_shape(cert, "c.json", &claims)) << file;
+        EXPECT_TRUE(claims.empty()) << file;
+      }
+    }
+  }
+}
+
+// A valid performance object (check_certificate leaves it to the CLI's
+// check_performance, so any well-formed one passes the library's check).
+nlohmann::json performance_evidence() {
+  return nlohmann::json::parse(R"({"method": "ours", "pretrain": "exact", "k_stat": 7, "k_dyna": 2, "seed": 1,
+    "episodes": [{"seed": 1, "return": 90.0, "steps": 5, "success": 1.0, "collisions": 0, "interventions": 0,
+                  "protocol_activations": 0}, {"seed": 2, "return": 0.0, "steps": null, "success": 0.5,
+                  "collisions": 0, "interventions": 1, "protocol_activations": 0}],
+    "mean_return": 45.0, "mean_success": 0.75, "collisions": 0, "t_pre_s": 0.01, "t_dep_s": 0.002})");
+}
+
+// Mutants of valid certificates (a violated exhaustive one with performance
+// evidence, a compositional one): each is refused with pshield.cert.E001 by
+// the shape check, at the pointer named.
+TEST(CertificateShape, MutantsAreRefused) {
+  auto violated = certificate_for(good("blind_agents_two_apart_collide.json"), CertifyOptions::Choice::exhaustive);
+  violated["performance"] = performance_evidence();
+  ASSERT_NO_THROW(check_certificate_shape(violated, "v.json"));
+  const auto comp = certificate_for(good("two_agents_see_each_other.json"), CertifyOptions::Choice::compositional);
+  ASSERT_EQ(comp["method"], "compositional");
+  ASSERT_NO_THROW(check_certificate_shape(comp, "c.json"));
+  using J = nlohmann::json;
+  using Edit = std::function<void(J&)>;
+  const auto set = [](const char* ptr, J v) -> Edit { return [=](J& c) { c[J::json_pointer(ptr)] = v; }; };
+  const auto del = [](const char* ptr) -> Edit {
+    return [=](J& c) {
+      const J::json_pointer p(ptr);
+      c[p.parent_pointer()].erase(p.back());
+    };
+  };
+  const std::vector<std::tuple<const J*, const char*, Edit>> mutants = {
+      {&violated, "", [](J& c) { c = J::array(); }},
+      {&violated, "/format", set("/format", "pshield-certificate/2")},
+      {&violated, "/format", del("/format")},
+      {&violated, "/tool", del("/tool")},
+      {&violated, "/tool/version", set("/tool/version", 1)},
+      {&violated, "/tool", set("/tool/extra", "x")},
+      {&violated, "/semantics/id", set("/semantics/id", J())},
+      {&violated, "/semantics/options/on_done", set("/semantics/options/on_done", "explode")},
+      {&violated, "/semantics/options/parked", set("/semantics/options/parked", "frozen")},
+      {&violated, "/semantics/options/rule", del("/semantics/options/rule")},
+      {&violated, "/semantics/options/assumed_neighbour_model", set("/semantics/options/assumed_neighbour_model", 4)},
+      {&violated, "/semantics/options/diagonal_corner_cutting",
+       set("/semantics/options/diagonal_corner_cutting", "no")},
+      {&violated, "/scenario/sha256", set("/scenario/sha256", 12)},
+      {&violated, "/scenario/agents", set("/scenario/agents", -1)},
+      {&violated, "/scenario/coins", set("/scenario/coins", 1.5)},
+      {&violated, "/property/clauses", set("/property/clauses", 3)},
+      {&violated, "/property/clauses/0", set("/property/clauses/0", 3)},
+      {&violated, "/initial", set("/initial", "some")},
+      {&violated, "/method", set("/method", "guess")},
+      {&violated, "/method_requested", set("/method_requested", 3)},
+      {&violated, "/verdict", set("/verdict", "maybe")},
+      {&violated, "/fallback_reason", set("/fallback_reason", J::array())},
+      {&violated, "/stats", set("/stats", J::array())},
+      {&violated, "/stats/seconds", set("/stats/seconds", -3)},
+      {&violated, "/stats/peak_memory_bytes", set("/stats/peak_memory_bytes", "lots")},
+      {&violated, "/stats/max_states", set("/stats/max_states", -1)},
+      {&violated, "/stats/threads", set("/stats/threads", 0)},
+      {&violated, "/stats/threads", set("/stats/threads", 257)},
+      {&violated, "/stats/threads", del("/stats/threads")},
+      {&violated, "/stats/enumerated_successors", set("/stats/enumerated_successors", -2)},
+      {&violated, "/stats/states", set("/stats/states", "x")},
+      {&violated, "/stats/depth", del("/stats/depth")},
+      {&violated, "/stats/level_sizes/0", set("/stats/level_sizes/0", -1)},
+      {&violated, "/counterexample", del("/counterexample")},
+      {&violated, "/counterexample/steps", set("/counterexample/steps", J::array())},
+      {&violated, "/counterexample/steps/0/positions", set("/counterexample/steps/0/positions", J::array())},
+      {&violated, "/counterexample/steps/0/positions/1", set("/counterexample/steps/0/positions/1", J::array({1}))},
+      {&violated, "/counterexample/steps/0/proposals/0", set("/counterexample/steps/0/proposals/0", "fly")},
+      {&violated, "/counterexample/steps/0/actions", del("/counterexample/steps/0/actions")},
+      {&violated, "/counterexample/violation/kind", set("/counterexample/violation/kind", "teleport")},
+      {&violated, "/counterexample/violation/step", set("/counterexample/violation/step", 9)},
+      {&violated, "/counterexample/violation/cell", set("/counterexample/violation/cell", "here")},
+      {&violated, "/counterexample/violation/message", del("/counterexample/violation/message")},
+      {&violated, "/performance/seed", set("/performance/seed", -1)},
+      {&violated, "/performance/episodes/1/steps", set("/performance/episodes/1/steps", "x")},
+      {&violated, "/performance/mean_success", set("/performance/mean_success", -0.5)},
+      {&violated, "/performance/t_pre_s", del("/performance/t_pre_s")},
+      {&violated, "/performance/t_dep_s", set("/performance/t_dep_s", -1)},
+      {&comp, "/stats/configurations", del("/stats/configurations")},
+      {&comp, "/stats/threads", set("/stats/threads", 1)},
+      {&comp, "/compositional/verdict", set("/compositional/verdict", "violated")},
+      {&comp, "/compositional/kinds/0/sensing_range", set("/compositional/kinds/0/sensing_range", 40000)},
+      {&comp, "/compositional/pairs/0/result", set("/compositional/pairs/0/result", "maybe")},
+      {&comp, "/compositional/singles", del("/compositional/singles")},
+  };
+  for (const auto& [base, ptr, edit] : mutants) {
+    J c = *base;
+    edit(c);
+    const std::string what = test::expect_error([&] { check_certificate_shape(c, "m.json"); }, errc::cert_malformed);
+    const std::string where = *ptr == 0 ? std::string("m.json: a certificate") : std::string("m.json: ") + ptr + ":";
+    EXPECT_NE(what.find(where), std::string::npos) << ptr << ": " << what;
+  }
+}
+
+// Where explain's check and check_certificate's differed before they were
+// one (docs/formats/certificate.md, "What check-cert checks"), the stricter
+// of the two, one test each.
+
+// 1. The performance timings, not compared, were not checked by
+// check-cert at all: now they are numbers >= 0 for it too.
+TEST(CertificateShape, PerformanceTimingsAreBadInputForCheckCert) {
+  const Scenario sc = good("two_agents_see_each_other.json");
+  auto cert = certificate_for(sc, CertifyOptions::Choice::exhaustive);
+  cert["performance"] = performance_evidence();
+  EXPECT_TRUE(check_certificate(cert, sc, "c.json").ok);
+  cert["performance"].erase("t_pre_s");
+  test::expect_error([&] { (void)check_certificate(cert, sc, "c.json"); }, errc::cert_malformed);
+  cert["performance"] = performance_evidence();
+  cert["performance"]["t_dep_s"] = "fast";
+  test::expect_error([&] { (void)check_certificate(cert, sc, "c.json"); }, errc::cert_malformed);
+}
+
+// 2. threads 0 passed explain (0..256), check-cert refuted it: 1..256 for
+// both (explain refuses, check-cert still lists it as a wrong claim).
+TEST(CertificateShape, ThreadsZeroIsRefusedByBoth) {
+  const Scenario sc = good("two_agents_see_each_other.json");
+  auto cert = certificate_for(sc, CertifyOptions::Choice::exhaustive);
+  cert["stats"]["threads"] = 0;
+  test::expect_error([&] { check_certificate_shape(cert, "c.json"); }, errc::cert_malformed);
+  const auto check = check_certificate(cert, sc, "c.json");
+  EXPECT_FALSE(check.ok);
+  ASSERT_EQ(check.problems.size(), 1U);
+  EXPECT_EQ(check.problems[0], "stats.threads must be an integer in 1..256");
+}
+
+// 3. threads or enumerated_successors on a compositional certificate passed
+// explain; check-cert refuted them.
+TEST(CertificateShape, ExhaustiveFiguresOnACompositionalCertificate) {
+  const Scenario sc = good("two_agents_see_each_other.json");
+  auto cert = certificate_for(sc, CertifyOptions::Choice::compositional);
+  cert["stats"]["enumerated_successors"] = 4;
+  test::expect_error([&] { check_certificate_shape(cert, "c.json"); }, errc::cert_malformed);
+  const auto check = check_certificate(cert, sc, "c.json");
+  EXPECT_FALSE(check.ok);
+  EXPECT_NE(std::find(check.problems.begin(), check.problems.end(),
+                      "stats.enumerated_successors without an exhaustive check"),
+            check.problems.end());
+}
+
+// 4. A tool object with other fields passed explain; check-cert refuted it
+// (its check 3 wants exactly name and version).
+TEST(CertificateShape, ToolWithAnotherField) {
+  const Scenario sc = good("two_agents_see_each_other.json");
+  auto cert = certificate_for(sc, CertifyOptions::Choice::exhaustive);
+  cert["tool"]["build"] = "debug";
+  test::expect_error([&] { check_certificate_shape(cert, "c.json"); }, errc::cert_malformed);
+  EXPECT_FALSE(check_certificate(cert, sc, "c.json").ok);
+  // A tool of another version is well-formed: explain describes it,
+  // check-cert refutes it.
+  cert["tool"].erase("build");
+  cert["tool"]["version"] = "99.0.0";
+  EXPECT_NO_THROW(check_certificate_shape(cert, "c.json"));
+  EXPECT_FALSE(check_certificate(cert, sc, "c.json").ok);
+}
+
+// 5. A proposal or action that is no action name passed explain (any
+// string); check-cert refused it.
+TEST(CertificateShape, UnknownActionName) {
+  auto cert = certificate_for(good("blind_agents_two_apart_collide.json"), CertifyOptions::Choice::exhaustive);
+  cert["counterexample"]["steps"][0]["proposals"][1] = "jump";
+  test::expect_error([&] { check_certificate_shape(cert, "c.json"); }, errc::cert_malformed);
+}
+
+// 6. A counterexample in a certificate that is not violated: explain did
+// not look at it, check-cert replayed it; now its shape is checked for both.
+TEST(CertificateShape, CounterexampleOfACertifiedCertificate) {
+  const Scenario sc = good("blind_agents_two_apart_collide.json");
+  const auto violated = certificate_for(sc, CertifyOptions::Choice::exhaustive);
+  auto cert = certificate_for(good("two_agents_see_each_other.json"), CertifyOptions::Choice::exhaustive);
+  cert["counterexample"] = violated["counterexample"];
+  EXPECT_NO_THROW(check_certificate_shape(cert, "c.json"));
+  cert["counterexample"]["violation"]["kind"] = "teleport";
+  test::expect_error([&] { check_certificate_shape(cert, "c.json"); }, errc::cert_malformed);
+}
+
+// 7. A value of the wrong type or outside its set in a field check-cert
+// compares with the re-run (a verdict that is none of the three, a state
+// count that is text, an on_done that is neither): check-cert called it a
+// difference (exit 1), explain refused it; now it is malformed for both.
+TEST(CertificateShape, IllTypedComparedFieldsAreBadInput) {
+  const Scenario sc = good("two_agents_see_each_other.json");
+  const auto cert = certificate_for(sc, CertifyOptions::Choice::exhaustive);
+  for (const auto& [ptr, value] : std::vector<std::pair<const char*, nlohmann::json>>{
+           {"/verdict", "maybe"}, {"/stats/states", "many"}, {"/semantics/options/on_done", "explode"}}) {
+    auto c = cert;
+    c[nlohmann::json::json_pointer(ptr)] = value;
+    test::expect_error([&] { (void)check_certificate(c, sc, "c.json"); }, errc::cert_malformed);
+  }
+  // A well-typed edit stays a wrong claim.
+  auto c = cert;
+  c["semantics"]["options"]["on_done"] = "vanish";
+  EXPECT_FALSE(check_certificate(c, sc, "c.json").ok);
+}
+
+// The claims stay claims for check-cert: a violated verdict without its
+// counterexample is refused by explain and refuted by check-cert, as before.
+TEST(CertificateShape, ViolatedWithoutCounterexample) {
+  const Scenario sc = good("two_agents_see_each_other.json");
+  auto cert = certificate_for(sc, CertifyOptions::Choice::exhaustive);
+  cert["verdict"] = "violated";
+  test::expect_error([&] { check_certificate_shape(cert, "c.json"); }, errc::cert_malformed);
+  std::vector<std::string> claims;
+  EXPECT_NO_THROW(check_certificate_shape(cert, "c.json", &claims));
+  const auto check = check_certificate(cert, sc, "c.json");
+  EXPECT_FALSE(check.ok);
 }
 
 }  // namespace

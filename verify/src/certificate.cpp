@@ -240,26 +240,15 @@ std::string string_at(const json& j, const std::string& file, const std::string&
   return j.get<std::string>();
 }
 
-// Check 1, in part: a JSON object in the format pshield-certificate/1 (the
-// other fields are checked for form as the phases below read them).
-void check_format(const json& cert, const std::string& file) {
-  if (!cert.is_object()) throw Error(errc::cert_malformed, {file, {}, 0, 0}, "a certificate is a JSON object");
-  if (string_at(field(cert, "format", file, ""), file, "/format") != kCertificateFormat) {
-    throw Error(errc::cert_malformed, {file, "/format", 0, 0}, "not a pshield-certificate/1");
-  }
-}
-
 // Check 2, then the map digest of check 5: the certificate is about this
 // scenario. False when its digest names another scenario: such a certificate
 // is wrong as a whole, so the one problem says so and nothing else is checked.
-bool check_digests(const json& cert, const Scenario& sc, const std::string& file, CertificateCheck& out) {
-  const json& scen = field(cert, "scenario", file, "");
-  const std::string claimed_digest = string_at(field(scen, "sha256", file, "/scenario"), file, "/scenario/sha256");
+bool check_digests(const json& cert, const Scenario& sc, CertificateCheck& out) {
+  const json& scen = cert["scenario"];
+  const std::string claimed_digest = scen["sha256"].get<std::string>();
   const std::string digest = scenario_digest(sc);
   if (claimed_digest != digest) {
-    const json* claimed_name = scen.is_object() && scen.contains("name") ? &scen["name"] : nullptr;
-    const std::string name_a =
-        claimed_name != nullptr && claimed_name->is_string() ? claimed_name->get<std::string>() : "?";
+    const std::string name_a = scen["name"].get<std::string>();
     add_problem(out, "this certificate is for scenario \"" + escape_control(name_a.substr(0, 80)) + "\" (digest " +
                          escape_control(claimed_digest.substr(0, 64)) + "), not \"" + sc.name() + "\" (digest " +
                          digest +
@@ -268,7 +257,7 @@ bool check_digests(const json& cert, const Scenario& sc, const std::string& file
     out.other_scenario = true;
     return false;
   }
-  if (string_at(field(scen, "map_sha256", file, "/scenario"), file, "/scenario/map_sha256") != map_digest(sc.grid())) {
+  if (scen["map_sha256"].get<std::string>() != map_digest(sc.grid())) {
     add_problem(out, "the map digest differs");
   }
   return true;
@@ -298,49 +287,34 @@ struct Claims {
 // the options certify uses for this scenario: each neighbour's declared
 // model, and the scenario's own shield.parked (semantics.md, "Parked
 // neighbours") and shield.rule (semantics.md, "The precedence rule").
-Claims read_claims(const json& cert, const Scenario& sc, const std::string& file, CertificateCheck& out) {
-  const json& semantics = field(cert, "semantics", file, "");
-  if (string_at(field(semantics, "id", file, "/semantics"), file, "/semantics/id") != kSemanticsId) {
+// The certificate has the shape check_certificate_shape checks.
+Claims read_claims(const json& cert, const Scenario& sc, CertificateCheck& out) {
+  const json& semantics = cert["semantics"];
+  if (semantics["id"] != kSemanticsId) {
     add_problem(out, "semantics " + brief_json(semantics.at("id")) + " is not " + std::string(kSemanticsId));
   }
-  std::string initial = string_at(field(cert, "initial", file, ""), file, "/initial");
-  std::string method = string_at(field(cert, "method", file, ""), file, "/method");
-  std::string verdict = string_at(field(cert, "verdict", file, ""), file, "/verdict");
-  if (initial != "given" && initial != "all")
-    throw Error(errc::cert_malformed, {file, "/initial", 0, 0}, "given or all");
-  if (method != "exhaustive" && method != "compositional") {
-    throw Error(errc::cert_malformed, {file, "/method", 0, 0}, "exhaustive or compositional");
-  }
-  const json& stats = field(cert, "stats", file, "");
-  if (!stats.is_object()) throw Error(errc::cert_malformed, {file, "/stats", 0, 0}, "expected an object");
-  const json& opts = field(semantics, "options", file, "/semantics");
+  std::string initial = cert["initial"].get<std::string>();
+  std::string method = cert["method"].get<std::string>();
+  std::string verdict = cert["verdict"].get<std::string>();
+  const json& stats = cert["stats"];
+  const json& opts = semantics["options"];
   // certify always uses the shields as the scenario declares them; a
   // certificate that names another neighbour model claims a proof about a
   // shield the scenario does not have.
-  const std::string assumed = string_at(field(opts, "assumed_neighbour_model", file, "/semantics/options"), file,
-                                        "/semantics/options/assumed_neighbour_model");
+  const std::string assumed = opts["assumed_neighbour_model"].get<std::string>();
   if (assumed != "declared") {
     add_problem(out, "the certificate says assumed_neighbour_model " + escape_control(assumed.substr(0, 40)) +
                          ", but certify checks the shields with each neighbour's declared model");
   }
   // The parked option is part of the scenario (and so of its digest); a
   // certificate that records another value than the scenario has is wrong.
-  const std::string parked =
-      string_at(field(opts, "parked", file, "/semantics/options"), file, "/semantics/options/parked");
-  if (!parked_from_string(parked)) {
-    throw Error(errc::cert_malformed, {file, "/semantics/options/parked", 0, 0},
-                "static or mobile, not " + brief_text(parked));
-  }
+  const std::string parked = opts["parked"].get<std::string>();
   if (parked != to_string(sc.shield().parked)) {
     add_problem(out, "the certificate says parked " + parked + ", the scenario says " +
                          std::string(to_string(sc.shield().parked)));
   }
   // So is the monitor rule (paper or precedence).
-  const std::string rule = string_at(field(opts, "rule", file, "/semantics/options"), file, "/semantics/options/rule");
-  if (!rule_from_string(rule)) {
-    throw Error(errc::cert_malformed, {file, "/semantics/options/rule", 0, 0},
-                "paper or precedence, not " + brief_text(rule));
-  }
+  const std::string rule = opts["rule"].get<std::string>();
   if (rule != to_string(sc.shield().rule)) {
     add_problem(
         out, "the certificate says rule " + rule + ", the scenario says " + std::string(to_string(sc.shield().rule)));
@@ -353,52 +327,24 @@ Claims read_claims(const json& cert, const Scenario& sc, const std::string& file
 // W_0, the budget; threads within the CLI's range, a budget no larger than
 // the caller allows). The figures that are not compared (they depend on the
 // machine or the schedule) must still be what certify could have written: of
-// their type and in their range.
-CertifyOptions rerun_options(const json& cert, const Claims& claims, const CheckLimits& limits, const std::string& file,
-                             CertificateCheck& out) {
+// their type and in their range; check_certificate_shape found those that
+// are not (`figures`), and they are reported here.
+CertifyOptions rerun_options(const json& cert, const Claims& claims, const CheckLimits& limits,
+                             std::vector<std::string> figures, CertificateCheck& out) {
   const json& stats = claims.stats;
   CertifyOptions options;
-  const std::string requested = cert.contains("method_requested") && cert["method_requested"].is_string()
-                                    ? cert["method_requested"].get<std::string>()
-                                    : claims.method;
-  if (requested == "auto") {
-    options.method = CertifyOptions::Choice::automatic;
-  } else if (requested == "exhaustive" || requested == "compositional") {
-    options.method =
-        requested == "exhaustive" ? CertifyOptions::Choice::exhaustive : CertifyOptions::Choice::compositional;
-  } else {
-    throw Error(errc::cert_malformed, {file, "/method_requested", 0, 0}, "auto, exhaustive or compositional");
-  }
+  const std::string requested = cert.value("method_requested", claims.method);
+  options.method = requested == "auto"         ? CertifyOptions::Choice::automatic
+                   : requested == "exhaustive" ? CertifyOptions::Choice::exhaustive
+                                               : CertifyOptions::Choice::compositional;
   options.exhaustive.initial = claims.initial == "all" ? Initial::all : Initial::given;
-  auto stat_unsigned = [&](const char* key, std::uint64_t lo, std::uint64_t hi) -> std::optional<std::uint64_t> {
-    if (!stats.contains(key)) return std::nullopt;
-    const json& v = stats[key];
-    if (!v.is_number_unsigned() || v.get<std::uint64_t>() < lo || v.get<std::uint64_t>() > hi) {
-      add_problem(out, "stats." + std::string(key) + " must be an integer in " + std::to_string(lo) + ".." +
-                           std::to_string(hi));
-      return std::nullopt;
-    }
-    return v.get<std::uint64_t>();
-  };
+  for (std::string& p : figures) add_problem(out, std::move(p));
   constexpr std::uint64_t kMax = std::numeric_limits<std::uint64_t>::max();
-  if (!stats.contains("seconds") || !stats["seconds"].is_number() || !(stats["seconds"].get<double>() >= 0) ||
-      !std::isfinite(stats["seconds"].get<double>())) {
-    add_problem(out, "stats.seconds must be a number of seconds >= 0");
-  }
-  if (!stats.contains("peak_memory_bytes")) add_problem(out, "stats.peak_memory_bytes is missing");
-  (void)stat_unsigned("peak_memory_bytes", 0, kMax);
-  if (!stats.contains("max_states")) add_problem(out, "stats.max_states is missing");
-  if (const auto m = stat_unsigned("max_states", 0, kMax))
+  if (const auto m = certificate_figure(stats, "max_states", 0, kMax)) {
     options.exhaustive.max_states = std::min(*m, limits.max_states);
-  const bool exhaustive_ran = stats.contains("states");  // compared by recheck with what re-checking runs
-  for (const char* key : {"threads", "enumerated_successors"}) {
-    if (stats.contains(key) != exhaustive_ran) {
-      add_problem(out, std::string("stats.") + key + (exhaustive_ran ? " is missing" : " without an exhaustive check"));
-    }
   }
-  // The CLI's range for --threads.
-  if (const auto t = stat_unsigned("threads", 1, 256)) options.exhaustive.threads = static_cast<unsigned>(*t);
-  (void)stat_unsigned("enumerated_successors", 0, kMax);
+  if (const auto t = certificate_figure(stats, "threads", 1, 256))
+    options.exhaustive.threads = static_cast<unsigned>(*t);
   return options;
 }
 
@@ -553,14 +499,17 @@ void replay_counterexample(const json& cert, const Scenario& sc, const Shield& s
 CertificateCheck check_certificate(const json& cert, const Scenario& sc, const std::string& file,
                                    const CheckLimits& limits) {
   CertificateCheck out;
-  check_format(cert, file);
-  if (!check_digests(cert, sc, file, out)) return out;
+  // Check 1: the shape; the figures out of their range it finds are reported
+  // by check 4.
+  std::vector<std::string> figures;
+  check_certificate_shape(cert, file, &figures);
+  if (!check_digests(cert, sc, out)) return out;
   check_tool(cert, out);
-  const Claims claims = read_claims(cert, sc, file, out);
+  const Claims claims = read_claims(cert, sc, out);
   // Exactly the shield certify builds for this scenario, whatever the
   // certificate claims (the claims are compared by recheck).
   const Shield shield(sc);
-  const CertifyOptions options = rerun_options(cert, claims, limits, file, out);
+  const CertifyOptions options = rerun_options(cert, claims, limits, std::move(figures), out);
   recheck(cert, shield, options, claims.verdict, out);
   replay_counterexample(cert, sc, shield, claims, file, out);
   return out;

@@ -5,6 +5,7 @@
 // when the property fails. check_certificate re-derives all of it.
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,25 @@ struct CertificateCheck {
   // problem says so, and nothing else was checked.
   bool other_scenario = false;
 };
+
+// The shape of a pshield-certificate/1, without a scenario: every field by
+// type and range (docs/formats/certificate.md), as far as describing it
+// (`pshield explain`) and re-checking it need. Throws pshield::Error
+// (pshield.cert.E001) naming the file and the JSON pointer of the first
+// field of the wrong shape; the message says what was expected, never what
+// was found. check_certificate runs it first, with `claims`: then the fields
+// check-cert refutes (exit 1) rather than refuses, the claims, are not
+// thrown for: a figure of stats that re-checking does not re-derive out of
+// its type or range adds check-cert's problem to *claims; `tool` is left to
+// check-cert's check 3; a violated verdict may lack its counterexample (the
+// replay says so).
+void check_certificate_shape(const nlohmann::json& certificate, const std::string& file,
+                             std::vector<std::string>* claims = nullptr);
+
+// The figure stats[key] when it is an integer in lo..hi (nullopt otherwise,
+// or when stats is not an object or lacks it).
+[[nodiscard]] std::optional<std::uint64_t> certificate_figure(const nlohmann::json& stats, const char* key,
+                                                              std::uint64_t lo, std::uint64_t hi);
 
 // Checks a certificate against a scenario: format, digests, options, the
 // verdict and figures by re-running the check, and the counterexample by
