@@ -33,8 +33,7 @@ void register_certify(CLI::App& app, Common& common, Action& action) {
     int performance_episodes = 3;
     bool json = false;
     std::uint64_t performance_seed = 1;
-    std::string parked;
-    std::string rule;
+    Overrides overrides;  // --parked, --rule
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand("certify",
@@ -53,22 +52,18 @@ void register_certify(CLI::App& app, Common& common, Action& action) {
       ->capture_default_str();
   sub->add_option("--max-states", opts->max_states, "Budget on the joint index space of the exhaustive check")
       ->capture_default_str();
-  sub->add_option("--threads", opts->threads, "Threads of the exhaustive check")
-      ->check(CLI::Range(1U, 256U))
-      ->capture_default_str();
+  add_threads_option(*sub, opts->threads, "Threads of the exhaustive check");
   sub->add_option("--performance-episodes", opts->performance_episodes,
                   "Seeded episodes of Ours (exact pretraining) added as performance evidence; 0 adds none")
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
   sub->add_option("--performance-seed", opts->performance_seed, "Seed of the first evidence episode")
       ->capture_default_str();
-  add_parked_option(*sub, opts->parked);
-  add_rule_option(*sub, opts->rule);
+  add_override_options(*sub, opts->overrides, false);
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
-      const Scenario scenario = with_rule_override(
-          with_parked_override(load_scenario(opts->scenario, common.search_path()), opts->parked), opts->rule);
+      const Scenario scenario = load_with_overrides(opts->scenario, common, opts->overrides);
       const Shield shield(scenario);
       CertifyOptions options;
       options.method = opts->method == "exhaustive"      ? CertifyOptions::Choice::exhaustive
@@ -139,8 +134,7 @@ void register_check_cert(CLI::App& app, Common& common, Action& action) {
     std::string cert;
     std::string scenario;
     bool json = false;
-    std::string parked;
-    std::string rule;
+    Overrides overrides;  // --parked, --rule
   };
   auto opts = std::make_shared<Options>();
   auto* sub =
@@ -151,15 +145,13 @@ void register_check_cert(CLI::App& app, Common& common, Action& action) {
   sub->add_option("certificate", opts->cert, "Certificate file")->required();
   sub->add_option("scenario", opts->scenario, "Scenario file (.json)")->required();
   sub->add_flag("--json", opts->json, "Print one JSON object: ok and the problems found");
-  add_parked_option(*sub, opts->parked);
-  add_rule_option(*sub, opts->rule);
+  add_override_options(*sub, opts->overrides, false);
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
       // With the same --parked and --rule as certify was given (the options
       // are in the scenario digest and in semantics.options).
-      const Scenario scenario = with_rule_override(
-          with_parked_override(load_scenario(opts->scenario, common.search_path()), opts->parked), opts->rule);
+      const Scenario scenario = load_with_overrides(opts->scenario, common, opts->overrides);
       const nlohmann::json cert = parse_json_text(read_input_file(opts->cert), opts->cert);
       CertificateCheck check = check_certificate(cert, scenario, opts->cert);
       if (!check.other_scenario && cert.is_object() && cert.contains("performance")) {

@@ -33,6 +33,31 @@ struct Common {
 
 void add_common_options(CLI::App& sub, Common& common);
 
+// The values of the options several subcommands take, one list each: the
+// CLI11 checks of the options below and the experiment argument checks
+// (experiment_support.cpp) both use them.
+inline const std::vector<std::string> kRuleValues{"paper", "precedence"};
+inline const std::vector<std::string> kParkedValues{"static", "mobile"};
+inline const std::vector<std::string> kActionValues{"paper", "with_stay"};
+inline const std::vector<std::string> kProtocolValues{"priority", "paper"};
+inline const std::vector<std::string> kPretrainValues{"auto", "q-learning", "exact"};
+inline constexpr int kMaxThreads = 256;
+
+// --threads N, 1..kMaxThreads (the default shown); `help` says what runs on them.
+template <typename T>
+CLI::Option* add_threads_option(CLI::App& sub, T& threads, const std::string& help) {
+  return sub.add_option("--threads", threads, help)
+      ->check(CLI::Range(T{1}, static_cast<T>(kMaxThreads)))
+      ->capture_default_str();
+}
+
+// --pretrain auto|q-learning|exact (the default shown): how Q^tr is learned;
+// `help` says for what.
+CLI::Option* add_pretrain_option(CLI::App& sub, std::string& pretrain, const std::string& help);
+
+// --json beside -o: one JSON summary on stdout, the output in the file.
+CLI::Option* add_json_summary_flag(CLI::App& sub, bool& json, CLI::Option* output);
+
 // --parked static|mobile: overrides the scenario's shield.parked (empty: keep
 // it). The option is part of the scenario, so of its digest.
 void add_parked_option(CLI::App& sub, std::string& parked);
@@ -48,6 +73,18 @@ void add_rule_option(CLI::App& sub, std::string& rule);
 // the scenario and of its digest, so a policy is trained and run under one.
 void add_actions_option(CLI::App& sub, std::string& actions);
 [[nodiscard]] Scenario with_actions_override(const Scenario& scenario, const std::string& actions);
+
+// The overrides of a scenario's shield.parked, shield.rule and
+// episode.actions (empty: keep it).
+struct Overrides {
+  std::string parked;
+  std::string rule;
+  std::string actions;
+};
+// --parked and --rule, and with `with_actions` --actions, as above.
+void add_override_options(CLI::App& sub, Overrides& overrides, bool with_actions);
+// The scenario file, loaded, with the overrides.
+[[nodiscard]] Scenario load_with_overrides(const std::string& file, const Common& common, const Overrides& overrides);
 
 // Writes text to the file, or to stdout when the path is empty; throws
 // pshield.io.E001 when the file cannot be written.

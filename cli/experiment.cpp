@@ -41,6 +41,40 @@ int run_plot(const std::string& dir, const std::string& script, bool quiet) {
   return WEXITSTATUS(status);
 }
 
+// The options of RunOptions, each defined once; the help of the overrides
+// and of --jobs says what they apply to in each subcommand.
+void add_out_option(CLI::App& sub, RunOptions& o) {
+  sub.add_option("-o,--out", o.out, "Output folder")->capture_default_str();
+}
+
+void add_jobs_option(CLI::App& sub, RunOptions& o, const std::string& help) {
+  sub.add_option("--jobs", o.jobs, help);
+}
+
+struct OverrideHelp {
+  std::string rule;
+  std::string parked;
+  std::string actions;
+};
+
+void add_override_options(CLI::App& sub, RunOptions& o, const OverrideHelp& help) {
+  sub.add_option("--rule", o.rule, help.rule);
+  sub.add_option("--parked", o.parked, help.parked);
+  sub.add_option("--actions", o.actions, help.actions);
+}
+
+void add_protocol_option(CLI::App& sub, RunOptions& o) {
+  sub.add_option("--protocol", o.protocol, "Ours' conflict protocol: priority or paper (Algorithm 2)")
+      ->capture_default_str();
+}
+
+void add_no_timings_option(CLI::App& sub, RunOptions& o) {
+  sub.add_flag("--no-timings", o.no_timings,
+               "Leave the time columns empty, so that the same arguments write the same bytes");
+}
+
+constexpr const char* kJobsHelp = "Threads (default: every local core); the figures but the times do not depend on it";
+
 }  // namespace experiment
 
 void register_experiment(CLI::App& app, Common& common, Action& action) {
@@ -58,22 +92,19 @@ void register_experiment(CLI::App& app, Common& common, Action& action) {
   table1->add_option("--episodes", t1->episodes, "Episodes per scenario and method (1..100000)")->capture_default_str();
   table1->add_option("--seed", t1->seed, "Training seed and seed of episode 0 (episode k uses seed + k)")
       ->capture_default_str();
-  table1->add_option("-o,--out", t1->out, "Output folder")->capture_default_str();
-  table1->add_option("--rule", t1->rule, "Override every scenario's shield.rule: paper or precedence");
-  table1->add_option("--parked", t1->parked, "Override every scenario's shield.parked: static or mobile");
-  table1->add_option("--actions", t1->actions,
-                     "Override every scenario's episode.actions: paper (the moves) or with_stay (stay as a policy "
-                     "action); the policies are trained under it");
-  table1->add_option("--protocol", t1->protocol, "Ours' conflict protocol: priority or paper (Algorithm 2)")
-      ->capture_default_str();
-  table1->add_option("--jobs", t1->jobs,
-                     "Threads (default: every local core); the figures but the times do not depend "
-                     "on it");
+  experiment::add_out_option(*table1, *t1);
+  experiment::add_override_options(
+      *table1, *t1,
+      {.rule = "Override every scenario's shield.rule: paper or precedence",
+       .parked = "Override every scenario's shield.parked: static or mobile",
+       .actions = "Override every scenario's episode.actions: paper (the moves) or with_stay (stay as a policy "
+                  "action); the policies are trained under it"});
+  experiment::add_protocol_option(*table1, *t1);
+  experiment::add_jobs_option(*table1, *t1, experiment::kJobsHelp);
   table1->add_option("--scenarios", t1->scenarios, "A subset of exp1,exp2,exp3 (default: all three)");
   table1->add_option("--examples", t1->examples, "The folder of the exp*.json scenarios")->capture_default_str();
   table1->add_flag("--no-optimal", t1->no_optimal, "Skip the optimality yardstick (pshield optimal's search)");
-  table1->add_flag("--no-timings", t1->no_timings,
-                   "Leave the time columns empty, so that the same arguments write the same bytes");
+  experiment::add_no_timings_option(*table1, *t1);
   add_common_options(*table1, common);
   table1->callback(
       [t1, &common, &action] { action = [t1, &common] { return experiment::run_table1(*t1, common.quiet); }; });
@@ -105,19 +136,17 @@ void register_experiment(CLI::App& app, Common& common, Action& action) {
   sweep->add_option("--k-stat", sw->k_stat, "The static horizon of Ours, Dyna-Q and DMPS")->capture_default_str();
   sweep->add_option("--ranges", sw->ranges, "Sensing ranges of the sensing sweep (8 agents free; 4 at density 0.2)")
       ->capture_default_str();
-  sweep->add_option("-o,--out", sw->out, "Output folder")->capture_default_str();
-  sweep->add_option("--jobs", sw->jobs,
-                    "Threads over the instances (default: every local core); the rows do not "
-                    "depend on it");
-  sweep->add_option("--rule", sw->rule, "Shield rule of every instance: paper (default) or precedence");
-  sweep->add_option("--parked", sw->parked, "shield.parked of every instance: static (default) or mobile");
-  sweep->add_option("--actions", sw->actions,
-                    "episode.actions of every instance: paper (the moves; default) or with_stay (stay as a policy "
-                    "action); the policies are trained under it");
-  sweep->add_option("--protocol", sw->protocol, "Ours' conflict protocol: priority or paper (Algorithm 2)")
-      ->capture_default_str();
-  sweep->add_flag("--no-timings", sw->no_timings,
-                  "Leave the time columns empty, so that the same arguments write the same bytes");
+  experiment::add_out_option(*sweep, *sw);
+  experiment::add_jobs_option(*sweep, *sw,
+                              "Threads over the instances (default: every local core); the rows do not depend on it");
+  experiment::add_override_options(
+      *sweep, *sw,
+      {.rule = "Shield rule of every instance: paper (default) or precedence",
+       .parked = "shield.parked of every instance: static (default) or mobile",
+       .actions = "episode.actions of every instance: paper (the moves; default) or with_stay (stay as a policy "
+                  "action); the policies are trained under it"});
+  experiment::add_protocol_option(*sweep, *sw);
+  experiment::add_no_timings_option(*sweep, *sw);
   sweep->add_option("--emit-jobs", sw->emit_jobs,
                     "Write one complete command per line to this file instead of running: each runs a part of the "
                     "sweep into DIR/part-K; then pshield experiment merge DIR -o OUT");
@@ -148,16 +177,14 @@ void register_experiment(CLI::App& app, Common& common, Action& action) {
   fleet->add_option("--k-dyna", fl->k_dyna, "Ours' dynamic horizon")->capture_default_str();
   fleet->add_option("--pretrain", fl->pretrain, "How Q^tr is learned: auto, q-learning or exact (as pshield run)")
       ->capture_default_str();
-  fleet->add_option("-o,--out", fl->out, "Output folder")->capture_default_str();
-  fleet->add_option("--jobs", fl->jobs,
-                    "Threads (default: every local core); the figures but the times do not depend on it");
-  fleet->add_option("--rule", fl->rule, "shield.rule: paper (default) or precedence");
-  fleet->add_option("--parked", fl->parked, "shield.parked: static (default) or mobile");
-  fleet->add_option("--actions", fl->actions, "episode.actions: paper (default) or with_stay");
-  fleet->add_option("--protocol", fl->protocol, "Ours' conflict protocol: priority or paper (Algorithm 2)")
-      ->capture_default_str();
-  fleet->add_flag("--no-timings", fl->no_timings,
-                  "Leave the time columns empty, so that the same arguments write the same bytes");
+  experiment::add_out_option(*fleet, *fl);
+  experiment::add_jobs_option(*fleet, *fl, experiment::kJobsHelp);
+  experiment::add_override_options(*fleet, *fl,
+                                   {.rule = "shield.rule: paper (default) or precedence",
+                                    .parked = "shield.parked: static (default) or mobile",
+                                    .actions = "episode.actions: paper (default) or with_stay"});
+  experiment::add_protocol_option(*fleet, *fl);
+  experiment::add_no_timings_option(*fleet, *fl);
   add_common_options(*fleet, common);
   fleet->callback([fl, &common, &action] {
     action = [fl, &common] { return experiment::run_fleet(*fl, common.search_path(), common.quiet); };

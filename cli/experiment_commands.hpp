@@ -9,23 +9,35 @@
 
 namespace pshield::cli::experiment {
 
-struct Table1Options {
+// The options table1, sweep and fleet share (experiment.cpp defines them,
+// check_run_options checks them).
+struct RunOptions {
+  std::string out = "experiment";
+  std::string jobs;                   // empty: every local core
+  std::string rule;                   // empty: the scenario's shield.rule
+  std::string parked;                 // empty: the scenario's shield.parked
+  std::string actions;                // empty: the scenario's episode.actions
+  std::string protocol = "priority";  // Ours' conflict protocol: priority or paper
+  bool no_timings = false;
+};
+
+// Checks --rule, --parked, --protocol and --actions: pshield.experiment.E001
+// names the first that is none of its values.
+void check_run_options(const RunOptions& options);
+// The threads of --jobs, 1..256 (E001 otherwise); every local core when it
+// is empty.
+[[nodiscard]] int run_jobs(const RunOptions& options);
+
+struct Table1Options : RunOptions {
   std::string episodes = "20";
   std::string seed = "1";
-  std::string out = "experiment";
-  std::string rule;                   // empty: the scenario's
-  std::string parked;                 // empty: the scenario's
-  std::string protocol = "priority";  // Ours' conflict protocol: priority or paper
-  std::string actions;                // empty: the scenario's episode.actions
-  std::string jobs;                   // empty: every local core
   std::string scenarios;
   std::string examples;  // the folder of exp1..exp3
   bool no_optimal = false;
-  bool no_timings = false;
 };
 [[nodiscard]] int run_table1(const Table1Options& options, bool quiet);
 
-struct SweepOptions {
+struct SweepOptions : RunOptions {
   std::string vary;
   std::string inits = "45";
   std::string size = "10";
@@ -36,20 +48,13 @@ struct SweepOptions {
   std::string k_dyna = "1,2,3,4,5,6";
   std::string k_stat = "7";
   std::string ranges = "2,3,4,5,6";
-  std::string out = "experiment";
-  std::string jobs;  // empty: every local core
-  std::string rule;
-  std::string parked;
-  std::string protocol = "priority";
-  std::string actions;    // empty: paper (the moves only)
   std::string tasks;      // FROM:TO, a part of the run (emitted jobs)
   std::string emit_jobs;  // write the parts' commands here instead of running
   std::string parts;      // how many parts --emit-jobs makes
-  bool no_timings = false;
 };
 [[nodiscard]] int run_sweep(const SweepOptions& options, bool quiet);
 
-struct FleetOptions {
+struct FleetOptions : RunOptions {
   std::string map;
   std::string scen;  // empty: random agents drawn with --seed (as scen-gen)
   std::string agents = "50,100,200";
@@ -61,13 +66,6 @@ struct FleetOptions {
   std::string k_stat = "7";
   std::string k_dyna = "2";
   std::string pretrain = "auto";
-  std::string out = "experiment";
-  std::string jobs;  // empty: every local core
-  std::string rule;
-  std::string parked;
-  std::string protocol = "priority";
-  std::string actions;
-  bool no_timings = false;
 };
 [[nodiscard]] int run_fleet(const FleetOptions& options, const MapSearchPath& search, bool quiet);
 

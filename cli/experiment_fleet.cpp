@@ -138,11 +138,8 @@ int run_fleet(const FleetOptions& o, const MapSearchPath& search, bool quiet) {
   const int k_stat = static_cast<int>(parse_integer("--k-stat", o.k_stat, 1, Horizons::kMax));
   const int k_dyna = static_cast<int>(parse_integer("--k-dyna", o.k_dyna, 0, Horizons::kMax));
   check_member("--pretrain", o.pretrain, {"auto", "q-learning", "exact"});
-  check_member("--protocol", o.protocol, {"priority", "paper"});
-  if (!o.rule.empty()) check_member("--rule", o.rule, {"paper", "precedence"});
-  if (!o.parked.empty()) check_member("--parked", o.parked, {"static", "mobile"});
-  if (!o.actions.empty()) check_member("--actions", o.actions, {"paper", "with_stay"});
-  const int jobs = o.jobs.empty() ? local_cores() : static_cast<int>(parse_integer("--jobs", o.jobs, 1, 256));
+  check_run_options(o);
+  const int jobs = run_jobs(o);
   make_folder("-o", o.out);
 
   FleetSpec spec;

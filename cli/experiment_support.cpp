@@ -13,7 +13,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include "command.hpp"
 #include "experiment.hpp"
+#include "experiment_commands.hpp"
 #include "pshield/models/error.hpp"
 
 namespace pshield::cli::experiment {
@@ -184,6 +186,17 @@ void check_member(const std::string& option, const std::string& value, const std
   std::string list;
   for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
   bad_argument(option, shown(value) + " is not one of " + list);
+}
+
+void check_run_options(const RunOptions& o) {
+  if (!o.rule.empty()) check_member("--rule", o.rule, kRuleValues);
+  if (!o.parked.empty()) check_member("--parked", o.parked, kParkedValues);
+  check_member("--protocol", o.protocol, kProtocolValues);
+  if (!o.actions.empty()) check_member("--actions", o.actions, kActionValues);
+}
+
+int run_jobs(const RunOptions& o) {
+  return o.jobs.empty() ? local_cores() : static_cast<int>(parse_integer("--jobs", o.jobs, 1, kMaxThreads));
 }
 
 void make_folder(const std::string& option, const std::string& dir) {

@@ -96,10 +96,7 @@ Plan make_plan(const SweepOptions& o) {
   }
   std::vector<std::string> methods = split_list("--methods", o.methods);
   for (const auto& m : methods) check_member("--methods", m, kMethodNames);
-  if (!o.rule.empty()) check_member("--rule", o.rule, {"paper", "precedence"});
-  if (!o.parked.empty()) check_member("--parked", o.parked, {"static", "mobile"});
-  check_member("--protocol", o.protocol, {"priority", "paper"});
-  if (!o.actions.empty()) check_member("--actions", o.actions, {"paper", "with_stay"});
+  check_run_options(o);
   if (static_cast<long long>(kSensingFreeAgents) * 2 > cells &&
       std::find(vary.begin(), vary.end(), "sensing") != vary.end()) {
     throw Error(errc::experiment_args, {"--size", {}, 0, 0}, "the sensing sweep needs room for 8 agents");
@@ -337,7 +334,7 @@ std::string self_executable() {
 int run_sweep(const SweepOptions& o, bool quiet) {
   const auto wall_start = std::chrono::steady_clock::now();
   const Plan plan = make_plan(o);
-  const int jobs = o.jobs.empty() ? local_cores() : static_cast<int>(parse_integer("--jobs", o.jobs, 1, 256));
+  const int jobs = run_jobs(o);
   const std::size_t total = plan.tasks();
 
   if (!o.emit_jobs.empty()) {

@@ -101,11 +101,8 @@ int run_table1(const Table1Options& o, bool quiet) {
   const auto wall_start = std::chrono::steady_clock::now();
   const int episodes = static_cast<int>(parse_integer("--episodes", o.episodes, 1, 100000));
   const auto seed = static_cast<std::uint64_t>(parse_integer("--seed", o.seed, 0, (1LL << 62)));
-  const int jobs = o.jobs.empty() ? local_cores() : static_cast<int>(parse_integer("--jobs", o.jobs, 1, 256));
-  if (!o.rule.empty()) check_member("--rule", o.rule, {"paper", "precedence"});
-  if (!o.parked.empty()) check_member("--parked", o.parked, {"static", "mobile"});
-  check_member("--protocol", o.protocol, {"priority", "paper"});
-  if (!o.actions.empty()) check_member("--actions", o.actions, {"paper", "with_stay"});
+  const int jobs = run_jobs(o);
+  check_run_options(o);
   std::vector<std::string> wanted{"exp1", "exp2", "exp3"};
   if (!o.scenarios.empty()) {
     wanted = split_list("--scenarios", o.scenarios);

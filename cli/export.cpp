@@ -18,8 +18,7 @@ void register_export(CLI::App& app, Common& common, Action& action) {
     std::string out;
     std::string initial = "given";
     std::size_t max_states = 20000;
-    std::string parked;
-    std::string rule;
+    Overrides overrides;  // --parked, --rule
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand("export",
@@ -34,17 +33,15 @@ void register_export(CLI::App& app, Common& common, Action& action) {
   sub->add_option("--max-states", opts->max_states, "Largest joint graph to export (graphml, dot)")
       ->capture_default_str();
   auto* out = sub->add_option("-o,--output", opts->out, "Output file (default: stdout)");
-  sub->add_flag("--json", opts->json, "Print one JSON summary on stdout (needs -o)")->needs(out);
+  add_json_summary_flag(*sub, opts->json, out);
   sub->add_option("--initial", opts->initial, "W_0: the given start (given) or every safe joint state (all)")
       ->check(CLI::IsMember({"given", "all"}))
       ->capture_default_str();
-  add_parked_option(*sub, opts->parked);
-  add_rule_option(*sub, opts->rule);
+  add_override_options(*sub, opts->overrides, false);
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
-      const Scenario scenario = with_rule_override(
-          with_parked_override(load_scenario(opts->scenario, common.search_path()), opts->parked), opts->rule);
+      const Scenario scenario = load_with_overrides(opts->scenario, common, opts->overrides);
       const Shield shield(scenario);
       const Initial initial = opts->initial == "all" ? Initial::all : Initial::given;
       std::string text;

@@ -8,6 +8,7 @@
 #include "command.hpp"
 #include "pshield/floorplan/floorplan.hpp"
 #include "pshield/models/error.hpp"
+#include "pshield/models/scenario_io.hpp"
 
 namespace pshield::cli {
 
@@ -24,12 +25,20 @@ void add_common_options(CLI::App& sub, Common& common) {
   sub.add_flag("-q,--quiet", common.quiet, "Print nothing but errors");
 }
 
+CLI::Option* add_pretrain_option(CLI::App& sub, std::string& pretrain, const std::string& help) {
+  return sub.add_option("--pretrain", pretrain, help)->check(CLI::IsMember(kPretrainValues))->capture_default_str();
+}
+
+CLI::Option* add_json_summary_flag(CLI::App& sub, bool& json, CLI::Option* output) {
+  return sub.add_flag("--json", json, "Print one JSON summary on stdout (needs -o)")->needs(output);
+}
+
 void add_parked_option(CLI::App& sub, std::string& parked) {
   sub.add_option("--parked", parked,
                  "How shields treat an agent that has finished under on_done stay: static (a parked neighbour, only "
                  "its cell is forbidden) or mobile (its whole one-step reach is forbidden); overrides the scenario's "
                  "shield.parked, and so changes the scenario digest")
-      ->check(CLI::IsMember({"static", "mobile"}));
+      ->check(CLI::IsMember(kParkedValues));
 }
 
 Scenario with_parked_override(const Scenario& scenario, const std::string& parked) {
@@ -45,7 +54,7 @@ void add_rule_option(CLI::App& sub, std::string& rule) {
                  "reach) or precedence (its cell, and a cell both could enter only when its move there has the higher "
                  "direction rank; needs sensing range >= 2); overrides the scenario's shield.rule, and so changes the "
                  "scenario digest")
-      ->check(CLI::IsMember({"paper", "precedence"}));
+      ->check(CLI::IsMember(kRuleValues));
 }
 
 Scenario with_rule_override(const Scenario& scenario, const std::string& rule) {
@@ -60,12 +69,25 @@ void add_actions_option(CLI::App& sub, std::string& actions) {
                  "The actions policies choose among: paper (the motion model's moves; an agent stays only when its "
                  "shield makes it) or with_stay (the moves and stay); overrides the scenario's episode.actions, and "
                  "so changes the scenario digest (the shield is the same under both)")
-      ->check(CLI::IsMember({"paper", "with_stay"}));
+      ->check(CLI::IsMember(kActionValues));
 }
 
 Scenario with_actions_override(const Scenario& scenario, const std::string& actions) {
   if (actions.empty()) return scenario;
   return scenario.with_actions(*action_set_from_string(actions));
+}
+
+void add_override_options(CLI::App& sub, Overrides& overrides, bool with_actions) {
+  add_parked_option(sub, overrides.parked);
+  add_rule_option(sub, overrides.rule);
+  if (with_actions) add_actions_option(sub, overrides.actions);
+}
+
+Scenario load_with_overrides(const std::string& file, const Common& common, const Overrides& overrides) {
+  return with_actions_override(
+      with_rule_override(with_parked_override(load_scenario(file, common.search_path()), overrides.parked),
+                         overrides.rule),
+      overrides.actions);
 }
 
 void write_output(const std::string& path, const std::string& text) {

@@ -46,9 +46,7 @@ void register_optimal(CLI::App& app, Common& common, Action& action) {
     std::uint64_t seed = 1;
     std::string pretrain = "auto";
     int threads = 1;
-    std::string parked;
-    std::string rule;
-    std::string actions;
+    Overrides overrides;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand(
@@ -70,23 +68,14 @@ void register_optimal(CLI::App& app, Common& common, Action& action) {
       ->capture_default_str();
   sub->add_option("--seed", opts->seed, "Training seed and seed of episode 0 (episode k uses seed + k), as in run")
       ->capture_default_str();
-  sub->add_option("--pretrain", opts->pretrain,
-                  "How Q^tr is learned for the compared methods: auto, q-learning or exact, as in run")
-      ->check(CLI::IsMember({"auto", "q-learning", "exact"}))
-      ->capture_default_str();
-  sub->add_option("--threads", opts->threads, "Threads for pretraining (the results do not depend on it)")
-      ->check(CLI::Range(1, 256))
-      ->capture_default_str();
-  add_parked_option(*sub, opts->parked);
-  add_rule_option(*sub, opts->rule);
-  add_actions_option(*sub, opts->actions);
+  add_pretrain_option(*sub, opts->pretrain,
+                      "How Q^tr is learned for the compared methods: auto, q-learning or exact, as in run");
+  add_threads_option(*sub, opts->threads, "Threads for pretraining (the results do not depend on it)");
+  add_override_options(*sub, opts->overrides, true);
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
-      const Scenario scenario = with_actions_override(
-          with_rule_override(with_parked_override(load_scenario(opts->scenario, common.search_path()), opts->parked),
-                             opts->rule),
-          opts->actions);
+      const Scenario scenario = load_with_overrides(opts->scenario, common, opts->overrides);
       const Shield shield(scenario);
       const bool quiet = common.quiet || opts->json;
       OptimalResult opt;

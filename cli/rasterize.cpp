@@ -21,7 +21,7 @@ void register_rasterize(CLI::App& app, Common& common, Action& action) {
                                  "radius, exact predicates) into a MovingAI .map");
   sub->add_option("floorplan", opts->plan, "Floor plan (.json)")->required();
   auto* out = sub->add_option("-o,--output", opts->out, "Map file (.map; default: stdout)");
-  sub->add_flag("--json", opts->json, "Print one JSON summary on stdout (needs -o)")->needs(out);
+  add_json_summary_flag(*sub, opts->json, out);
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {

@@ -33,9 +33,7 @@ void register_run(CLI::App& app, Common& common, Action& action) {
     int k_stat = 0;
     int k_dyna = -1;
     int threads = 1;
-    std::string parked;
-    std::string rule;
-    std::string actions;
+    Overrides overrides;
     std::string map;   // --map: a fleet from a MovingAI map instead of a scenario file
     std::string scen;  // --scen: its agents (default: random, drawn with --seed)
     std::size_t agents = 0;
@@ -73,12 +71,9 @@ void register_run(CLI::App& app, Common& common, Action& action) {
       ->check(CLI::IsMember({"ours", "mis", "dynaq", "dmps", "iql", "greedy", "random"}))
       ->capture_default_str();
   sub->add_option("--policy", opts->policy, "A pshield-policy/1 from pshield train (default: train first)");
-  sub->add_option(
-         "--pretrain", opts->pretrain,
-         "Without --policy, how Q^tr is learned: auto (q-learning on maps of fewer than 1024 cells, exact with "
-         "the walls on maps of 1024 cells or more), q-learning or exact (dynamic programming)")
-      ->check(CLI::IsMember({"auto", "q-learning", "exact"}))
-      ->capture_default_str();
+  add_pretrain_option(*sub, opts->pretrain,
+                      "Without --policy, how Q^tr is learned: auto (q-learning on maps of fewer than 1024 cells, exact "
+                      "with the walls on maps of 1024 cells or more), q-learning or exact (dynamic programming)");
   sub->add_flag("--with-obstacles", opts->with_obstacles, "Pretrain on the real map instead of an empty one");
   sub->add_option("--episodes", opts->episodes, "Number of episodes")
       ->check(CLI::Range(1, 1000000))
@@ -93,7 +88,7 @@ void register_run(CLI::App& app, Common& common, Action& action) {
   sub->add_option("--protocol", opts->protocol,
                   "ours: how the conflict protocol breaks symmetry: priority (roles from ranks of the agents' names, "
                   "the others make way) or paper (Algorithm 2's two-step branches drawn with a decaying probability)")
-      ->check(CLI::IsMember({"priority", "paper"}))
+      ->check(CLI::IsMember(kProtocolValues))
       ->capture_default_str();
   sub->add_option("--r-shield", opts->r_shield,
                   "ours: the reward of a move the worst case refuses in MB-FH-IQL: paper (r_step, the paper's "
@@ -104,13 +99,10 @@ void register_run(CLI::App& app, Common& common, Action& action) {
       ->check(CLI::Range(1, Horizons::kMax));
   sub->add_option("--k-dyna", opts->k_dyna, "Dynamic horizon (default: the scenario's shield.k_dyna)")
       ->check(CLI::Range(0, Horizons::kMax));
-  sub->add_option("--threads", opts->threads,
-                  "Threads for pretraining and for the agents' decisions in a step (the results do not depend on it)")
-      ->check(CLI::Range(1, 256))
-      ->capture_default_str();
-  add_parked_option(*sub, opts->parked);
-  add_rule_option(*sub, opts->rule);
-  add_actions_option(*sub, opts->actions);
+  add_threads_option(
+      *sub, opts->threads,
+      "Threads for pretraining and for the agents' decisions in a step (the results do not depend on it)");
+  add_override_options(*sub, opts->overrides, true);
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     if (opts->scenario.empty() && opts->map.empty()) throw CLI::RequiredError("a scenario file or --map");
@@ -129,8 +121,9 @@ void register_run(CLI::App& app, Common& common, Action& action) {
         return fleet_scenario(spec);
       };
       // --actions changes the tables, so a policy belongs to the scenario with it.
-      const Scenario as_written = with_actions_override(load(), opts->actions);
-      const Scenario scenario = with_rule_override(with_parked_override(as_written, opts->parked), opts->rule);
+      const Scenario as_written = with_actions_override(load(), opts->overrides.actions);
+      const Scenario scenario =
+          with_rule_override(with_parked_override(as_written, opts->overrides.parked), opts->overrides.rule);
       const Shield shield(scenario);
       std::optional<TrainedPolicy> policy;
       std::unique_ptr<Controller> controller;

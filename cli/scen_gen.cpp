@@ -24,7 +24,7 @@ void register_scen_gen(CLI::App& app, Common& common, Action& action) {
   sub->add_option("-n,--count", opts->count, "Number of agents")->required()->check(CLI::PositiveNumber);
   sub->add_option("--seed", opts->seed, "Random seed (same seed, same file)")->capture_default_str();
   auto* out = sub->add_option("-o,--output", opts->out, "Output .scen file (default: stdout)");
-  sub->add_flag("--json", opts->json, "Print one JSON summary on stdout (needs -o)")->needs(out);
+  add_json_summary_flag(*sub, opts->json, out);
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {

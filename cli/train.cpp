@@ -27,21 +27,17 @@ void register_train(CLI::App& app, Common& common, Action& action) {
                   "unshielded, with collision penalties)")
       ->check(CLI::IsMember({"ours", "iql"}))
       ->capture_default_str();
-  sub->add_option("--pretrain", opts->request.pretrain,
-                  "ours: auto (q-learning on maps of fewer than 1024 cells, exact with the walls on maps of 1024 cells "
-                  "or more), "
-                  "q-learning (tabular, alpha 0.1, gamma 0.99) or exact (dynamic programming on the known model; "
-                  "recomputed on load, so the file stays small)")
-      ->check(CLI::IsMember({"auto", "q-learning", "exact"}))
-      ->capture_default_str();
+  add_pretrain_option(
+      *sub, opts->request.pretrain,
+      "ours: auto (q-learning on maps of fewer than 1024 cells, exact with the walls on maps of 1024 "
+      "cells or more), q-learning (tabular, alpha 0.1, gamma 0.99) or exact (dynamic programming on the "
+      "known model; recomputed on load, so the file stays small)");
   sub->add_flag("--with-obstacles", opts->request.with_obstacles,
                 "ours: train on the real map instead of an empty one");
   sub->add_option("--episodes", opts->request.episodes, "Training episodes (default: 3000 for ours, 2000 for iql)")
       ->check(CLI::Range(1, 100000000));
   sub->add_option("--seed", opts->request.seed, "Seed of every random draw of the training")->capture_default_str();
-  sub->add_option("--threads", opts->request.threads, "ours: agents train independently, on this many threads")
-      ->check(CLI::Range(1, 256))
-      ->capture_default_str();
+  add_threads_option(*sub, opts->request.threads, "ours: agents train independently, on this many threads");
   sub->add_flag("--json", opts->json, "Print one JSON summary on stdout");
   add_actions_option(*sub, opts->actions);
   add_common_options(*sub, common);
