@@ -35,6 +35,9 @@ struct Csv {
 // with 4; "inf" and "-inf" as the paper writes them.
 [[nodiscard]] std::string value_text(double v);
 [[nodiscard]] std::string time_text(double seconds);
+// printf's %.*g and %.*f.
+[[nodiscard]] std::string significant_text(double v, int digits);
+[[nodiscard]] std::string fixed_text(double v, int decimals);
 
 // Argument checks: each throws pshield.experiment.E001 naming the option.
 [[nodiscard]] long long parse_integer(const std::string& option, const std::string& text, long long lo, long long hi);

@@ -65,13 +65,23 @@ std::string csv_text(const Csv& csv) {
   return out;
 }
 
-Csv read_csv(const std::string& file) {
-  constexpr std::uintmax_t kLimit = 256ULL << 20U;
+namespace {
+// The file, open, and its size: pshield.io.E001 when it cannot be read or is
+// larger than `limit` bytes (`too_large` says so).
+std::ifstream open_bounded(const std::string& file, std::uintmax_t limit, const std::string& too_large,
+                           std::uintmax_t& size) {
   std::error_code ec;
-  const auto size = std::filesystem::file_size(file, ec);
+  size = std::filesystem::file_size(file, ec);
   std::ifstream in(file, std::ios::binary);
   if (ec || !in) throw Error(errc::io_read, {file, {}, 0, 0}, "cannot read the file");
-  if (size > kLimit) throw Error(errc::io_read, {file, {}, 0, 0}, "larger than 256 MiB");
+  if (size > limit) throw Error(errc::io_read, {file, {}, 0, 0}, too_large);
+  return in;
+}
+}  // namespace
+
+Csv read_csv(const std::string& file) {
+  std::uintmax_t size = 0;
+  std::ifstream in = open_bounded(file, 256ULL << 20U, "larger than 256 MiB", size);
   Csv csv;
   std::string text;
   int line_no = 0;
@@ -119,27 +129,32 @@ Csv read_csv(const std::string& file) {
 }
 
 std::string read_text(const std::string& file, std::uintmax_t limit) {
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(file, ec);
-  std::ifstream in(file, std::ios::binary);
-  if (ec || !in) throw Error(errc::io_read, {file, {}, 0, 0}, "cannot read the file");
-  if (size > limit) throw Error(errc::io_read, {file, {}, 0, 0}, "larger than " + std::to_string(limit) + " bytes");
+  std::uintmax_t size = 0;
+  std::ifstream in = open_bounded(file, limit, "larger than " + std::to_string(limit) + " bytes", size);
   std::string text(static_cast<std::size_t>(size), '\0');
   in.read(text.data(), static_cast<std::streamsize>(size));
   return text;
 }
 
-std::string value_text(double v) {
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+std::string significant_text(double v, int digits) {
   char buf[48];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
   return buf;
 }
 
-std::string time_text(double seconds) {
+std::string fixed_text(double v, int decimals) {
   char buf[48];
-  std::snprintf(buf, sizeof buf, "%.4g", seconds);
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
   return buf;
+}
+
+std::string value_text(double v) {
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return significant_text(v, 10);
+}
+
+std::string time_text(double seconds) {
+  return significant_text(seconds, 4);
 }
 
 long long parse_integer(const std::string& option, const std::string& text, long long lo, long long hi) {
@@ -362,10 +377,8 @@ Csv regret_csv(const std::vector<RegretRow>& rows) {
   Csv csv;
   csv.header = {"sweep", "family", "method", "k_dyna", "regret", "configurations", "best_in"};
   for (const auto& r : rows) {
-    char regret[32];
-    std::snprintf(regret, sizeof regret, "%.6f", r.regret);
-    csv.rows.push_back(
-        {r.sweep, r.family, r.method, r.k_dyna, regret, std::to_string(r.configurations), std::to_string(r.best)});
+    csv.rows.push_back({r.sweep, r.family, r.method, r.k_dyna, fixed_text(r.regret, 6),
+                        std::to_string(r.configurations), std::to_string(r.best)});
   }
   return csv;
 }

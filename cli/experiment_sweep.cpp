@@ -51,9 +51,7 @@ struct Config {
 };
 
 std::string density_text(double d) {
-  char buf[16];
-  std::snprintf(buf, sizeof buf, "%.2f", d);
-  return buf;
+  return fixed_text(d, 2);
 }
 
 struct Plan {
