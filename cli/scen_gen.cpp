@@ -28,7 +28,7 @@ void register_scen_gen(CLI::App& app, Common& common, Action& action) {
                 "Draw the goals so that agents parked on them never cut anyone off from a goal, whatever the order "
                 "of arrival (the map without the goals stays connected, every goal keeps a neighbour in it)");
   auto* out = sub->add_option("-o,--output", opts->out, "Output .scen file (default: stdout)");
-  sub->add_flag("--json", opts->json, "Print one JSON summary on stdout (needs -o)")->needs(out);
+  add_json_summary_flag(*sub, opts->json, out);
   add_common_options(*sub, common);
   sub->callback([opts, &common, &action] {
     action = [opts, &common]() -> int {
