@@ -227,15 +227,15 @@ goal = [(int(a[6]), int(a[7])) for a in agents]
 final = [tuple(p) for p in trace["final_positions"]]
 parked = {final[i] for i in range(len(final)) if final[i] == goal[i]}
 def home(i):
-    seen, todo = {final[i]}, collections.deque([final[i]])
-    while todo:
-        x, y = todo.popleft()
+    seen, frontier = {final[i]}, collections.deque([final[i]])
+    while frontier:
+        x, y = frontier.popleft()
         if (x, y) == goal[i]:
             return True
         for c in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
             if 0 <= c[0] < w and 0 <= c[1] < h and grid[c[1]][c[0]] == "." and c not in parked and c not in seen:
                 seen.add(c)
-                todo.append(c)
+                frontier.append(c)
     return False
 sealed = {trace["agents"][i] for i in range(len(final)) if final[i] != goal[i] and not home(i)}
 assert sealed, "no agent sealed off: the case tests nothing"
