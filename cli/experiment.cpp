@@ -75,6 +75,16 @@ void add_no_timings_option(CLI::App& sub, RunOptions& o) {
 
 constexpr const char* kJobsHelp = "Threads (default: every local core); the figures but the times do not depend on it";
 
+// -o, --jobs, the overrides, --protocol and --no-timings in that order (sweep
+// and fleet; table1 lists its own options between them).
+void add_run_options(CLI::App& sub, RunOptions& o, const std::string& jobs_help, const OverrideHelp& help) {
+  add_out_option(sub, o);
+  add_jobs_option(sub, o, jobs_help);
+  add_override_options(sub, o, help);
+  add_protocol_option(sub, o);
+  add_no_timings_option(sub, o);
+}
+
 }  // namespace experiment
 
 void register_experiment(CLI::App& app, Common& common, Action& action) {
@@ -136,17 +146,12 @@ void register_experiment(CLI::App& app, Common& common, Action& action) {
   sweep->add_option("--k-stat", sw->k_stat, "The static horizon of Ours, Dyna-Q and DMPS")->capture_default_str();
   sweep->add_option("--ranges", sw->ranges, "Sensing ranges of the sensing sweep (8 agents free; 4 at density 0.2)")
       ->capture_default_str();
-  experiment::add_out_option(*sweep, *sw);
-  experiment::add_jobs_option(*sweep, *sw,
-                              "Threads over the instances (default: every local core); the rows do not depend on it");
-  experiment::add_override_options(
-      *sweep, *sw,
+  experiment::add_run_options(
+      *sweep, *sw, "Threads over the instances (default: every local core); the rows do not depend on it",
       {.rule = "Shield rule of every instance: paper (default) or precedence",
        .parked = "shield.parked of every instance: static (default) or mobile",
        .actions = "episode.actions of every instance: paper (the moves; default) or with_stay (stay as a policy "
                   "action); the policies are trained under it"});
-  experiment::add_protocol_option(*sweep, *sw);
-  experiment::add_no_timings_option(*sweep, *sw);
   sweep->add_option("--emit-jobs", sw->emit_jobs,
                     "Write one complete command per line to this file instead of running: each runs a part of the "
                     "sweep into DIR/part-K; then pshield experiment merge DIR -o OUT");
@@ -177,14 +182,10 @@ void register_experiment(CLI::App& app, Common& common, Action& action) {
   fleet->add_option("--k-dyna", fl->k_dyna, "Ours' dynamic horizon")->capture_default_str();
   fleet->add_option("--pretrain", fl->pretrain, "How Q^tr is learned: auto, q-learning or exact (as pshield run)")
       ->capture_default_str();
-  experiment::add_out_option(*fleet, *fl);
-  experiment::add_jobs_option(*fleet, *fl, experiment::kJobsHelp);
-  experiment::add_override_options(*fleet, *fl,
-                                   {.rule = "shield.rule: paper (default) or precedence",
-                                    .parked = "shield.parked: static (default) or mobile",
-                                    .actions = "episode.actions: paper (default) or with_stay"});
-  experiment::add_protocol_option(*fleet, *fl);
-  experiment::add_no_timings_option(*fleet, *fl);
+  experiment::add_run_options(*fleet, *fl, experiment::kJobsHelp,
+                              {.rule = "shield.rule: paper (default) or precedence",
+                               .parked = "shield.parked: static (default) or mobile",
+                               .actions = "episode.actions: paper (default) or with_stay"});
   add_common_options(*fleet, common);
   fleet->callback([fl, &common, &action] {
     action = [fl, &common] { return experiment::run_fleet(*fl, common.search_path(), common.quiet); };

@@ -57,12 +57,13 @@ std::vector<Cell> MotionModel::one_step_reach(const Grid& grid, Cell from) const
   return out;
 }
 
-Components connected_components(const Grid& grid, MotionModel motion) {
+Components connected_components(const Grid& grid, MotionModel motion, std::span<const std::uint8_t> closed) {
   Components comp;
   comp.label.assign(grid.cell_count(), Components::kNoComponent);
+  auto open = [&](Cell c) { return closed.empty() || closed[c] == 0; };
   std::vector<Cell> stack;
   for (Cell seed = 0; seed < grid.cell_count(); ++seed) {
-    if (!grid.is_free(seed) || comp.label[seed] != Components::kNoComponent) continue;
+    if (!grid.is_free(seed) || !open(seed) || comp.label[seed] != Components::kNoComponent) continue;
     const std::uint32_t id = comp.count++;
     comp.label[seed] = id;
     stack.push_back(seed);
@@ -71,7 +72,7 @@ Components connected_components(const Grid& grid, MotionModel motion) {
       stack.pop_back();
       for (Action a : motion.moves()) {
         auto t = motion.step(grid, c, a);
-        if (t && comp.label[*t] == Components::kNoComponent) {
+        if (t && open(*t) && comp.label[*t] == Components::kNoComponent) {
           comp.label[*t] = id;
           stack.push_back(*t);
         }

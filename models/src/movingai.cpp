@@ -217,14 +217,15 @@ void for_neighbours(const Grid& grid, Cell c, F&& f) {
 }
 
 // Goals drawn one by one such that the region R (the component's cells that
-// are no goal) stays connected and every goal keeps a neighbour in R.
-// in_region[c]: c is in R. Accepting g removes it from R; that keeps R
-// connected iff g's neighbours in R stay connected without g (R was
-// connected), and every goal beside g must keep another neighbour in R.
+// are no goal; in_region_) stays connected and every goal keeps a neighbour
+// in R. A neighbour of a component cell is in the component, so one that is
+// not in R is a goal. Taking g out of R keeps R connected iff g's
+// neighbours in R stay connected without g (R was connected), and every goal
+// beside g must keep another neighbour in R.
 class WellFormedGoals {
  public:
   WellFormedGoals(const Grid& grid, const std::vector<Cell>& cells)
-      : grid_(grid), in_region_(grid.cell_count(), 0), mark_(grid.cell_count(), 0) {
+      : grid_(grid), in_region_(grid.cell_count(), 0), seen_(grid.cell_count(), 0) {
     for (const Cell c : cells) in_region_[c] = 1;
   }
 
@@ -232,22 +233,15 @@ class WellFormedGoals {
   bool try_add(Cell g) {
     if (in_region_[g] == 0) return false;
     std::vector<Cell> around;
-    bool goal_beside = false;
     for_neighbours(grid_, g, [&](Cell t) {
       if (in_region_[t] != 0) around.push_back(t);
-      if (in_region_[t] == 0 && is_goal(t)) goal_beside = true;
     });
     if (around.empty()) return false;  // g would have no neighbour in R
     in_region_[g] = 0;
     bool ok = connected(around);
-    if (ok && goal_beside) {
-      for_neighbours(grid_, g, [&](Cell t) {
-        if (!is_goal(t)) return;
-        bool keeps = false;
-        for_neighbours(grid_, t, [&](Cell u) { keeps = keeps || in_region_[u] != 0; });
-        ok = ok && keeps;
-      });
-    }
+    for_neighbours(grid_, g, [&](Cell t) {
+      if (in_region_[t] == 0) ok = ok && beside_region(t);  // t is an earlier goal
+    });
     if (!ok) {
       in_region_[g] = 1;
       return false;
@@ -258,30 +252,25 @@ class WellFormedGoals {
   [[nodiscard]] const std::vector<Cell>& goals() const { return goals_; }
 
  private:
-  [[nodiscard]] bool is_goal(Cell c) const { return std::find(goals_.begin(), goals_.end(), c) != goals_.end(); }
-  // Whether the cells of `cells` (all in R) are connected in R: a search
-  // from the first that stops once it has met them all.
+  [[nodiscard]] bool beside_region(Cell c) const {
+    bool any = false;
+    for_neighbours(grid_, c, [&](Cell u) { any = any || in_region_[u] != 0; });
+    return any;
+  }
+  // Whether `cells` (at most four, all in R) are connected in R: a search
+  // from the first that stops once it has met the others.
   bool connected(const std::vector<Cell>& cells) {
-    ++epoch_;
-    std::size_t missing = 0;
-    for (const Cell c : cells) {
-      if (mark_[c] != epoch_) ++missing;
-      mark_[c] = epoch_;
-    }
-    // mark_ holds the targets of this search, seen_ the cells it visited.
-    std::vector<std::uint32_t>& seen = seen_;
-    seen.resize(grid_.cell_count(), 0);
     ++visit_;
+    std::size_t missing = cells.size() - 1;
     std::vector<Cell> stack{cells.front()};
-    seen[cells.front()] = visit_;
-    --missing;
+    seen_[cells.front()] = visit_;
     while (!stack.empty() && missing > 0) {
       const Cell c = stack.back();
       stack.pop_back();
       for_neighbours(grid_, c, [&](Cell t) {
-        if (in_region_[t] == 0 || seen[t] == visit_) return;
-        seen[t] = visit_;
-        if (mark_[t] == epoch_) --missing;
+        if (in_region_[t] == 0 || seen_[t] == visit_) return;
+        seen_[t] = visit_;
+        if (std::find(cells.begin(), cells.end(), t) != cells.end()) --missing;
         stack.push_back(t);
       });
     }
@@ -290,9 +279,7 @@ class WellFormedGoals {
 
   const Grid& grid_;
   std::vector<std::uint8_t> in_region_;
-  std::vector<std::uint32_t> mark_;
-  std::vector<std::uint32_t> seen_;
-  std::uint32_t epoch_ = 0;
+  std::vector<std::uint32_t> seen_;  // == visit_: visited by the current search
   std::uint32_t visit_ = 0;
   std::vector<Cell> goals_;
 };
@@ -300,50 +287,33 @@ class WellFormedGoals {
 }  // namespace
 
 bool is_well_formed(const Grid& grid, const std::vector<ScenEntry>& entries) {
+  if (entries.empty()) return true;
   const MotionModel motion;
   std::vector<std::uint8_t> goal(grid.cell_count(), 0);
   for (const ScenEntry& e : entries) {
     if (!grid.is_free(e.goal) || !grid.is_free(e.start)) return false;
     goal[grid.index(e.goal)] = 1;
   }
-  // R: the free cells that are no goal, in the component of the goals and starts.
-  const Components comp = connected_components(grid, motion);
-  if (entries.empty()) return true;
-  const std::uint32_t label = comp.label[grid.index(entries.front().goal)];
-  std::vector<std::uint8_t> seen(grid.cell_count(), 0);
-  std::vector<Cell> stack;
-  std::size_t region = 0;
+  const Components map = connected_components(grid, motion);
+  const Components region = connected_components(grid, motion, goal);  // R and the rest, without the goals
+  const std::uint32_t component = map.label[grid.index(entries.front().goal)];
+  // R: the cells of the goals' component that are no goal, one connected region.
+  std::uint32_t r = Components::kNoComponent;
   for (Cell c = 0; c < grid.cell_count(); ++c) {
-    if (comp.label[c] != label || goal[c] != 0) continue;
-    ++region;
-    if (stack.empty() && region == 1) {
-      stack.push_back(c);
-      seen[c] = 1;
-    }
+    if (map.label[c] != component || goal[c] != 0) continue;
+    if (r == Components::kNoComponent) r = region.label[c];
+    if (region.label[c] != r) return false;
   }
-  std::size_t reached = stack.size();
-  while (!stack.empty()) {
-    const Cell c = stack.back();
-    stack.pop_back();
-    for_neighbours(grid, c, [&](Cell t) {
-      if (goal[t] != 0 || seen[t] != 0) return;
-      seen[t] = 1;
-      ++reached;
-      stack.push_back(t);
-    });
-  }
-  if (reached != region) return false;  // R is not connected
-  auto beside_region = [&](Cell c) {
-    bool any = false;
-    for_neighbours(grid, c, [&](Cell t) { any = any || seen[t] != 0; });
-    return any;
-  };
+  if (r == Components::kNoComponent) return false;  // every cell is a goal
+  auto in_r = [&](Cell c) { return region.label[c] == r; };
   for (const ScenEntry& e : entries) {
     const Cell g = grid.index(e.goal);
     const Cell s = grid.index(e.start);
-    if (comp.label[g] != label || comp.label[s] != label) return false;
-    if (!beside_region(g)) return false;
-    if (seen[s] == 0 && goal[s] == 0) return false;
+    if (map.label[g] != component || map.label[s] != component) return false;
+    bool beside = false;
+    for_neighbours(grid, g, [&](Cell t) { beside = beside || in_r(t); });
+    if (!beside) return false;
+    if (!in_r(s) && goal[s] == 0) return false;
   }
   return true;
 }

@@ -262,42 +262,16 @@ std::vector<bool> sealed_off(const Scenario& scenario, std::span<const Cell> fin
   for (std::size_t i = 0; i < n; ++i) {
     if (done[i]) parked[final_cells[i]] = 1;
   }
-  // Components of the free cells without the parked ones, per motion model
-  // (moves are reversible, so reachability is symmetric); labelled lazily.
-  constexpr std::uint32_t kNone = UINT32_MAX;
-  std::vector<std::pair<MotionModel, std::vector<std::uint32_t>>> labels;
-  auto label_of = [&](MotionModel m) -> const std::vector<std::uint32_t>& {
-    for (const auto& [model, label] : labels) {
-      if (model == m) return label;
-    }
-    std::vector<std::uint32_t> label(g.cell_count(), kNone);
-    std::uint32_t next = 0;
-    std::vector<Cell> queue;
-    for (Cell c = 0; c < g.cell_count(); ++c) {
-      if (!g.is_free(c) || parked[c] != 0 || label[c] != kNone) continue;
-      label[c] = next;
-      queue.assign(1, c);
-      while (!queue.empty()) {
-        const Cell at = queue.back();
-        queue.pop_back();
-        for (const Action a : m.moves()) {
-          const auto t = m.step(g, at, a);
-          if (t && parked[*t] == 0 && label[*t] == kNone) {
-            label[*t] = next;
-            queue.push_back(*t);
-          }
-        }
-      }
-      ++next;
-    }
-    labels.emplace_back(m, std::move(label));
-    return labels.back().second;
-  };
+  // The components of the map without the parked cells, per motion model
+  // (moves are reversible, so reachability is symmetric).
+  std::vector<std::pair<MotionModel, Components>> components;
   for (std::size_t i = 0; i < n; ++i) {
     const auto* goal = std::get_if<GoalTask>(&scenario.agents()[i].task);
     if (done[i] || goal == nullptr) continue;
-    const auto& label = label_of(scenario.agents()[i].motion);
-    sealed[i] = label[final_cells[i]] == kNone || label[final_cells[i]] != label[goal->goal];
+    const MotionModel m = scenario.agents()[i].motion;
+    auto at = std::find_if(components.begin(), components.end(), [&](const auto& c) { return c.first == m; });
+    if (at == components.end()) at = components.emplace(at, m, connected_components(g, m, parked));
+    sealed[i] = !at->second.connected(final_cells[i], goal->goal);
   }
   return sealed;
 }

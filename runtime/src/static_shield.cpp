@@ -251,26 +251,25 @@ void sample_episodes(const Transition* model, float* table, std::size_t cells, s
 }  // namespace
 
 SampledModel StaticFrameProblem::sampled_model() const {
-  const std::size_t A = mdp_.action_count();
-  SampledModel m;
-  // The model is deterministic and step() draws no random number, so each
-  // (cell, action) outcome is computed once up front (the sampled
-  // transitions of M_i, without paying for the step function on every
-  // sample), with the frame index of where it lands.
+  // The table starts from Q^tr on the frame; the model is deterministic and
+  // step() draws no random number, so each (cell, action) outcome is
+  // computed once up front (the sampled transitions of M_i, without paying
+  // for the step function on every sample), with the frame index of where
+  // it lands.
+  FrameQ q = empty_table(true);
+  const std::size_t A = q.actions_;
   const auto dead = static_cast<std::uint32_t>(frame_.size());
-  auto index = [&](Cell c) {
-    return static_cast<std::uint32_t>(std::lower_bound(frame_.begin(), frame_.end(), c) - frame_.begin());
-  };
+  SampledModel m;
   m.transitions.resize(frame_.size() * A);
-  m.initial.resize(frame_.size() * A);
   for (std::size_t k = 0; k < frame_.size(); ++k) {
     for (std::size_t a = 0; a < A; ++a) {
       const Outcome o = step(frame_[k], a);
-      m.transitions[k * A + a] = {o.value, o.terminal ? dead : index(o.next), o.terminal ? 1U : 0U};
-      m.initial[k * A + a] = q_tr_.at(mdp_.state(frame_[k], coins_left_), a);
+      m.transitions[k * A + a] = {o.value, o.terminal ? dead : static_cast<std::uint32_t>(q.index(o.next)),
+                                  o.terminal ? 1U : 0U};
     }
   }
-  m.start = index(start_);
+  m.start = static_cast<std::uint32_t>(q.index(start_));
+  m.initial = std::move(q.q_);
   return m;
 }
 
@@ -279,9 +278,7 @@ FrameQ StaticFrameProblem::solve_sampled(Rng& rng) const {
 }
 
 FrameQ StaticFrameProblem::solve_sampled(Rng& rng, const SampledModel& model) const {
-  FrameQ q;
-  q.cells_ = frame_;
-  q.actions_ = mdp_.action_count();
+  FrameQ q = empty_table(false);
   q.q_ = model.initial;
   const std::size_t A = q.actions_;
   const int max_len = 4 * settings_.horizon + 4;

@@ -84,6 +84,22 @@ TEST(Components, SeparatesWalledRegions) {
   EXPECT_FALSE(c.connected(2, 2));  // a blocked cell is in no component
 }
 
+// Closed cells are left out like walls, but only walls cut corners: a
+// diagonal move passes between two closed cells.
+TEST(Components, LeaveOutClosedCells) {
+  const Grid corridor(5, 1, std::vector<std::uint8_t>(5, 0));
+  const std::vector<std::uint8_t> middle{0, 0, 1, 0, 0};
+  const auto c = connected_components(corridor, MotionModel(), middle);
+  EXPECT_EQ(c.count, 2u);
+  EXPECT_FALSE(c.connected(1, 3));
+  EXPECT_FALSE(c.connected(2, 2));
+  EXPECT_EQ(connected_components(corridor, MotionModel()).count, 1u);
+  const Grid square(2, 2, std::vector<std::uint8_t>(4, 0));
+  const std::vector<std::uint8_t> diagonal{0, 1, 1, 0};
+  EXPECT_FALSE(connected_components(square, MotionModel(), diagonal).connected(0, 3));
+  EXPECT_TRUE(connected_components(square, MotionModel(MotionModel::Kind::eight_connected), diagonal).connected(0, 3));
+}
+
 TEST(Bfs, DistancesGoAroundWalls) {
   const Grid g = ring();
   const auto d = bfs_distances(g, MotionModel(), g.index({1, 0}));

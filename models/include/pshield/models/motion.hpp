@@ -107,7 +107,12 @@ struct Components {
   }
 };
 
-[[nodiscard]] Components connected_components(const Grid& grid, MotionModel motion);
+// closed: when given (one entry per cell), the cells with a nonzero entry
+// are left out as well, as if blocked (they get kNoComponent and no path
+// passes them); whether a move is possible is still the map's alone, so a
+// diagonal move may pass beside a closed cell.
+[[nodiscard]] Components connected_components(const Grid& grid, MotionModel motion,
+                                              std::span<const std::uint8_t> closed = {});
 
 // Shortest-path distances (in moves) from one free cell; -1 where unreachable.
 [[nodiscard]] std::vector<std::int32_t> bfs_distances(const Grid& grid, MotionModel motion, Cell from);
