@@ -11,7 +11,7 @@
 //                             [--r-shield paper|collision] [--rule paper|precedence]
 //                             [--actions paper|with_stay] [--drift] [--wait-ties] [--held-by-any] [--patience N]
 //                             [--stale N] [--forget-parked] [--held-after N] [--intent] [--intent-share X]
-//                             [--explore X] [--exact-pretrain]
+//                             [--explore X] [--exact-pretrain] [--exact] [--reversal-always]
 
 #include <algorithm>
 #include <cstdio>
@@ -52,6 +52,8 @@ struct Config {
   std::vector<int> ranges{2};  // sensing ranges of the random sets
   std::uint64_t seed = 1;
   bool exact_pretrain = false;
+  bool exact = false;             // --exact: Ours solves its games exactly (no sampled Q-learning)
+  bool reversal_always = false;   // --reversal-always: OursSettings::reversal_in_conflict_only off
   Rule rule = Rule::paper;
   ActionSet actions = ActionSet::paper;
   bool drift = false;           // --drift: movers head for their drift's far cell around walls
@@ -122,6 +124,8 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
     if (cfg.intent_share >= 0) os.response.intent_share = cfg.intent_share;
     if (cfg.held_after >= 0) os.response.blocked_by_any_after = cfg.held_after;
     os.remember_parked = !cfg.forget_parked;
+    os.exact = cfg.exact;
+    os.reversal_in_conflict_only = !cfg.reversal_always;
     os.dyna.penalty = cfg.penalty;
     return std::make_unique<OursController>(shield, fleet, os);
   }
@@ -349,6 +353,10 @@ int main(int argc, char** argv) {
       cfg.blocked_by_any = true;
     } else if (a == "--exact-pretrain") {
       cfg.exact_pretrain = true;
+    } else if (a == "--exact") {
+      cfg.exact = true;
+    } else if (a == "--reversal-always") {
+      cfg.reversal_always = true;
     } else {
       // Every option the loop above takes, and only those (docs/benchmarks.md's
       // commands are checked against this text).
@@ -361,7 +369,7 @@ int main(int argc, char** argv) {
           "[--horizon N] [--block X] [--epoch N] [--decay X] [--standoff N] [--stall N] [--freeze N] [--leader-plans] "
           "[--drift] [--wait-ties] [--held-by-any] [--patience N] [--stale N] [--forget-parked] [--held-after N] "
           "[--intent] [--intent-share X] "
-          "[--explore X] [--exact-pretrain] [--dump DIR] [--trace DIR]\n");
+          "[--explore X] [--exact-pretrain] [--exact] [--reversal-always] [--dump DIR] [--trace DIR]\n");
       return help ? 0 : 2;
     }
   }

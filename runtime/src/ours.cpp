@@ -405,6 +405,11 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     remember(agent, o);
     ++st.clock;
     const Cell previous = st.last_cell;
+    // Where a plan's step back is penalised: the cell just left, when the
+    // step that left it was taken in a conflict (or after any step).
+    const Cell undone =
+        settings_.reversal_in_conflict_only && !st.conflicted ? std::numeric_limits<Cell>::max() : previous;
+    st.conflicted = conflict;
     st.still = previous == o.self ? st.still + 1 : 0;
     st.last_cell = o.self;
     // Not into a cell where the shield, with the neighbours where they
@@ -436,7 +441,7 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     ResponseSettings response = settings_.response;
     response.wait_on_ties =
         response.wait_on_ties && sc.shield().rule == Rule::paper && st.still < response.wait_patience;
-    return unless_freezing(best_response(shield_, known, o.neighbours.size(), *frame, q_st, mv, previous, response));
+    return unless_freezing(best_response(shield_, known, o.neighbours.size(), *frame, q_st, mv, undone, response));
   }
 
   std::vector<float> values(moves.size());

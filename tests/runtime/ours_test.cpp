@@ -675,10 +675,12 @@ TEST(Coordination, AHeldNeighboursOldHeadingGoesStale) {
   EXPECT_TRUE(fresh.steps.has_value()) << "success " << fresh.success_share();
   EXPECT_EQ(fresh.collisions, 0u);
   // The meeting as it was found, before the first in rank went on and
-  // standoffs made the lower-ranked a mover (2026-12-21): each of those also
-  // gets everyone home here, so the control needs them off.
+  // standoffs made the lower-ranked a mover (2026-12-21) and before an agent
+  // that walked freely into a meeting backed off at once (2026-12-22): each
+  // of those also gets everyone home here, so the control needs them off.
   os.leader_goes_on = false;
   os.standoff_patience = 0;
+  os.reversal_in_conflict_only = false;
   os.stale_heading_steps = 0;
   os.response.infer_intent = true;
   const EpisodeResult by_trail = run_ours(sc, fleet, os, 1);
@@ -887,11 +889,15 @@ TEST(Coordination, AnAgentPlansAroundTheParkedAgentsItKnowsOf) {
 // 22 (`pshield experiment fleet --map ... --agents 20 --episodes 6 --seed
 // 20`, its third episode). Without freeze_patience (the control) agents
 // crowd into cells in which the shield leaves them no move, and one agent
-// never arrives; not stepping into such cells, every agent does.
+// never arrives; not stepping into such cells, every agent does. Backing
+// off at once after a free step (2026-12-22) also gets that agent home, so
+// both runs below leave it off.
 TEST(Coordination, AnAgentDoesNotStepIntoACellThatFreezesIt) {
   const Scenario sc = room_fleet(20, 20);
   const PretrainedFleet fleet = pretrain_with_walls(sc);
   OursSettings os = at_horizons(sc);
+  EXPECT_TRUE(run_ours(sc, fleet, os, 22).steps.has_value());  // the defaults
+  os.reversal_in_conflict_only = false;
   const EpisodeResult r = run_ours(sc, fleet, os, 22);
   EXPECT_TRUE(r.steps.has_value()) << "success " << r.success_share();
   EXPECT_EQ(r.collisions, 0u);
@@ -899,6 +905,34 @@ TEST(Coordination, AnAgentDoesNotStepIntoACellThatFreezesIt) {
   const EpisodeResult packed = run_ours(sc, fleet, os, 22);
   EXPECT_FALSE(packed.steps.has_value());
   EXPECT_EQ(packed.collisions, 0u);
+}
+
+// exp2, the paper's four-way crossing: the four agents walk freely for four
+// steps and meet around the centre, each two cells from the next. The one in
+// the first in rank's way must back off the way it came. With the penalty
+// for stepping straight back charged after any step (the control, the
+// behaviour before 2026-12-22) it stood a step first; charged only after a
+// step taken in a conflict, it backs off at once, and the mean return over
+// ten seeded episodes meets the paper's 328.5.
+TEST(Coordination, AnAgentThatWalkedIntoAMeetingBacksOffAtOnce) {
+  const Scenario sc = load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / "exp2-symmetric.json", {});
+  auto mean_return = [&](bool in_conflict_only) {
+    double sum = 0;
+    for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+      OursSettings os = at_horizons(sc);
+      os.reversal_in_conflict_only = in_conflict_only;
+      const EpisodeResult r = run_ours(sc, q_learned(sc, seed), os, seed);
+      EXPECT_TRUE(r.steps.has_value()) << "seed " << seed;
+      EXPECT_EQ(r.collisions, 0u);
+      sum += r.total_return;
+    }
+    return sum / 10;
+  };
+  const double with = mean_return(true);
+  const double without = mean_return(false);
+  std::cout << "exp2: mean return " << with << ", " << without << " with the penalty after any step\n";
+  EXPECT_GE(with, 328.5);
+  EXPECT_LT(without, 328.5);  // the negative control
 }
 
 }  // namespace

@@ -111,6 +111,14 @@ struct OursSettings {
   // goal tasks whose tables were trained with the walls; the agent's own
   // observations, no message. Off: Q^tr throughout.
   bool replan_around_parked = true;
+  // priority: stepping straight back to the cell just left costs
+  // ResponseSettings::reversal_penalty only when the step that left it was
+  // taken in a conflict (a plan is not undone by the next). An agent that
+  // walked freely into a meeting backs off at once: the penalty held the
+  // one in the way of the first in rank on its cell for a step, at every
+  // four-way meeting (docs/benchmarks.md, "Backing off at once"). Off: after
+  // any step, the behaviour before 2026-12-22.
+  bool reversal_in_conflict_only = true;
 };
 
 // Counters over an episode, summed over agents.
@@ -166,6 +174,7 @@ class OursController final : public Controller {
     Pending pending = Pending::none;
     Cell previous = 0;  // s_{i,t} of a conservative first step
     bool activated = false;
+    bool conflicted = false;  // its last decision was taken in a conflict (priority protocol)
     std::map<CacheKey, std::unique_ptr<FrameQ>> static_cache;
     OursStats stats;
     // replan_around_parked: the agent's Q^tr around the parked agents in
