@@ -52,8 +52,8 @@ struct Config {
   std::vector<int> ranges{2};  // sensing ranges of the random sets
   std::uint64_t seed = 1;
   bool exact_pretrain = false;
-  bool exact = false;             // --exact: Ours solves its games exactly (no sampled Q-learning)
-  bool reversal_always = false;   // --reversal-always: OursSettings::reversal_in_conflict_only off
+  bool exact = false;            // --exact: Ours solves its games exactly (no sampled Q-learning)
+  bool reversal_always = false;  // --reversal-always: OursSettings::reversal_in_conflict_only off
   Rule rule = Rule::paper;
   ActionSet actions = ActionSet::paper;
   bool drift = false;           // --drift: movers head for their drift's far cell around walls
