@@ -114,10 +114,11 @@ struct OursSettings {
   // priority: stepping straight back to the cell just left costs
   // ResponseSettings::reversal_penalty only when the step that left it was
   // taken in a conflict (a plan is not undone by the next). An agent that
-  // walked freely into a meeting backs off at once: the penalty held the
-  // one in the way of the first in rank on its cell for a step, at every
-  // four-way meeting (docs/benchmarks.md, "Backing off at once"). Off: after
-  // any step, the behaviour before 2026-12-22.
+  // walked freely into a meeting backs off at once: at exp2's crossing the
+  // penalty broke the tie between backing off and standing towards
+  // standing, and held the one in the first in rank's way on its cell for a
+  // step (docs/benchmarks.md, "Backing off at once"). Off: after any step,
+  // the behaviour before 2026-12-22.
   bool reversal_in_conflict_only = true;
 };
 
