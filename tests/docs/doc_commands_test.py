@@ -412,6 +412,10 @@ class Checker:
                 prev = t
                 continue
             prev = None
+            if option == "--cases":
+                # The coordination bench's cases: names, and scenario files as file:PATH.
+                inputs.extend((c[len("file:"):], False) for c in value.split(",") if c.startswith("file:"))
+                continue
             is_output = option in OUTPUT_OPTIONS or (option == "--trace" and sub == ["run"])
             if is_output:
                 outputs.append(value)
@@ -598,6 +602,7 @@ output, not run: build/cli/pshield frobnicate
 <!-- docs-test: long (a test of the marker) -->
 ```sh
 build/cli/pshield experiment table1 --episodes 20 --seed 1 -o results
+build/bench/pshield_coordination --cases paper,file:examples/exp2-symmetric.json --methods ours
 ```
 
 <!-- docs-test: set E=exp2-symmetric -->
@@ -626,6 +631,8 @@ MUTANTS = {
     "a wrong option in a continuation": ("  -o t.svg", "  --colour red -o t.svg", "--colour"),
     "an unknown subcommand": ("pshield experiment table1", "pshield experiment table2", "no such subcommand"),
     "a file nobody writes": ("--trace t.json \\", "--trace u.json \\", "reads u.json"),
+    "a bench case file that is not there": ("file:examples/exp2-symmetric.json", "file:examples/exp2-missing.json",
+                                            "reads examples/exp2-missing.json"),
     "an untagged fence": ("```text\n", "```\n", "untagged fence"),
     "a running block that needs a long one":
         ("build/cli/pshield show examples/E.json", "build/cli/pshield experiment plot results/x.csv",

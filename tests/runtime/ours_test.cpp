@@ -916,11 +916,12 @@ TEST(Coordination, AnAgentDoesNotStepIntoACellThatFreezesIt) {
 // ten seeded episodes meets the paper's 328.5.
 TEST(Coordination, AnAgentThatWalkedIntoAMeetingBacksOffAtOnce) {
   const Scenario sc = load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / "exp2-symmetric.json", {});
-  auto mean_return = [&](bool in_conflict_only) {
+  auto mean_return = [&](bool in_conflict_only, double penalty = ResponseSettings{}.reversal_penalty) {
     double sum = 0;
     for (std::uint64_t seed = 1; seed <= 10; ++seed) {
       OursSettings os = at_horizons(sc);
       os.reversal_in_conflict_only = in_conflict_only;
+      os.response.reversal_penalty = penalty;
       const EpisodeResult r = run_ours(sc, q_learned(sc, seed), os, seed);
       EXPECT_TRUE(r.steps.has_value()) << "seed " << seed;
       EXPECT_EQ(r.collisions, 0u);
@@ -930,9 +931,12 @@ TEST(Coordination, AnAgentThatWalkedIntoAMeetingBacksOffAtOnce) {
   };
   const double with = mean_return(true);
   const double without = mean_return(false);
-  std::cout << "exp2: mean return " << with << ", " << without << " with the penalty after any step\n";
+  const double never = mean_return(true, 0.0);
+  std::cout << "exp2: mean return " << with << ", " << without << " with the penalty after any step, " << never
+            << " with no penalty at all\n";
   EXPECT_GE(with, 328.5);
   EXPECT_LT(without, 328.5);  // the negative control
+  EXPECT_LT(never, with);     // after a step taken in a conflict the penalty still counts
 }
 
 }  // namespace

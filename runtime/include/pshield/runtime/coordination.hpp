@@ -97,7 +97,8 @@ struct ResponseSettings {
 // `settings.horizon` steps, as described above. Values: the frame's rewards
 // (frame.step) while planning and max_a terminal after the last step, like
 // the dynamic game; stepping straight back to `previous` (the cell the agent
-// left last step) costs reversal_penalty, so that a plan is not undone
+// left last step; a value that is no cell, such as the largest Cell,
+// charges nothing) costs reversal_penalty, so that a plan is not undone
 // by the next. Stay is always a candidate, so the result is allowed by
 // the shield in the current observation.
 // o.neighbours[0 .. observed) are the neighbours seen now (the shield's
