@@ -937,6 +937,22 @@ TEST(Coordination, AnAgentThatWalkedIntoAMeetingBacksOffAtOnce) {
   EXPECT_GE(with, 328.5);
   EXPECT_LT(without, 328.5);  // the negative control
   EXPECT_LT(never, with);     // after a step taken in a conflict the penalty still counts
+  // The decision itself, in the episode of seed 8: at step 4 "south" stands
+  // at [6, 7], in the way of "north", first in rank, with "west" and "east"
+  // on the cells beside it; it backs off at once, and stood before.
+  auto south_at_the_meeting = [&](bool in_conflict_only) {
+    const Shield shield(sc);
+    const PretrainedFleet fleet = q_learned(sc, 8);
+    OursSettings os = at_horizons(sc);
+    os.reversal_in_conflict_only = in_conflict_only;
+    OursController ours(shield, fleet, os);
+    const Episode e = run_episode(shield, ours, {.seed = 8, .record_trace = true});
+    const auto& step = e.trace.at("steps").at(4);
+    EXPECT_EQ(step.at("positions").at(3), nlohmann::json::parse("[6, 7]"));
+    return step.at("actions").at(3).get<std::string>();
+  };
+  EXPECT_EQ(south_at_the_meeting(true), "down");
+  EXPECT_EQ(south_at_the_meeting(false), "stay");
 }
 
 }  // namespace
