@@ -905,6 +905,20 @@ TEST(Coordination, AnAgentDoesNotStepIntoACellThatFreezesIt) {
   const EpisodeResult packed = run_ours(sc, fleet, os, 22);
   EXPECT_FALSE(packed.steps.has_value());
   EXPECT_EQ(packed.collisions, 0u);
+  // A witness under the defaults: 20 agents drawn with seed 5, the episode
+  // of seed 6 (`pshield run --map room-32-32-4.map --agents 20 --seed 5
+  // --episodes 2`, its second); every agent arrives, and without
+  // freeze_patience a fifth of them do not.
+  const Scenario sc5 = room_fleet(20, 5);
+  const PretrainedFleet fleet5 = pretrain_with_walls(sc5);
+  OursSettings defaults = at_horizons(sc5);
+  const EpisodeResult home = run_ours(sc5, fleet5, defaults, 6);
+  EXPECT_TRUE(home.steps.has_value()) << "success " << home.success_share();
+  defaults.freeze_patience = 0;  // the negative control
+  const EpisodeResult frozen = run_ours(sc5, fleet5, defaults, 6);
+  EXPECT_FALSE(frozen.steps.has_value());
+  EXPECT_LT(frozen.success_share(), 1.0);
+  EXPECT_EQ(frozen.collisions, 0u);
 }
 
 // exp2, the paper's four-way crossing: the four agents walk freely for four
