@@ -664,6 +664,11 @@ def self_test(src, build):
             print("ok: the good page passes")
         for name, (old, new, expect) in MUTANTS.items():
             assert GOOD.count(old) == 1, name
+            if "file:" in old and not os.path.isdir(os.path.join(build, "bench")):
+                # Blocks naming a program this build tree lacks are not checked
+                # (the sanitizer build has no bench); the Release suite runs it.
+                print(f"not run: the mutant '{name}' (no build/bench in {build})")
+                continue
             path = os.path.join(work, "mutant.md")
             with open(path, "w", encoding="utf-8") as f:
                 f.write(GOOD.replace(old, new))
