@@ -216,6 +216,14 @@ void for_neighbours(const Grid& grid, Cell c, F&& f) {
   }
 }
 
+// Whether some 4-connected free neighbour of c satisfies `pred`.
+template <typename P>
+bool any_neighbour(const Grid& grid, Cell c, P&& pred) {
+  bool any = false;
+  for_neighbours(grid, c, [&](Cell t) { any = any || pred(t); });
+  return any;
+}
+
 // Goals drawn one by one such that the region R (the component's cells that
 // are no goal; in_region_) stays connected and every goal keeps a neighbour
 // in R. A neighbour of a component cell is in the component, so one that is
@@ -239,8 +247,9 @@ class WellFormedGoals {
     if (around.empty()) return false;  // g would have no neighbour in R
     in_region_[g] = 0;
     bool ok = connected(around);
+    auto in_region = [&](Cell u) { return in_region_[u] != 0; };
     for_neighbours(grid_, g, [&](Cell t) {
-      if (in_region_[t] == 0) ok = ok && beside_region(t);  // t is an earlier goal
+      if (in_region_[t] == 0) ok = ok && any_neighbour(grid_, t, in_region);  // t is an earlier goal
     });
     if (!ok) {
       in_region_[g] = 1;
@@ -252,11 +261,6 @@ class WellFormedGoals {
   [[nodiscard]] const std::vector<Cell>& goals() const { return goals_; }
 
  private:
-  [[nodiscard]] bool beside_region(Cell c) const {
-    bool any = false;
-    for_neighbours(grid_, c, [&](Cell u) { any = any || in_region_[u] != 0; });
-    return any;
-  }
   // Whether `cells` (at most four, all in R) are connected in R: a search
   // from the first that stops once it has met the others.
   bool connected(const std::vector<Cell>& cells) {
@@ -310,9 +314,7 @@ bool is_well_formed(const Grid& grid, const std::vector<ScenEntry>& entries) {
     const Cell g = grid.index(e.goal);
     const Cell s = grid.index(e.start);
     if (map.label[g] != component || map.label[s] != component) return false;
-    bool beside = false;
-    for_neighbours(grid, g, [&](Cell t) { beside = beside || in_r(t); });
-    if (!beside) return false;
+    if (!any_neighbour(grid, g, in_r)) return false;
     if (!in_r(s) && goal[s] == 0) return false;
   }
   return true;

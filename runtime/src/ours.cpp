@@ -325,6 +325,9 @@ bool OursController::freezes(std::size_t agent, const Observation& o, Action a) 
 
 Action OursController::propose(std::size_t agent, const Observation& o) {
   AgentState& st = agents_[agent];
+  // Under the priority protocol an activation is a conflict: whether the
+  // agent's last decision was taken in one.
+  const bool last_in_conflict = st.activated;
   st.activated = false;
   ++st.stats.decisions;
   const Scenario& sc = shield_.scenario();
@@ -408,8 +411,7 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     // Where a plan's step back is penalised: the cell just left, when the
     // step that left it was taken in a conflict (or after any step).
     const Cell undone =
-        settings_.reversal_in_conflict_only && !st.conflicted ? std::numeric_limits<Cell>::max() : previous;
-    st.conflicted = conflict;
+        settings_.reversal_in_conflict_only && !last_in_conflict ? std::numeric_limits<Cell>::max() : previous;
     st.still = previous == o.self ? st.still + 1 : 0;
     st.last_cell = o.self;
     // Not into a cell where the shield, with the neighbours where they

@@ -373,17 +373,24 @@ TEST(CertificateShape, PerformanceTimingsAreBadInputForCheckCert) {
   test::expect_error([&] { (void)check_certificate(cert, sc, "c.json"); }, errc::cert_malformed);
 }
 
+// The certificate is malformed for the shape check (explain refuses it),
+// and check-cert, which lists wrong claims instead, refutes it: its problems.
+std::vector<std::string> refused_and_refuted(const nlohmann::json& cert, const Scenario& sc) {
+  test::expect_error([&] { check_certificate_shape(cert, "c.json"); }, errc::cert_malformed);
+  const auto check = check_certificate(cert, sc, "c.json");
+  EXPECT_FALSE(check.ok);
+  return check.problems;
+}
+
 // 2. threads 0 passed explain (0..256), check-cert refuted it: 1..256 for
 // both (explain refuses, check-cert still lists it as a wrong claim).
 TEST(CertificateShape, ThreadsZeroIsRefusedByBoth) {
   const Scenario sc = good("two_agents_see_each_other.json");
   auto cert = certificate_for(sc, CertifyOptions::Choice::exhaustive);
   cert["stats"]["threads"] = 0;
-  test::expect_error([&] { check_certificate_shape(cert, "c.json"); }, errc::cert_malformed);
-  const auto check = check_certificate(cert, sc, "c.json");
-  EXPECT_FALSE(check.ok);
-  ASSERT_EQ(check.problems.size(), 1U);
-  EXPECT_EQ(check.problems[0], "stats.threads must be an integer in 1..256");
+  const auto problems = refused_and_refuted(cert, sc);
+  ASSERT_EQ(problems.size(), 1U);
+  EXPECT_EQ(problems[0], "stats.threads must be an integer in 1..256");
 }
 
 // 3. threads or enumerated_successors on a compositional certificate passed
@@ -392,12 +399,9 @@ TEST(CertificateShape, ExhaustiveFiguresOnACompositionalCertificate) {
   const Scenario sc = good("two_agents_see_each_other.json");
   auto cert = certificate_for(sc, CertifyOptions::Choice::compositional);
   cert["stats"]["enumerated_successors"] = 4;
-  test::expect_error([&] { check_certificate_shape(cert, "c.json"); }, errc::cert_malformed);
-  const auto check = check_certificate(cert, sc, "c.json");
-  EXPECT_FALSE(check.ok);
-  EXPECT_NE(std::find(check.problems.begin(), check.problems.end(),
-                      "stats.enumerated_successors without an exhaustive check"),
-            check.problems.end());
+  const auto problems = refused_and_refuted(cert, sc);
+  EXPECT_NE(std::find(problems.begin(), problems.end(), "stats.enumerated_successors without an exhaustive check"),
+            problems.end());
 }
 
 // 4. A tool object with other fields passed explain; check-cert refuted it
@@ -406,8 +410,7 @@ TEST(CertificateShape, ToolWithAnotherField) {
   const Scenario sc = good("two_agents_see_each_other.json");
   auto cert = certificate_for(sc, CertifyOptions::Choice::exhaustive);
   cert["tool"]["build"] = "debug";
-  test::expect_error([&] { check_certificate_shape(cert, "c.json"); }, errc::cert_malformed);
-  EXPECT_FALSE(check_certificate(cert, sc, "c.json").ok);
+  (void)refused_and_refuted(cert, sc);
   // A tool of another version is well-formed: explain describes it,
   // check-cert refutes it.
   cert["tool"].erase("build");

@@ -175,7 +175,6 @@ class OursController final : public Controller {
     Pending pending = Pending::none;
     Cell previous = 0;  // s_{i,t} of a conservative first step
     bool activated = false;
-    bool conflicted = false;  // its last decision was taken in a conflict (priority protocol)
     std::map<CacheKey, std::unique_ptr<FrameQ>> static_cache;
     OursStats stats;
     // replan_around_parked: the agent's Q^tr around the parked agents in
