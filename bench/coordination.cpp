@@ -11,7 +11,7 @@
 //                             [--r-shield paper|collision] [--rule paper|precedence]
 //                             [--actions paper|with_stay] [--drift] [--wait-ties] [--held-by-any] [--patience N]
 //                             [--stale N] [--forget-parked] [--held-after N] [--intent] [--intent-share X]
-//                             [--explore X] [--exact-pretrain] [--exact] [--reversal-always]
+//                             [--explore X] [--exact-pretrain] [--exact] [--reversal-always] [--no-keep-right]
 
 #include <algorithm>
 #include <cstdio>
@@ -54,6 +54,7 @@ struct Config {
   bool exact_pretrain = false;
   bool exact = false;            // --exact: Ours solves its games exactly (no sampled Q-learning)
   bool reversal_always = false;  // --reversal-always: OursSettings::reversal_in_conflict_only off
+  bool no_keep_right = false;    // --no-keep-right: OursSettings::keep_right off
   Rule rule = Rule::paper;
   ActionSet actions = ActionSet::paper;
   bool drift = false;           // --drift: movers head for their drift's far cell around walls
@@ -126,6 +127,7 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
     os.remember_parked = !cfg.forget_parked;
     os.exact = cfg.exact;
     os.reversal_in_conflict_only = !cfg.reversal_always;
+    os.keep_right = !cfg.no_keep_right;
     os.dyna.penalty = cfg.penalty;
     return std::make_unique<OursController>(shield, fleet, os);
   }
@@ -357,6 +359,8 @@ int main(int argc, char** argv) {
       cfg.exact = true;
     } else if (a == "--reversal-always") {
       cfg.reversal_always = true;
+    } else if (a == "--no-keep-right") {
+      cfg.no_keep_right = true;
     } else {
       // Every option the loop above takes, and only those (docs/benchmarks.md's
       // commands are checked against this text).
@@ -369,7 +373,8 @@ int main(int argc, char** argv) {
           "[--horizon N] [--block X] [--epoch N] [--decay X] [--standoff N] [--stall N] [--freeze N] [--leader-plans] "
           "[--drift] [--wait-ties] [--held-by-any] [--patience N] [--stale N] [--forget-parked] [--held-after N] "
           "[--intent] [--intent-share X] "
-          "[--explore X] [--exact-pretrain] [--exact] [--reversal-always] [--dump DIR] [--trace DIR]\n");
+          "[--explore X] [--exact-pretrain] [--exact] [--reversal-always] [--no-keep-right] [--dump DIR] [--trace "
+          "DIR]\n");
       return help ? 0 : 2;
     }
   }

@@ -23,6 +23,10 @@ Action best_safe_action(const Shield& shield, const Observation& o, std::span<co
 
 namespace {
 
+// Moves whose Q^st lies within this of the best count as equally good
+// (keep_right); sampled tables differ in float noise.
+constexpr float kWayTie = 1e-4F;
+
 // A neighbour's trail, seen on `cell` now: stays collapsed, the last
 // kTrailLength cells kept.
 void extend_trail(std::vector<Cell>& trail, Cell cell) {
@@ -191,7 +195,7 @@ const FrameQ* OursController::static_table(std::size_t agent, std::size_t state,
   return st.static_cache.emplace(std::move(key), std::move(q)).first->second.get();
 }
 
-std::vector<Mover> OursController::movers(std::size_t agent, const Observation& o) const {
+std::vector<Mover> OursController::movers(std::size_t agent, const Observation& o, std::span<const Action> ways) const {
   const AgentState& st = agents_[agent];
   const Scenario& sc = shield_.scenario();
   const Grid& g = sc.grid();
@@ -214,7 +218,9 @@ std::vector<Mover> OursController::movers(std::size_t agent, const Observation& 
     const auto it = std::find_if(st.seen.begin(), st.seen.end(), [&](const Seen& x) { return x.agent == nb.agent; });
     const bool standoff = settings_.standoff_patience > 0 && it != st.seen.end() && it->age == 0 &&
                           it->cell == nb.cell && self_held && it->held + 1 >= settings_.standoff_patience;
-    if (!standoff && priority_rank(sc.agents()[nb.agent].name, epoch) <= mine) continue;
+    // Keep right, head-on (ways: only one best move, or none under keep_right).
+    const int first = ways.size() == 1 ? head_on_first(agent, o, nb, ways.front()) : -1;
+    if (!standoff && (first >= 0 ? first == 0 : priority_rank(sc.agents()[nb.agent].name, epoch) <= mine)) continue;
     Coord heading{0, 0};
     double drift_x = 0;
     double drift_y = 0;
@@ -305,6 +311,74 @@ Observation OursController::recalled(std::size_t agent, const Observation& o, st
     buf.push_back(n);
   }
   return Observation{o.agent, o.self, buf, o.coin_believed};
+}
+
+Coord OursController::seen_heading(std::size_t agent, const Neighbour& nb, Coord assumed) const {
+  const AgentState& st = agents_[agent];
+  const auto it = std::find_if(st.seen.begin(), st.seen.end(), [&](const Seen& x) { return x.agent == nb.agent; });
+  if (it == st.seen.end() || it->age != 0) return assumed;
+  if (it->cell != nb.cell) {
+    const Grid& g = shield_.scenario().grid();
+    const Coord a = g.coord(it->cell);
+    const Coord b = g.coord(nb.cell);
+    return {b.x - a.x, b.y - a.y};
+  }
+  return it->heading.x != 0 || it->heading.y != 0 ? it->heading : assumed;
+}
+
+int OursController::head_on_first(std::size_t agent, const Observation& o, const Neighbour& nb, Action way) const {
+  if (nb.parked) return -1;
+  const Grid& g = shield_.scenario().grid();
+  const Delta h = delta(way);
+  const Coord back{-h.dx, -h.dy};
+  const Coord heading = seen_heading(agent, nb, back);  // never seen moving: expected to come this way
+  if (heading.x != back.x || heading.y != back.y) return -1;
+  const Delta r{-h.dy, h.dx};  // the agent's right (clockwise on the map, whose y grows downwards)
+  const Coord self = g.coord(o.self);
+  const Coord p = g.coord(nb.cell);
+  const std::int64_t along = (p.x - self.x) * h.dx + (p.y - self.y) * h.dy;
+  const std::int64_t lateral = (p.x - self.x) * r.dx + (p.y - self.y) * r.dy;
+  if (lateral != 0 || along < 1 || along > settings_.response.horizon + 2) return -1;
+  // Each would make way to its own right: the agent to self + r, the
+  // neighbour (heading the other way) to p - r.
+  const bool mine = g.is_free(Coord{self.x + r.dx, self.y + r.dy});
+  const bool theirs = g.is_free(Coord{p.x - r.dx, p.y - r.dy});
+  if (mine == theirs) return -1;
+  return theirs ? 0 : 1;
+}
+
+Action OursController::lane_choice(std::size_t agent, const Observation& o, Action first,
+                                   std::span<const Action> ways) const {
+  const Grid& g = shield_.scenario().grid();
+  const Coord self = g.coord(o.self);
+  // Whether move w is sideways to one of `ways` and takes the agent into the
+  // lane of a neighbour coming the other way along it, not yet past (at
+  // most one cell behind: under the precedence rule a neighbour just past
+  // still outranks a step into its lane).
+  auto into_oncoming = [&](Action w) {
+    const Delta d = delta(w);
+    for (const Action way : ways) {
+      const Delta h = delta(way);
+      if (h.dx * d.dx + h.dy * d.dy != 0) continue;
+      const Delta r{-h.dy, h.dx};
+      for (const Neighbour& nb : o.neighbours) {
+        if (nb.parked) continue;
+        const Coord heading = seen_heading(agent, nb, Coord{-h.dx, -h.dy});
+        if (heading.x != -h.dx || heading.y != -h.dy) continue;
+        const Coord p = g.coord(nb.cell);
+        const std::int64_t along = (p.x - self.x) * h.dx + (p.y - self.y) * h.dy;
+        const std::int64_t lateral = (p.x - self.x) * r.dx + (p.y - self.y) * r.dy;
+        const std::int64_t after = lateral - (d.dx * r.dx + d.dy * r.dy);
+        if (along >= -1 && along <= settings_.response.horizon + 2 && after == 0 && lateral != 0) return true;
+      }
+    }
+    return false;
+  };
+  if (!into_oncoming(first)) return first;
+  for (const Action w : ways) {
+    if (!into_oncoming(w)) return w;
+  }
+  return first;
 }
 
 bool OursController::freezes(std::size_t agent, const Observation& o, Action a) const {
@@ -403,7 +477,19 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     } else {
       ++st.stalled;
     }
-    const std::vector<Mover> mv = movers(agent, known);
+    // Keep right (precedence rule, 4-connected): the agent's best moves,
+    // those within float noise of argmax Q^st.
+    std::vector<Action> ways;
+    if (settings_.keep_right && sc.shield().rule == Rule::precedence &&
+        sc.agents()[agent].motion.kind() == MotionModel::Kind::four_connected) {
+      for (std::size_t a = 0; a < moves.size(); ++a) {
+        if (moves[a] != Action::stay && q_st.at(o.self, a) >= q_st.at(o.self, a_nom) - kWayTie) {
+          ways.push_back(moves[a]);
+        }
+      }
+    }
+    const std::vector<Mover> mv = movers(agent, known, ways);
+    const Action nominal = ways.size() > 1 ? lane_choice(agent, known, moves[a_safe], ways) : moves[a_safe];
     const bool conflict = (needs_game && (refused || predicted)) || !mv.empty();
     remember(agent, o);
     ++st.clock;
@@ -422,7 +508,7 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
                  ? Action::stay
                  : a;
     };
-    if (!conflict) return unless_freezing(moves[a_safe]);
+    if (!conflict) return unless_freezing(nominal);
     st.activated = true;
     ++st.stats.protocol_activations;
     ++st.coordination;
@@ -433,7 +519,7 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     // Held on one cell standoff_patience decisions or more, it plans again
     // (a way round, or making way).
     if (mv.empty() && settings_.leader_goes_on && (!refused || st.still < settings_.standoff_patience)) {
-      return unless_freezing(moves[a_safe]);
+      return unless_freezing(nominal);
     }
     if (!frame) frame.emplace(frame_problem(agent, state, o, parked));
     // Waiting out a tie has a patience: an agent held on one cell for

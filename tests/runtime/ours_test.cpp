@@ -969,5 +969,58 @@ TEST(Coordination, AnAgentThatWalkedIntoAMeetingBacksOffAtOnce) {
   EXPECT_EQ(south_at_the_meeting(false), "stay");
 }
 
+// Under the precedence rule (direction ranks right > down > left > up), two
+// agents meeting head-on pass each other without a wait only when each
+// keeps to its own right: the eastbound one in the southern lane. In the
+// 7 x 2 corridor both start in the northern lane. With keep_right the
+// eastbound agent makes way to its right whatever the ranks say, and every
+// episode takes the optimum's 8 steps at every sensing range; with the ranks
+// alone (the control) the westbound one makes way in the episodes where it
+// is the lower in rank, into its left, and waits there a step.
+TEST(Coordination, UnderPrecedenceOncomingAgentsKeepRight) {
+  auto corridor = [](int range) {
+    const std::string r = std::to_string(range);
+    return parse(R"({"format": "pshield-scenario/1", "name": "two-lane",
+        "map": {"rows": [".......", "......."]},
+        "agents": [{"name": "west", "start": [0, 0], "goal": [6, 0], "sensing_range": )" +
+                 r + R"(},
+                   {"name": "east", "start": [6, 0], "goal": [0, 0], "sensing_range": )" +
+                 r + R"(}],
+        "shield": {"k_stat": 7, "k_dyna": 2, "rule": "precedence"}})");
+  };
+  for (int range : {2, 4, 6}) {
+    const Scenario sc = corridor(range);
+    const Shield shield(sc);
+    int steps_on = 0;
+    int steps_off = 0;
+    int east_in_south_lane = 0;  // episodes in which "east" entered the southern lane
+    for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+      const PretrainedFleet fleet = q_learned(sc, seed);
+      for (const bool keep : {true, false}) {
+        OursSettings os = at_horizons(sc);
+        os.keep_right = keep;
+        OursController ours(shield, fleet, os);
+        const Episode e = run_episode(shield, ours, {.seed = seed, .record_trace = keep});
+        ASSERT_TRUE(e.result.steps.has_value()) << "range " << range << " seed " << seed;
+        EXPECT_EQ(e.result.collisions, 0u);
+        (keep ? steps_on : steps_off) += *e.result.steps;
+        if (!keep) continue;
+        EXPECT_EQ(*e.result.steps, 8) << "range " << range << " seed " << seed;
+        for (const auto& step : e.trace.at("steps")) {
+          if (step.at("positions").at(1).at(1).get<int>() == 1) {
+            ++east_in_south_lane;
+            break;
+          }
+        }
+      }
+    }
+    std::cout << "head-on under precedence, range " << range << ": " << steps_on << " steps in 20 episodes, "
+              << steps_off << " with the ranks alone\n";
+    EXPECT_EQ(steps_on, 20 * 8) << "range " << range;
+    EXPECT_GT(steps_off, 20 * 8) << "range " << range;  // the negative control
+    EXPECT_EQ(east_in_south_lane, 0) << "range " << range;
+  }
+}
+
 }  // namespace
 }  // namespace pshield

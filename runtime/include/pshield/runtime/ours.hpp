@@ -120,6 +120,23 @@ struct OursSettings {
   // step (docs/benchmarks.md, "Backing off at once"). Off: after any step,
   // the behaviour before 2026-12-22.
   bool reversal_in_conflict_only = true;
+  // priority, under the precedence rule (4-connected agents): keep right.
+  // The rule's direction ranks (right > down > left > up) let two agents
+  // pass each other in neighbouring lanes without a wait only when each
+  // keeps to its own right: an eastbound agent in the southern lane, a
+  // westbound one in the northern; a southbound agent in the western lane,
+  // a northbound one in the eastern (one wait; the other way round, both
+  // are held). Two conventions follow, both from the agent's own
+  // observations (docs/algorithms.md, "Keep right"):
+  //  - head-on: a neighbour in the agent's lane, ahead along its only best
+  //    move and coming the other way (or never seen moving), makes the one
+  //    of the two whose right-hand cell is a wall go first, and the other
+  //    makes way (to its right); where both or neither can, the ranks
+  //    decide;
+  //  - among best moves of equal value, not sideways into the lane of a
+  //    neighbour coming the other way that has not yet passed.
+  // Off: the ranks alone, the behaviour before 2026-12-22.
+  bool keep_right = true;
 };
 
 // Counters over an episode, summed over agents.
@@ -196,8 +213,22 @@ class OursController final : public Controller {
   [[nodiscard]] bool static_trigger(std::size_t agent, std::size_t state, const Observation& o,
                                     std::span<const Cell> parked) const;
   // The priority protocol's movers (higher-ranked neighbours near enough to
-  // meet within the plan's horizon), from the neighbours' observed headings.
-  [[nodiscard]] std::vector<Mover> movers(std::size_t agent, const Observation& o) const;
+  // meet within the plan's horizon), from the neighbours' observed headings;
+  // `ways`: the agent's best moves, for keep_right.
+  [[nodiscard]] std::vector<Mover> movers(std::size_t agent, const Observation& o, std::span<const Action> ways) const;
+  // keep_right, head-on: whether neighbour `nb`, ahead in the agent's lane
+  // along its only best move `way` and coming the other way, goes first (1)
+  // or the agent does (0); -1 when that does not decide (not head-on, or
+  // both or neither can make way to their right).
+  [[nodiscard]] int head_on_first(std::size_t agent, const Observation& o, const Neighbour& nb, Action way) const;
+  // keep_right, among equal moves: `first` unless it takes the agent
+  // sideways into the lane of a neighbour coming the other way along one of
+  // `ways`, then the first of `ways` that does not (`first` when none).
+  [[nodiscard]] Action lane_choice(std::size_t agent, const Observation& o, Action first,
+                                   std::span<const Action> ways) const;
+  // The heading keep_right reads for a neighbour seen in o: its last
+  // observed move; `assumed` when it has never been seen moving.
+  [[nodiscard]] Coord seen_heading(std::size_t agent, const Neighbour& nb, Coord assumed) const;
   void remember(std::size_t agent, const Observation& o);
   // Whether move `a` takes the agent from a cell where its shield allows it
   // some move into one, not its goal, where (with the neighbours of o where
