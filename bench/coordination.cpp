@@ -12,6 +12,7 @@
 //                             [--actions paper|with_stay] [--drift] [--wait-ties] [--held-by-any] [--patience N]
 //                             [--stale N] [--forget-parked] [--held-after N] [--intent] [--intent-share X]
 //                             [--explore X] [--exact-pretrain] [--exact] [--reversal-always] [--no-keep-right]
+//                             [--no-deadlock-check]
 
 #include <algorithm>
 #include <cstdio>
@@ -55,6 +56,7 @@ struct Config {
   bool exact = false;            // --exact: Ours solves its games exactly (no sampled Q-learning)
   bool reversal_always = false;  // --reversal-always: OursSettings::reversal_in_conflict_only off
   bool no_keep_right = false;    // --no-keep-right: OursSettings::keep_right off
+  bool no_deadlock = false;      // --no-deadlock-check: OursSettings::avoid_deadlock off
   Rule rule = Rule::paper;
   ActionSet actions = ActionSet::paper;
   bool drift = false;           // --drift: movers head for their drift's far cell around walls
@@ -128,6 +130,7 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
     os.exact = cfg.exact;
     os.reversal_in_conflict_only = !cfg.reversal_always;
     os.keep_right = !cfg.no_keep_right;
+    os.avoid_deadlock = !cfg.no_deadlock;
     os.dyna.penalty = cfg.penalty;
     return std::make_unique<OursController>(shield, fleet, os);
   }
@@ -361,6 +364,8 @@ int main(int argc, char** argv) {
       cfg.reversal_always = true;
     } else if (a == "--no-keep-right") {
       cfg.no_keep_right = true;
+    } else if (a == "--no-deadlock-check") {
+      cfg.no_deadlock = true;
     } else {
       // Every option the loop above takes, and only those (docs/benchmarks.md's
       // commands are checked against this text).
@@ -373,7 +378,8 @@ int main(int argc, char** argv) {
           "[--horizon N] [--block X] [--epoch N] [--decay X] [--standoff N] [--stall N] [--freeze N] [--leader-plans] "
           "[--drift] [--wait-ties] [--held-by-any] [--patience N] [--stale N] [--forget-parked] [--held-after N] "
           "[--intent] [--intent-share X] "
-          "[--explore X] [--exact-pretrain] [--exact] [--reversal-always] [--no-keep-right] [--dump DIR] [--trace "
+          "[--explore X] [--exact-pretrain] [--exact] [--reversal-always] [--no-keep-right] [--no-deadlock-check] "
+          "[--dump DIR] [--trace "
           "DIR]\n");
       return help ? 0 : 2;
     }

@@ -316,8 +316,10 @@ Observation OursController::recalled(std::size_t agent, const Observation& o, st
 Coord OursController::seen_heading(std::size_t agent, const Neighbour& nb, Coord assumed) const {
   const AgentState& st = agents_[agent];
   const auto it = std::find_if(st.seen.begin(), st.seen.end(), [&](const Seen& x) { return x.agent == nb.agent; });
-  if (it == st.seen.end() || it->age != 0) return assumed;
-  if (it->cell != nb.cell) {
+  if (it == st.seen.end()) return assumed;
+  // Seen at the last step and moved since: that move. Otherwise (standing,
+  // or remembered out of sight) its last observed move.
+  if (it->age == 0 && it->cell != nb.cell) {
     const Grid& g = shield_.scenario().grid();
     const Coord a = g.coord(it->cell);
     const Coord b = g.coord(nb.cell);
@@ -353,8 +355,8 @@ Action OursController::lane_choice(std::size_t agent, const Observation& o, Acti
   const Coord self = g.coord(o.self);
   // Whether move w is sideways to one of `ways` and takes the agent into the
   // lane of a neighbour coming the other way along it, not yet past (at
-  // most one cell behind: under the precedence rule a neighbour just past
-  // still outranks a step into its lane).
+  // most one cell behind: an eastbound neighbour just past still outranks
+  // a northward step into its lane; counted alike in every direction).
   auto into_oncoming = [&](Action w) {
     const Delta d = delta(w);
     for (const Action way : ways) {
@@ -379,6 +381,55 @@ Action OursController::lane_choice(std::size_t agent, const Observation& o, Acti
     if (!into_oncoming(w)) return w;
   }
   return first;
+}
+
+bool OursController::deadlocks(std::size_t agent, const Observation& o, Action a) const {
+  if (a == Action::stay || o.neighbours.empty()) return false;
+  const Scenario& sc = shield_.scenario();
+  const Grid& g = sc.grid();
+  const auto target = sc.agents()[agent].motion.step(g, o.self, a);
+  const std::optional<Cell>& goal = fleet_.mdps[agent].goal();
+  if (!target || (goal && *goal == *target)) return false;
+  // The agents at work in the configuration after the move: the agent on
+  // `target`, the neighbours it sees where they stand.
+  struct Member {
+    std::uint32_t agent;
+    Cell cell;
+  };
+  std::vector<Member> set{{o.agent, *target}};
+  for (const Neighbour& n : o.neighbours) {
+    if (!n.parked) set.push_back({n.agent, n.cell});
+  }
+  if (set.size() < 2) return false;
+  // The largest part of it in which no agent could move with only the
+  // others of that part (and the parked agents) around: found by dropping,
+  // until none is left to drop, every agent that could. Others only add
+  // constraints, so that part never moves again.
+  const ActionMask stay_only = ActionMask{1} << static_cast<int>(Action::stay);
+  std::vector<Neighbour> seen;
+  for (bool dropped = true; dropped;) {
+    dropped = false;
+    for (std::size_t k = 0; k < set.size(); ++k) {
+      const Member x = set[k];
+      const AgentSpec& spec = sc.agents()[x.agent];
+      const Coord p = g.coord(x.cell);
+      seen.clear();
+      for (const Member& y : set) {
+        if (y.agent != x.agent && spec.motion.distance(p, g.coord(y.cell)) <= spec.sensing_range) {
+          seen.push_back({y.agent, y.cell, false});
+        }
+      }
+      for (const Neighbour& n : o.neighbours) {
+        if (n.parked && spec.motion.distance(p, g.coord(n.cell)) <= spec.sensing_range) seen.push_back(n);
+      }
+      if (shield_.allowed(Observation{x.agent, x.cell, seen, o.coin_believed}) == stay_only) continue;
+      if (x.agent == o.agent) return false;  // the agent itself could move on
+      set.erase(set.begin() + static_cast<std::ptrdiff_t>(k));
+      --k;
+      dropped = true;
+    }
+  }
+  return true;  // none of them could move again: a deadlock for good
 }
 
 bool OursController::freezes(std::size_t agent, const Observation& o, Action a) const {
@@ -500,10 +551,13 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
         settings_.reversal_in_conflict_only && !last_in_conflict ? std::numeric_limits<Cell>::max() : previous;
     st.still = previous == o.self ? st.still + 1 : 0;
     st.last_cell = o.self;
-    // Not into a cell where the shield, with the neighbours where they
-    // are, would leave the agent no move (but for its goal), for up to
-    // freeze_patience decisions on one cell.
+    // Never into a cell where it and some of the neighbours it sees would
+    // hold each other for good (avoid_deadlock); and not into a cell where
+    // the shield, with the neighbours where they are, would leave the agent
+    // no move (but for its goal), for up to freeze_patience decisions on
+    // one cell.
     auto unless_freezing = [&](Action a) {
+      if (settings_.avoid_deadlock && deadlocks(agent, o, a)) return Action::stay;
       return settings_.freeze_patience > 0 && st.still < settings_.freeze_patience && freezes(agent, o, a)
                  ? Action::stay
                  : a;

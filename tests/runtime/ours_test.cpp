@@ -970,13 +970,15 @@ TEST(Coordination, AnAgentThatWalkedIntoAMeetingBacksOffAtOnce) {
 }
 
 // Under the precedence rule (direction ranks right > down > left > up), two
-// agents meeting head-on pass each other without a wait only when each
-// keeps to its own right: the eastbound one in the southern lane. In the
-// 7 x 2 corridor both start in the northern lane. With keep_right the
-// eastbound agent makes way to its right whatever the ranks say, and every
-// episode takes the optimum's 8 steps at every sensing range; with the ranks
-// alone (the control) the westbound one makes way in the episodes where it
-// is the lower in rank, into its left, and waits there a step.
+// agents meeting diagonally in neighbouring lanes pass each other without
+// a wait when each keeps to its own right: the eastbound one in the
+// southern lane. In the 7 x 2 corridor both start in the northern lane;
+// "west" starts in the west and goes east, "east" the other way. With
+// keep_right the eastbound "west" makes way to its right whatever the ranks
+// say, and every episode takes the optimum's 8 steps at every sensing range;
+// with the ranks alone (the control) the westbound "east" makes way in the
+// episodes where it is the lower in rank, into its left, and waits there a
+// step.
 TEST(Coordination, UnderPrecedenceOncomingAgentsKeepRight) {
   auto corridor = [](int range) {
     const std::string r = std::to_string(range);
@@ -1020,6 +1022,68 @@ TEST(Coordination, UnderPrecedenceOncomingAgentsKeepRight) {
     EXPECT_GT(steps_off, 20 * 8) << "range " << range;  // the negative control
     EXPECT_EQ(east_in_south_lane, 0) << "range " << range;
   }
+}
+
+// Under the paper's rule two agents diagonally apart in a two-lane pocket
+// whose way out a parked agent shuts hold each other for good: each cell
+// either could step to lies in the other's reach. In the bench's 12 x 2
+// corridor with four agents, at sensing range 4, the episode of seed 4 got
+// there: "w2" stepped down beside the parked "e2" to make way, diagonally
+// from "w1", and both stood to the end. With avoid_deadlock no agent takes
+// such a step, and every episode at ranges 2, 4 and 6 finishes; without it
+// (the control) range 4 loses that episode and others.
+TEST(Coordination, NoAgentStepsIntoADeadlock) {
+  auto corridor = [](int range) {
+    const std::string r = std::to_string(range);
+    return parse(R"({"format": "pshield-scenario/1", "name": "lanes",
+        "map": {"rows": ["............", "............"]},
+        "agents": [{"name": "e1", "start": [0, 0], "goal": [11, 0], "sensing_range": )" +
+                 r + R"(},
+                   {"name": "w1", "start": [11, 1], "goal": [0, 1], "sensing_range": )" +
+                 r + R"(},
+                   {"name": "e2", "start": [2, 1], "goal": [9, 1], "sensing_range": )" +
+                 r + R"(},
+                   {"name": "w2", "start": [9, 0], "goal": [2, 0], "sensing_range": )" +
+                 r + R"(}],
+        "shield": {"k_stat": 7, "k_dyna": 2}})");
+  };
+  for (int range : {2, 4, 6}) {
+    const Scenario sc = corridor(range);
+    int finished_on = 0;
+    int finished_off = 0;
+    for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+      const PretrainedFleet fleet = q_learned(sc, seed);
+      OursSettings os = at_horizons(sc);
+      const EpisodeResult on = run_ours(sc, fleet, os, seed);
+      EXPECT_TRUE(on.steps.has_value()) << "range " << range << " seed " << seed;
+      EXPECT_EQ(on.collisions, 0u);
+      if (on.steps) ++finished_on;
+      os.avoid_deadlock = false;
+      const EpisodeResult off = run_ours(sc, fleet, os, seed);
+      EXPECT_EQ(off.collisions, 0u);
+      if (off.steps) ++finished_off;
+    }
+    std::cout << "two-lane corridor, 4 agents, range " << range << ": " << finished_on << "/20 finished, "
+              << finished_off << "/20 without avoid_deadlock\n";
+    EXPECT_EQ(finished_on, 20);
+    if (range == 4) {
+      EXPECT_LT(finished_off, 20);  // the negative control
+    }
+  }
+  // The episode itself: without the rule "w1" and "w2" end where they held
+  // each other, on [11, 0] and [10, 1], beside "e2" parked on [9, 1].
+  const Scenario sc = corridor(4);
+  const Shield shield(sc);
+  const PretrainedFleet fleet = q_learned(sc, 4);
+  OursSettings os = at_horizons(sc);
+  os.avoid_deadlock = false;
+  OursController ours(shield, fleet, os);
+  const Episode e = run_episode(shield, ours, {.seed = 4, .record_trace = true});
+  EXPECT_FALSE(e.result.steps.has_value());
+  const auto& last = e.trace.at("final_positions");
+  EXPECT_EQ(last.at(1), nlohmann::json::parse("[11, 0]"));
+  EXPECT_EQ(last.at(3), nlohmann::json::parse("[10, 1]"));
+  EXPECT_EQ(last.at(2), nlohmann::json::parse("[9, 1]"));
 }
 
 }  // namespace

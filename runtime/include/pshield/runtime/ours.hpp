@@ -121,22 +121,35 @@ struct OursSettings {
   // the behaviour before 2026-12-22.
   bool reversal_in_conflict_only = true;
   // priority, under the precedence rule (4-connected agents): keep right.
-  // The rule's direction ranks (right > down > left > up) let two agents
-  // pass each other in neighbouring lanes without a wait only when each
-  // keeps to its own right: an eastbound agent in the southern lane, a
-  // westbound one in the northern; a southbound agent in the western lane,
-  // a northbound one in the eastern (one wait; the other way round, both
-  // are held). Two conventions follow, both from the agent's own
-  // observations (docs/algorithms.md, "Keep right"):
+  // Under the rule's direction ranks (right > down > left > up) two agents
+  // meeting diagonally in neighbouring lanes pass without a wait when each
+  // keeps to its own right on the east-west axis (eastbound in the
+  // southern lane), and with one wait on the north-south axis (southbound
+  // in the western lane), fewer than in the other lanes. Two conventions,
+  // both from the agent's own observations (docs/algorithms.md, "Keep
+  // right"):
   //  - head-on: a neighbour in the agent's lane, ahead along its only best
   //    move and coming the other way (or never seen moving), makes the one
-  //    of the two whose right-hand cell is a wall go first, and the other
-  //    makes way (to its right); where both or neither can, the ranks
+  //    of the two whose right-hand cell is a wall (on the map) go first,
+  //    and the other makes way; where both or neither can, the ranks
   //    decide;
   //  - among best moves of equal value, not sideways into the lane of a
   //    neighbour coming the other way that has not yet passed.
   // Off: the ranks alone, the behaviour before 2026-12-22.
   bool keep_right = true;
+  // priority: never a move (other than onto its goal) after which the agent
+  // and some of the neighbours at work it sees would all be held for good:
+  // a part of them in which, with the agents of that part and the parked
+  // ones where they stand, the shield allows nobody a move (found by
+  // dropping every agent that could move until none is left to drop; agents
+  // outside the part only add constraints, so it never moves again). The
+  // agent stays instead, with no patience: stepping in would hold it, and
+  // them, for good. Under the paper's rule two agents diagonally apart in a
+  // two-lane pocket, the way out shut by a parked agent, are such a part
+  // (docs/benchmarks.md, "Deadlocks"). Its own observation; the freeze rule
+  // above, with its patience, remains for cells that freeze the agent alone.
+  // Off: the behaviour before 2026-12-22.
+  bool avoid_deadlock = true;
 };
 
 // Counters over an episode, summed over agents.
@@ -226,14 +239,17 @@ class OursController final : public Controller {
   // `ways`, then the first of `ways` that does not (`first` when none).
   [[nodiscard]] Action lane_choice(std::size_t agent, const Observation& o, Action first,
                                    std::span<const Action> ways) const;
-  // The heading keep_right reads for a neighbour seen in o: its last
-  // observed move; `assumed` when it has never been seen moving.
+  // The heading keep_right reads for a neighbour of o (seen now, or
+  // remembered): its last observed move; `assumed` when it has never been
+  // seen moving.
   [[nodiscard]] Coord seen_heading(std::size_t agent, const Neighbour& nb, Coord assumed) const;
   void remember(std::size_t agent, const Observation& o);
   // Whether move `a` takes the agent from a cell where its shield allows it
   // some move into one, not its goal, where (with the neighbours of o where
   // they stand) it allows none (freeze_patience).
   [[nodiscard]] bool freezes(std::size_t agent, const Observation& o, Action a) const;
+  // Whether move `a` leads into such a part (avoid_deadlock).
+  [[nodiscard]] bool deadlocks(std::size_t agent, const Observation& o, Action a) const;
   // o with the neighbours remembered from the last kMemory steps added.
   [[nodiscard]] Observation recalled(std::size_t agent, const Observation& o, std::vector<Neighbour>& buf) const;
 
