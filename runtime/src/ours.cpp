@@ -386,10 +386,16 @@ Action OursController::lane_choice(std::size_t agent, const Observation& o, Acti
 bool OursController::deadlocks(std::size_t agent, const Observation& o, Action a) const {
   if (a == Action::stay || o.neighbours.empty()) return false;
   const Scenario& sc = shield_.scenario();
+  // Where "never again" holds: goal tasks, every agent shielded, no coins
+  // (a coin collected frees its cell; a coin agent can finish without a
+  // move). Under the precedence rule no such part ever forms: the cell the
+  // agent left is free, and of those who could step into it the one of
+  // highest direction rank may, so someone can always move.
+  if (sc.shield().rule != Rule::paper || !sc.coins().empty()) return false;
   const Grid& g = sc.grid();
   const auto target = sc.agents()[agent].motion.step(g, o.self, a);
   const std::optional<Cell>& goal = fleet_.mdps[agent].goal();
-  if (!target || (goal && *goal == *target)) return false;
+  if (!target || !goal || *goal == *target) return false;
   // The agents at work in the configuration after the move: the agent on
   // `target`, the neighbours it sees where they stand.
   struct Member {
@@ -398,7 +404,9 @@ bool OursController::deadlocks(std::size_t agent, const Observation& o, Action a
   };
   std::vector<Member> set{{o.agent, *target}};
   for (const Neighbour& n : o.neighbours) {
-    if (!n.parked) set.push_back({n.agent, n.cell});
+    if (n.parked) continue;
+    if (!sc.agents()[n.agent].shielded) return false;  // nothing holds it
+    set.push_back({n.agent, n.cell});
   }
   if (set.size() < 2) return false;
   // The largest part of it in which no agent could move with only the

@@ -144,11 +144,13 @@ struct OursSettings {
   // dropping every agent that could move until none is left to drop; agents
   // outside the part only add constraints, so it never moves again). The
   // agent stays instead, with no patience: stepping in would hold it, and
-  // them, for good. Under the paper's rule two agents diagonally apart in a
-  // two-lane pocket, the way out shut by a parked agent, are such a part
-  // (docs/benchmarks.md, "Deadlocks"). Its own observation; the freeze rule
-  // above, with its patience, remains for cells that freeze the agent alone.
-  // Off: the behaviour before 2026-12-22.
+  // them, for good, if they stood where they stand (a prediction: they move
+  // in the same step). Under the paper's rule two agents diagonally apart in
+  // a two-lane pocket, the way out shut by a parked agent, are such a part
+  // (docs/benchmarks.md, "Deadlocks"). Only where "for good" holds: rule
+  // paper (under precedence no such part forms), goal tasks, every agent
+  // shielded, no coins. Its own observation; the freeze rule above, with its
+  // patience, remains for the rest. Off: the behaviour before 2026-12-22.
   bool avoid_deadlock = true;
 };
 
