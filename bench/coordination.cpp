@@ -379,8 +379,7 @@ int main(int argc, char** argv) {
           "[--drift] [--wait-ties] [--held-by-any] [--patience N] [--stale N] [--forget-parked] [--held-after N] "
           "[--intent] [--intent-share X] "
           "[--explore X] [--exact-pretrain] [--exact] [--reversal-always] [--no-keep-right] [--no-deadlock-check] "
-          "[--dump DIR] [--trace "
-          "DIR]\n");
+          "[--dump DIR] [--trace DIR]\n");
       return help ? 0 : 2;
     }
   }

@@ -27,6 +27,21 @@ namespace {
 // (keep_right); sampled tables differ in float noise.
 constexpr float kWayTie = 1e-4F;
 
+// A lane's frame for a move of direction h: the agent's right (clockwise on
+// the map, whose y grows downwards), and a cell's offset from the agent
+// along h and to its right.
+Delta right_of(Delta h) {
+  return {-h.dy, h.dx};
+}
+struct LaneOffset {
+  std::int64_t along;
+  std::int64_t lateral;
+};
+LaneOffset lane_offset(Coord self, Coord p, Delta h) {
+  const Delta r = right_of(h);
+  return {(p.x - self.x) * h.dx + (p.y - self.y) * h.dy, (p.x - self.x) * r.dx + (p.y - self.y) * r.dy};
+}
+
 // A neighbour's trail, seen on `cell` now: stays collapsed, the last
 // kTrailLength cells kept.
 void extend_trail(std::vector<Cell>& trail, Cell cell) {
@@ -195,6 +210,11 @@ const FrameQ* OursController::static_table(std::size_t agent, std::size_t state,
   return st.static_cache.emplace(std::move(key), std::move(q)).first->second.get();
 }
 
+const OursController::Seen* OursController::seen_of(const AgentState& st, std::uint32_t agent) {
+  const auto it = std::find_if(st.seen.begin(), st.seen.end(), [&](const Seen& x) { return x.agent == agent; });
+  return it == st.seen.end() ? nullptr : &*it;
+}
+
 std::vector<Mover> OursController::movers(std::size_t agent, const Observation& o, std::span<const Action> ways) const {
   const AgentState& st = agents_[agent];
   const Scenario& sc = shield_.scenario();
@@ -215,16 +235,16 @@ std::vector<Mover> OursController::movers(std::size_t agent, const Observation& 
     const Neighbour& nb = o.neighbours[n];
     const Coord p = g.coord(nb.cell);
     if (nb.parked || m.distance(self, p) > settings_.response.horizon + 2) continue;  // a parked one never moves
-    const auto it = std::find_if(st.seen.begin(), st.seen.end(), [&](const Seen& x) { return x.agent == nb.agent; });
-    const bool standoff = settings_.standoff_patience > 0 && it != st.seen.end() && it->age == 0 &&
-                          it->cell == nb.cell && self_held && it->held + 1 >= settings_.standoff_patience;
+    const Seen* it = seen_of(st, nb.agent);
+    const bool standoff = settings_.standoff_patience > 0 && it != nullptr && it->age == 0 && it->cell == nb.cell &&
+                          self_held && it->held + 1 >= settings_.standoff_patience;
     // Keep right, head-on (ways: only one best move, or none under keep_right).
     const int first = ways.size() == 1 ? head_on_first(agent, o, nb, ways.front()) : -1;
     if (!standoff && (first >= 0 ? first == 0 : priority_rank(sc.agents()[nb.agent].name, epoch) <= mine)) continue;
     Coord heading{0, 0};
     double drift_x = 0;
     double drift_y = 0;
-    if (it != st.seen.end()) {
+    if (it != nullptr) {
       heading = it->heading;
       drift_x = it->drift_x;
       drift_y = it->drift_y;
@@ -246,12 +266,12 @@ std::vector<Mover> OursController::movers(std::size_t agent, const Observation& 
         heading = {0, sign(dy)};
       }
     }
-    const bool standing = it != st.seen.end() && it->age == 0 && it->cell == nb.cell;
-    out.push_back({n, heading, drift_x, drift_y, it != st.seen.end() ? it->held : 0, {}, standing ? it->held + 1 : 0});
+    const bool standing = it != nullptr && it->age == 0 && it->cell == nb.cell;
+    out.push_back({n, heading, drift_x, drift_y, it != nullptr ? it->held : 0, {}, standing ? it->held + 1 : 0});
     // Its trail (read only by the trail model): the cells it was seen on at
     // the last steps, and now.
     if (settings_.response.infer_intent) {
-      if (it != st.seen.end() && it->age == 0) out.back().trail = it->trail;
+      if (it != nullptr && it->age == 0) out.back().trail = it->trail;
       extend_trail(out.back().trail, nb.cell);
     }
   }
@@ -265,8 +285,8 @@ void OursController::remember(std::size_t agent, const Observation& o) {
   next.reserve(o.neighbours.size());
   for (const Neighbour& nb : o.neighbours) {
     Seen s{nb.agent, nb.cell, {0, 0}, 0, nb.parked, 0, 0, 0, {}};
-    const auto it = std::find_if(st.seen.begin(), st.seen.end(), [&](const Seen& x) { return x.agent == nb.agent; });
-    if (it != st.seen.end()) {
+    const Seen* it = seen_of(st, nb.agent);
+    if (it != nullptr) {
       const Coord a = g.coord(it->cell);
       const Coord b = g.coord(nb.cell);
       const bool moved = it->cell != nb.cell && it->age == 0;
@@ -315,8 +335,8 @@ Observation OursController::recalled(std::size_t agent, const Observation& o, st
 
 Coord OursController::seen_heading(std::size_t agent, const Neighbour& nb, Coord assumed) const {
   const AgentState& st = agents_[agent];
-  const auto it = std::find_if(st.seen.begin(), st.seen.end(), [&](const Seen& x) { return x.agent == nb.agent; });
-  if (it == st.seen.end()) return assumed;
+  const Seen* it = seen_of(st, nb.agent);
+  if (it == nullptr) return assumed;
   // Seen at the last step and moved since: that move. Otherwise (standing,
   // or remembered out of sight) its last observed move.
   if (it->age == 0 && it->cell != nb.cell) {
@@ -328,21 +348,24 @@ Coord OursController::seen_heading(std::size_t agent, const Neighbour& nb, Coord
   return it->heading.x != 0 || it->heading.y != 0 ? it->heading : assumed;
 }
 
-int OursController::head_on_first(std::size_t agent, const Observation& o, const Neighbour& nb, Action way) const {
-  if (nb.parked) return -1;
-  const Grid& g = shield_.scenario().grid();
-  const Delta h = delta(way);
+bool OursController::coming_back(std::size_t agent, const Neighbour& nb, Delta h) const {
+  if (nb.parked) return false;
   const Coord back{-h.dx, -h.dy};
   const Coord heading = seen_heading(agent, nb, back);  // never seen moving: expected to come this way
-  if (heading.x != back.x || heading.y != back.y) return -1;
-  const Delta r{-h.dy, h.dx};  // the agent's right (clockwise on the map, whose y grows downwards)
+  return heading.x == back.x && heading.y == back.y;
+}
+
+int OursController::head_on_first(std::size_t agent, const Observation& o, const Neighbour& nb, Action way) const {
+  const Delta h = delta(way);
+  if (!coming_back(agent, nb, h)) return -1;
+  const Grid& g = shield_.scenario().grid();
   const Coord self = g.coord(o.self);
   const Coord p = g.coord(nb.cell);
-  const std::int64_t along = (p.x - self.x) * h.dx + (p.y - self.y) * h.dy;
-  const std::int64_t lateral = (p.x - self.x) * r.dx + (p.y - self.y) * r.dy;
-  if (lateral != 0 || along < 1 || along > settings_.response.horizon + 2) return -1;
+  const LaneOffset off = lane_offset(self, p, h);
+  if (off.lateral != 0 || off.along < 1 || off.along > settings_.response.horizon + 2) return -1;
   // Each would make way to its own right: the agent to self + r, the
   // neighbour (heading the other way) to p - r.
+  const Delta r = right_of(h);
   const bool mine = g.is_free(Coord{self.x + r.dx, self.y + r.dy});
   const bool theirs = g.is_free(Coord{p.x - r.dx, p.y - r.dy});
   if (mine == theirs) return -1;
@@ -362,16 +385,14 @@ Action OursController::lane_choice(std::size_t agent, const Observation& o, Acti
     for (const Action way : ways) {
       const Delta h = delta(way);
       if (h.dx * d.dx + h.dy * d.dy != 0) continue;
-      const Delta r{-h.dy, h.dx};
+      const std::int64_t shift = lane_offset({0, 0}, {d.dx, d.dy}, h).lateral;  // how far w moves it right
       for (const Neighbour& nb : o.neighbours) {
-        if (nb.parked) continue;
-        const Coord heading = seen_heading(agent, nb, Coord{-h.dx, -h.dy});
-        if (heading.x != -h.dx || heading.y != -h.dy) continue;
-        const Coord p = g.coord(nb.cell);
-        const std::int64_t along = (p.x - self.x) * h.dx + (p.y - self.y) * h.dy;
-        const std::int64_t lateral = (p.x - self.x) * r.dx + (p.y - self.y) * r.dy;
-        const std::int64_t after = lateral - (d.dx * r.dx + d.dy * r.dy);
-        if (along >= -1 && along <= settings_.response.horizon + 2 && after == 0 && lateral != 0) return true;
+        if (!coming_back(agent, nb, h)) continue;
+        const LaneOffset off = lane_offset(self, g.coord(nb.cell), h);
+        if (off.along >= -1 && off.along <= settings_.response.horizon + 2 && off.lateral != 0 &&
+            off.lateral == shift) {
+          return true;
+        }
       }
     }
     return false;
@@ -383,26 +404,41 @@ Action OursController::lane_choice(std::size_t agent, const Observation& o, Acti
   return first;
 }
 
-bool OursController::deadlocks(std::size_t agent, const Observation& o, Action a) const {
-  if (a == Action::stay || o.neighbours.empty()) return false;
+bool OursController::frozen_at(const Observation& o, Cell c) const {
+  const ActionMask stay_only = ActionMask{1} << static_cast<int>(Action::stay);
+  return shield_.allowed(Observation{o.agent, c, o.neighbours, o.coin_believed}) == stay_only;
+}
+
+std::optional<Cell> OursController::freezing_target(std::size_t agent, const Observation& o, Action a) const {
+  // Alone, an agent can always step back the way it came.
+  if (a == Action::stay || o.neighbours.empty()) return std::nullopt;
   const Scenario& sc = shield_.scenario();
-  // Where "never again" holds: goal tasks, every agent shielded, no coins
-  // (a coin collected frees its cell; a coin agent can finish without a
-  // move). Under the precedence rule no such part ever forms: the cell the
-  // agent left is free, and of those who could step into it the one of
-  // highest direction rank may, so someone can always move.
-  if (sc.shield().rule != Rule::paper || !sc.coins().empty()) return false;
-  const Grid& g = sc.grid();
-  const auto target = sc.agents()[agent].motion.step(g, o.self, a);
+  const auto target = sc.agents()[agent].motion.step(sc.grid(), o.self, a);
   const std::optional<Cell>& goal = fleet_.mdps[agent].goal();
-  if (!target || !goal || *goal == *target) return false;
+  if (!target || (goal && *goal == *target) || !frozen_at(o, *target)) return std::nullopt;
+  return target;
+}
+
+bool OursController::deadlock_applies(std::size_t agent) const {
+  // Where "never again" holds: goal tasks, no coins (a coin collected frees
+  // its cell; a coin agent can finish without a move). Under the precedence
+  // rule no such part ever forms: the cell the agent left is free, and of
+  // those who could step into it the one of highest direction rank may, so
+  // someone can always move.
+  const Scenario& sc = shield_.scenario();
+  return sc.shield().rule == Rule::paper && sc.coins().empty() && fleet_.mdps[agent].goal().has_value();
+}
+
+bool OursController::closes_deadlock(const Observation& o, Cell target) const {
+  const Scenario& sc = shield_.scenario();
+  const Grid& g = sc.grid();
   // The agents at work in the configuration after the move: the agent on
   // `target`, the neighbours it sees where they stand.
   struct Member {
     std::uint32_t agent;
     Cell cell;
   };
-  std::vector<Member> set{{o.agent, *target}};
+  std::vector<Member> set{{o.agent, target}};
   for (const Neighbour& n : o.neighbours) {
     if (n.parked) continue;
     if (!sc.agents()[n.agent].shielded) return false;  // nothing holds it
@@ -438,22 +474,6 @@ bool OursController::deadlocks(std::size_t agent, const Observation& o, Action a
     }
   }
   return true;  // none of them could move again: a deadlock for good
-}
-
-bool OursController::freezes(std::size_t agent, const Observation& o, Action a) const {
-  // Alone, an agent can always step back the way it came.
-  if (a == Action::stay || o.neighbours.empty()) return false;
-  const Scenario& sc = shield_.scenario();
-  const auto target = sc.agents()[agent].motion.step(sc.grid(), o.self, a);
-  const std::optional<Cell>& goal = fleet_.mdps[agent].goal();
-  if (!target || (goal && *goal == *target)) return false;
-  // Whether the shield allows only stay on `c`, with the agent there and the
-  // neighbours where they stand now.
-  const ActionMask stay_only = ActionMask{1} << static_cast<int>(Action::stay);
-  auto frozen = [&](Cell c) {
-    return shield_.allowed(Observation{o.agent, c, o.neighbours, o.coin_believed}) == stay_only;
-  };
-  return frozen(*target) && !frozen(o.self);
 }
 
 Action OursController::propose(std::size_t agent, const Observation& o) {
@@ -564,11 +584,14 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     // the shield, with the neighbours where they are, would leave the agent
     // no move (but for its goal), for up to freeze_patience decisions on
     // one cell.
+    const bool patient = settings_.freeze_patience > 0 && st.still < settings_.freeze_patience;
+    const bool lock_checked = settings_.avoid_deadlock && deadlock_applies(agent);
     auto unless_freezing = [&](Action a) {
-      if (settings_.avoid_deadlock && deadlocks(agent, o, a)) return Action::stay;
-      return settings_.freeze_patience > 0 && st.still < settings_.freeze_patience && freezes(agent, o, a)
-                 ? Action::stay
-                 : a;
+      if (!patient && !lock_checked) return a;
+      const std::optional<Cell> held = freezing_target(agent, o, a);
+      if (!held) return a;
+      if (lock_checked && closes_deadlock(o, *held)) return Action::stay;
+      return patient && !frozen_at(o, o.self) ? Action::stay : a;
     };
     if (!conflict) return unless_freezing(nominal);
     st.activated = true;

@@ -90,16 +90,24 @@ TEST(Protocol, ResolvesTheHeadOnCorridorMeetingWhereMisStaysStuck) {
   EXPECT_GT(priority.activations, 100u);
 }
 
+// The two-lane head-on meeting: a 7 x 2 corridor, "west" from its west end
+// to its east end in the northern lane and "east" the other way, at the
+// given sensing range; `shield` extra members of the scenario's "shield"
+// object (none: the scenario's defaults).
+Scenario two_lane_head_on(int range, const std::string& shield = "") {
+  const std::string r = std::to_string(range);
+  return parse(R"({"format": "pshield-scenario/1", "name": "two-lane",
+      "map": {"rows": [".......", "......."]},
+      "agents": [{"name": "west", "start": [0, 0], "goal": [6, 0], "sensing_range": )" +
+               r + R"(},
+                 {"name": "east", "start": [6, 0], "goal": [0, 0], "sensing_range": )" +
+               r + R"(}])" + (shield.empty() ? "" : R"(, "shield": {)" + shield + "}") + "}");
+}
+
 // More sensing never hurts: the two-lane head-on meeting, ranges 2, 4, 6.
 TEST(Protocol, TwoLaneHeadOnFinishesAtEverySensingRange) {
   for (int range : {2, 4, 6}) {
-    const std::string r = std::to_string(range);
-    const Scenario sc = parse(R"({"format": "pshield-scenario/1", "name": "two-lane",
-        "map": {"rows": [".......", "......."]},
-        "agents": [{"name": "west", "start": [0, 0], "goal": [6, 0], "sensing_range": )" +
-                              r + R"(},
-                   {"name": "east", "start": [6, 0], "goal": [0, 0], "sensing_range": )" +
-                              r + R"(}]})");
+    const Scenario sc = two_lane_head_on(range);
     const Shield shield(sc);
     int reached = 0;
     int steps = 0;
@@ -981,14 +989,7 @@ TEST(Coordination, AnAgentThatWalkedIntoAMeetingBacksOffAtOnce) {
 // step.
 TEST(Coordination, UnderPrecedenceOncomingAgentsKeepRight) {
   auto corridor = [](int range) {
-    const std::string r = std::to_string(range);
-    return parse(R"({"format": "pshield-scenario/1", "name": "two-lane",
-        "map": {"rows": [".......", "......."]},
-        "agents": [{"name": "west", "start": [0, 0], "goal": [6, 0], "sensing_range": )" +
-                 r + R"(},
-                   {"name": "east", "start": [6, 0], "goal": [0, 0], "sensing_range": )" +
-                 r + R"(}],
-        "shield": {"k_stat": 7, "k_dyna": 2, "rule": "precedence"}})");
+    return two_lane_head_on(range, R"("k_stat": 7, "k_dyna": 2, "rule": "precedence")");
   };
   for (int range : {2, 4, 6}) {
     const Scenario sc = corridor(range);

@@ -216,6 +216,9 @@ class OursController final : public Controller {
     std::vector<Cell> detoured;
     std::vector<std::int32_t> goal_distance;
   };
+  // What the agent remembers of `agent` (null: not seen in the last kMemory
+  // steps).
+  [[nodiscard]] static const Seen* seen_of(const AgentState& st, std::uint32_t agent);
   // The agent's Q^tr: its detour table when it has one.
   [[nodiscard]] const QTable& q_tr(std::size_t agent) const;
   // Replans around the parked cells it knows of when one of them is on a
@@ -245,13 +248,22 @@ class OursController final : public Controller {
   // remembered): its last observed move; `assumed` when it has never been
   // seen moving.
   [[nodiscard]] Coord seen_heading(std::size_t agent, const Neighbour& nb, Coord assumed) const;
+  // Whether neighbour nb, at work, comes the other way to direction h (its
+  // seen heading, or never seen moving).
+  [[nodiscard]] bool coming_back(std::size_t agent, const Neighbour& nb, Delta h) const;
   void remember(std::size_t agent, const Observation& o);
-  // Whether move `a` takes the agent from a cell where its shield allows it
-  // some move into one, not its goal, where (with the neighbours of o where
-  // they stand) it allows none (freeze_patience).
-  [[nodiscard]] bool freezes(std::size_t agent, const Observation& o, Action a) const;
-  // Whether move `a` leads into such a part (avoid_deadlock).
-  [[nodiscard]] bool deadlocks(std::size_t agent, const Observation& o, Action a) const;
+  // Whether the shield allows the agent only stay on `c`, with the
+  // neighbours of o where they stand.
+  [[nodiscard]] bool frozen_at(const Observation& o, Cell c) const;
+  // The cell move `a` takes the agent to when it would be frozen_at there,
+  // and it is not its goal (freeze_patience, avoid_deadlock).
+  [[nodiscard]] std::optional<Cell> freezing_target(std::size_t agent, const Observation& o, Action a) const;
+  // Whether avoid_deadlock's "for good" holds for the agent (rule paper,
+  // no coins, a goal task).
+  [[nodiscard]] bool deadlock_applies(std::size_t agent) const;
+  // Whether the agent on `target` and some of the neighbours at work of o
+  // would form a part that never moves again (avoid_deadlock).
+  [[nodiscard]] bool closes_deadlock(const Observation& o, Cell target) const;
   // o with the neighbours remembered from the last kMemory steps added.
   [[nodiscard]] Observation recalled(std::size_t agent, const Observation& o, std::vector<Neighbour>& buf) const;
 
