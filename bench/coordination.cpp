@@ -12,7 +12,7 @@
 //                             [--actions paper|with_stay] [--drift] [--wait-ties] [--held-by-any] [--patience N]
 //                             [--stale N] [--forget-parked] [--held-after N] [--intent] [--intent-share X]
 //                             [--explore X] [--exact-pretrain] [--exact] [--reversal-always] [--no-keep-right]
-//                             [--no-deadlock-check]
+//                             [--no-deadlock-check] [--walls-after N]
 
 #include <algorithm>
 #include <cstdio>
@@ -57,6 +57,7 @@ struct Config {
   bool reversal_always = false;  // --reversal-always: OursSettings::reversal_in_conflict_only off
   bool no_keep_right = false;    // --no-keep-right: OursSettings::keep_right off
   bool no_deadlock = false;      // --no-deadlock-check: OursSettings::avoid_deadlock off
+  int walls_after = -1;          // --walls-after N: OursSettings::walls_after (-1: its default)
   Rule rule = Rule::paper;
   ActionSet actions = ActionSet::paper;
   bool drift = false;           // --drift: movers head for their drift's far cell around walls
@@ -131,6 +132,7 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
     os.reversal_in_conflict_only = !cfg.reversal_always;
     os.keep_right = !cfg.no_keep_right;
     os.avoid_deadlock = !cfg.no_deadlock;
+    if (cfg.walls_after >= 0) os.walls_after = cfg.walls_after;
     os.dyna.penalty = cfg.penalty;
     return std::make_unique<OursController>(shield, fleet, os);
   }
@@ -366,6 +368,8 @@ int main(int argc, char** argv) {
       cfg.no_keep_right = true;
     } else if (a == "--no-deadlock-check") {
       cfg.no_deadlock = true;
+    } else if (a == "--walls-after") {
+      cfg.walls_after = std::stoi(value());
     } else {
       // Every option the loop above takes, and only those (docs/benchmarks.md's
       // commands are checked against this text).
@@ -379,7 +383,7 @@ int main(int argc, char** argv) {
           "[--drift] [--wait-ties] [--held-by-any] [--patience N] [--stale N] [--forget-parked] [--held-after N] "
           "[--intent] [--intent-share X] "
           "[--explore X] [--exact-pretrain] [--exact] [--reversal-always] [--no-keep-right] [--no-deadlock-check] "
-          "[--dump DIR] [--trace DIR]\n");
+          "[--walls-after N] [--dump DIR] [--trace DIR]\n");
       return help ? 0 : 2;
     }
   }

@@ -67,6 +67,8 @@ void build_atlases(const Scenario& sc, int horizon, std::vector<std::unique_ptr<
 OursController::OursController(const Shield& shield, const PretrainedFleet& fleet, OursSettings settings)
     : shield_(shield), fleet_(fleet), settings_(settings) {
   build_atlases(shield.scenario(), std::max(settings.dyna.horizon, 1), atlas_storage_, atlases_);
+  const Grid& g = shield.scenario().grid();
+  for (Cell c = 0; c < g.cell_count() && !has_walls_; ++c) has_walls_ = !g.is_free(c);
 }
 
 void OursController::reset(const Scenario& scenario, std::uint64_t seed) {
@@ -99,9 +101,33 @@ const QTable& OursController::q_tr(std::size_t agent) const {
   return st.detour ? *st.detour : fleet_.tables[agent].q;
 }
 
-void OursController::replan(std::size_t agent, Cell self) {
+void OursController::plan_with_walls(std::size_t agent) {
   AgentState& st = agents_[agent];
   const AgentMdp& mdp = fleet_.mdps[agent];
+  // On a map without walls the empty map is the one it trained on.
+  if (!has_walls_ || st.walled || !mdp.goal() || mdp.with_obstacles() || mdp.state_count() != mdp.cells()) return;
+  auto walled = std::make_unique<AgentMdp>(shield_.scenario(), agent, true);
+  const PretrainSettings ps;
+  std::vector<std::int32_t> dist;
+  auto v = exact_values_by_distance(*walled, ps, st.parked_seen, &dist);
+  st.walled = std::move(walled);
+  if (!v) return;  // rewards the closed form does not cover: keep Q^tr
+  st.detoured = st.parked_seen;
+  st.goal_distance = std::move(dist);
+  st.detour = std::make_unique<QTable>(mdp, std::move(*v), ps.gamma);
+  st.static_cache.clear();  // frames solved with the old terminal values
+  // Progress is measured on the new table from here.
+  st.best_value = -std::numeric_limits<float>::infinity();
+  st.stalled = 0;
+  ++st.stats.replans;
+}
+
+void OursController::replan(std::size_t agent, Cell self) {
+  AgentState& st = agents_[agent];
+  // Its moves on the real map: those of its training when it trained with
+  // the walls, else those of plan_with_walls (none yet: no replan).
+  const AgentMdp& fleet_mdp = fleet_.mdps[agent];
+  const AgentMdp& mdp = st.walled ? *st.walled : fleet_mdp;
   if (!mdp.goal() || !mdp.with_obstacles() || mdp.state_count() != mdp.cells()) return;
   const Scenario& sc = shield_.scenario();
   const Grid& g = sc.grid();
@@ -109,6 +135,7 @@ void OursController::replan(std::size_t agent, Cell self) {
   const PretrainSettings ps;
   if (st.goal_distance.empty()) {
     (void)exact_values_by_distance(mdp, ps, st.detoured, &st.goal_distance);
+    if (st.goal_distance.empty()) return;  // rewards the closed form does not cover
   }
   // A parked cell it has not planned around, on a shortest path from here
   // (the step metric bounds the distance to it from below).
@@ -130,7 +157,7 @@ void OursController::replan(std::size_t agent, Cell self) {
   }
   st.detoured = st.parked_seen;
   st.goal_distance = std::move(dist);
-  st.detour = std::make_unique<QTable>(mdp, std::move(*v), ps.gamma);
+  st.detour = std::make_unique<QTable>(fleet_mdp, std::move(*v), ps.gamma);
   st.static_cache.clear();  // frames solved with the old terminal values
   ++st.stats.replans;
 }
@@ -509,6 +536,7 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     }
     if (settings_.replan_around_parked && st.parked_seen.size() > st.detoured.size()) replan(agent, o.self);
   }
+  if (settings_.walls_after > 0 && st.stalled >= settings_.walls_after) plan_with_walls(agent);
   const QTable& q_tr = this->q_tr(agent);
 
   // Steps 1 and 2: Q^st.

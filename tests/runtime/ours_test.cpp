@@ -12,6 +12,7 @@
 #include <map>
 
 #include "pshield/models/scenario_io.hpp"
+#include "pshield/runtime/instances.hpp"
 #include "random_scenario.hpp"
 #include "test_support.hpp"
 
@@ -891,6 +892,35 @@ TEST(Coordination, AnAgentPlansAroundTheParkedAgentsItKnowsOf) {
   const EpisodeResult shut = run_ours(sc, fleet, os, 3);
   EXPECT_FALSE(shut.steps.has_value());
   EXPECT_LE(shut.success_share(), 0.8);
+}
+
+// The benchmark's random 10 x 10 instance at obstacle density 0.3 drawn
+// with seed 1000014 (pshield_coordination --cases random, its twelfth at
+// density 0.3), pretrained as the benchmark does: Q-learning on the empty
+// map. Agent a0 starts in a pocket east of its goal, which lies behind a
+// wall; the way round is 26 moves, far longer than the static frame. The
+// other three arrive, and a0, alone on the map, oscillates between two
+// cells for good on its frames' advice (the negative control). Planning
+// with the walls once it has made no progress for walls_after decisions,
+// it takes the way round and arrives.
+TEST(Coordination, ALoneAgentThatMakesNoProgressPlansWithTheWalls) {
+  RandomInstanceSpec spec;
+  spec.density = 0.3;
+  const auto inst = random_instance(spec, 1000014);
+  ASSERT_TRUE(inst.has_value());
+  const Scenario& sc = inst->scenario;
+  const PretrainedFleet fleet = q_learned(sc, 1000014);
+  OursSettings os = at_horizons(sc);
+  const EpisodeResult home = run_ours(sc, fleet, os, 1000014);
+  EXPECT_TRUE(home.steps.has_value()) << "success " << home.success_share();
+  EXPECT_EQ(home.collisions, 0u);
+  os.walls_after = 0;  // the negative control
+  const EpisodeResult lost = run_ours(sc, fleet, os, 1000014);
+  EXPECT_FALSE(lost.steps.has_value());
+  ASSERT_EQ(lost.success.size(), 4u);
+  EXPECT_FALSE(lost.success[0]);
+  EXPECT_TRUE(lost.success[1] && lost.success[2] && lost.success[3]);
+  EXPECT_EQ(lost.sealed_count(), 0u);  // its way home stays open: a policy failure
 }
 
 // 20 random agents on room-32-32-4 drawn with seed 20, the episode of seed

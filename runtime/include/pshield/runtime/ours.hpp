@@ -152,6 +152,20 @@ struct OursSettings {
   // shielded, no coins. Its own observation; the freeze rule above, with its
   // patience, remains for the rest. Off: the behaviour before 2026-12-22.
   bool avoid_deadlock = true;
+  // A goal agent whose Q^tr was trained on the empty map (the paper's
+  // pretraining), on a map with walls, that has made no progress for this
+  // many decisions (max Q^tr where it stands not above the best it has
+  // stood at; counted under the priority protocol) replaces Q^tr by the
+  // exact values of the real map, walls and the parked agents it knows of
+  // (exact_values_by_distance on the agent's own moves with the walls), and
+  // from then on plans around parked agents as replan_around_parked does.
+  // Its frame of k_stat moves plans around walls only within the frame: a
+  // goal behind a wall whose way round is longer leads a lone agent to
+  // oscillate between two frames for good (docs/algorithms.md, "When the
+  // walls matter"). The map is the agent's own model (its static shield
+  // already uses it); nothing is communicated. 0: never, the behaviour
+  // before 2026-12-22.
+  int walls_after = 12;
 };
 
 // Counters over an episode, summed over agents.
@@ -215,6 +229,9 @@ class OursController final : public Controller {
     std::unique_ptr<QTable> detour;
     std::vector<Cell> detoured;
     std::vector<std::int32_t> goal_distance;
+    // walls_after: the agent's own moves on the real map, once it plans
+    // with the walls (null: those of Q^tr's training).
+    std::unique_ptr<AgentMdp> walled;
   };
   // What the agent remembers of `agent` (null: not seen in the last kMemory
   // steps).
@@ -224,6 +241,9 @@ class OursController final : public Controller {
   // Replans around the parked cells it knows of when one of them is on a
   // shortest path from `self` to its goal (replan_around_parked).
   void replan(std::size_t agent, Cell self);
+  // walls_after: Q^tr from the real map, once (for a table trained on the
+  // empty map, on a map with walls).
+  void plan_with_walls(std::size_t agent);
   // Q^st for the agent's frame (null: Q^tr serves, no static trigger).
   const FrameQ* static_table(std::size_t agent, std::size_t state, const Observation& o,
                              const StaticFrameProblem& frame);
@@ -280,6 +300,7 @@ class OursController final : public Controller {
   MisController known_{fleet_};
   std::vector<AgentState> agents_;
   std::uint64_t salt_ = 0;  // the episode's seed, mixed into the ranks
+  bool has_walls_ = false;  // the map has a blocked cell (walls_after)
   // Per agent, by cell: the cells of R_{i,k_stat}(p) (local_reach on the
   // map, which does not change, so kept across episodes), on maps of at
   // most kFrameCacheCells cells; larger maps compute it per decision. Each
