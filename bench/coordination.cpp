@@ -370,6 +370,10 @@ int main(int argc, char** argv) {
       cfg.no_deadlock = true;
     } else if (a == "--walls-after") {
       cfg.walls_after = std::stoi(value());
+      if (cfg.walls_after < 0) {
+        std::fprintf(stderr, "--walls-after needs a count >= 0\n");
+        return 2;
+      }
     } else {
       // Every option the loop above takes, and only those (docs/benchmarks.md's
       // commands are checked against this text).

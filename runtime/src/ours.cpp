@@ -101,7 +101,7 @@ const QTable& OursController::q_tr(std::size_t agent) const {
   return st.detour ? *st.detour : fleet_.tables[agent].q;
 }
 
-void OursController::plan_with_walls(std::size_t agent) {
+void OursController::plan_with_walls(std::size_t agent, Cell self) {
   AgentState& st = agents_[agent];
   const AgentMdp& mdp = fleet_.mdps[agent];
   // On a map without walls the empty map is the one it trained on.
@@ -111,7 +111,9 @@ void OursController::plan_with_walls(std::size_t agent) {
   std::vector<std::int32_t> dist;
   auto v = exact_values_by_distance(*walled, ps, st.parked_seen, &dist);
   st.walled = std::move(walled);
-  if (!v) return;  // rewards the closed form does not cover: keep Q^tr
+  // Rewards the closed form does not cover, or shut out by the parked
+  // agents it knows of (it can only wait): keep Q^tr, as replan does.
+  if (!v || dist[self] < 0) return;
   st.detoured = st.parked_seen;
   st.goal_distance = std::move(dist);
   st.detour = std::make_unique<QTable>(mdp, std::move(*v), ps.gamma);
@@ -536,7 +538,7 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     }
     if (settings_.replan_around_parked && st.parked_seen.size() > st.detoured.size()) replan(agent, o.self);
   }
-  if (settings_.walls_after > 0 && st.stalled >= settings_.walls_after) plan_with_walls(agent);
+  if (settings_.walls_after > 0 && st.stalled >= settings_.walls_after) plan_with_walls(agent, o.self);
   const QTable& q_tr = this->q_tr(agent);
 
   // Steps 1 and 2: Q^st.

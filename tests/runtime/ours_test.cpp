@@ -898,9 +898,9 @@ TEST(Coordination, AnAgentPlansAroundTheParkedAgentsItKnowsOf) {
 // with seed 1000014 (pshield_coordination --cases random, its twelfth at
 // density 0.3), pretrained as the benchmark does: Q-learning on the empty
 // map. Agent a0 starts in a pocket east of its goal, which lies behind a
-// wall; the way round is 26 moves, far longer than the static frame. The
-// other three arrive, and a0, alone on the map, oscillates between two
-// cells for good on its frames' advice (the negative control). Planning
+// wall; the way round is 22 moves, far longer than the static frame. The
+// other three arrive, and a0 oscillates between two cells from the start
+// for good, on its frames' advice (the negative control). Planning
 // with the walls once it has made no progress for walls_after decisions,
 // it takes the way round and arrives.
 TEST(Coordination, ALoneAgentThatMakesNoProgressPlansWithTheWalls) {

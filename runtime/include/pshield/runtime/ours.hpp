@@ -152,13 +152,14 @@ struct OursSettings {
   // shielded, no coins. Its own observation; the freeze rule above, with its
   // patience, remains for the rest. Off: the behaviour before 2026-12-22.
   bool avoid_deadlock = true;
-  // A goal agent whose Q^tr was trained on the empty map (the paper's
-  // pretraining), on a map with walls, that has made no progress for this
+  // A goal agent whose Q^tr was trained on the empty map (by Q-learning,
+  // the paper's pretraining, or exact), on a map with walls, that has made no progress for this
   // many decisions (max Q^tr where it stands not above the best it has
   // stood at; counted under the priority protocol) replaces Q^tr by the
   // exact values of the real map, walls and the parked agents it knows of
   // (exact_values_by_distance on the agent's own moves with the walls), and
-  // from then on plans around parked agents as replan_around_parked does.
+  // from then on plans around the parked agents it sees, as
+  // replan_around_parked does (when that and remember_parked are on).
   // Its frame of k_stat moves plans around walls only within the frame: a
   // goal behind a wall whose way round is longer leads a lone agent to
   // oscillate between two frames for good (docs/algorithms.md, "When the
@@ -243,7 +244,7 @@ class OursController final : public Controller {
   void replan(std::size_t agent, Cell self);
   // walls_after: Q^tr from the real map, once (for a table trained on the
   // empty map, on a map with walls).
-  void plan_with_walls(std::size_t agent);
+  void plan_with_walls(std::size_t agent, Cell self);
   // Q^st for the agent's frame (null: Q^tr serves, no static trigger).
   const FrameQ* static_table(std::size_t agent, std::size_t state, const Observation& o,
                              const StaticFrameProblem& frame);
