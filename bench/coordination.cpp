@@ -12,7 +12,8 @@
 //                             [--actions paper|with_stay] [--drift] [--wait-ties] [--held-by-any] [--patience N]
 //                             [--stale N] [--forget-parked] [--held-after N] [--intent] [--intent-share X]
 //                             [--explore X] [--exact-pretrain] [--exact] [--reversal-always] [--no-keep-right]
-//                             [--no-deadlock-check] [--walls-after N]
+//                             [--no-deadlock-check] [--walls-after N] [--no-shut-in-check]
+//                             [--shut-in-patience N]
 
 #include <algorithm>
 #include <cstdio>
@@ -58,6 +59,8 @@ struct Config {
   bool no_keep_right = false;    // --no-keep-right: OursSettings::keep_right off
   bool no_deadlock = false;      // --no-deadlock-check: OursSettings::avoid_deadlock off
   int walls_after = -1;          // --walls-after N: OursSettings::walls_after (-1: its default)
+  bool no_shut_in = false;       // --no-shut-in-check: OursSettings::avoid_shutting_in off
+  int shut_in_patience = -1;     // --shut-in-patience N: OursSettings::shut_in_patience (-1: its default)
   Rule rule = Rule::paper;
   ActionSet actions = ActionSet::paper;
   bool drift = false;           // --drift: movers head for their drift's far cell around walls
@@ -133,6 +136,8 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
     os.keep_right = !cfg.no_keep_right;
     os.avoid_deadlock = !cfg.no_deadlock;
     if (cfg.walls_after >= 0) os.walls_after = cfg.walls_after;
+    os.avoid_shutting_in = !cfg.no_shut_in;
+    if (cfg.shut_in_patience >= 0) os.shut_in_patience = cfg.shut_in_patience;
     os.dyna.penalty = cfg.penalty;
     return std::make_unique<OursController>(shield, fleet, os);
   }
@@ -374,6 +379,14 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "--walls-after needs a count >= 0\n");
         return 2;
       }
+    } else if (a == "--no-shut-in-check") {
+      cfg.no_shut_in = true;
+    } else if (a == "--shut-in-patience") {
+      cfg.shut_in_patience = std::stoi(value());
+      if (cfg.shut_in_patience < 0) {
+        std::fprintf(stderr, "--shut-in-patience needs a count >= 0\n");
+        return 2;
+      }
     } else {
       // Every option the loop above takes, and only those (docs/benchmarks.md's
       // commands are checked against this text).
@@ -387,7 +400,7 @@ int main(int argc, char** argv) {
           "[--drift] [--wait-ties] [--held-by-any] [--patience N] [--stale N] [--forget-parked] [--held-after N] "
           "[--intent] [--intent-share X] "
           "[--explore X] [--exact-pretrain] [--exact] [--reversal-always] [--no-keep-right] [--no-deadlock-check] "
-          "[--walls-after N] [--dump DIR] [--trace DIR]\n");
+          "[--walls-after N] [--no-shut-in-check] [--shut-in-patience N] [--dump DIR] [--trace DIR]\n");
       return help ? 0 : 2;
     }
   }

@@ -92,6 +92,7 @@ OursStats OursController::stats() const {
     s.game_iterations += a.stats.game_iterations;
     s.protocol_activations += a.stats.protocol_activations;
     s.nominal_branches += a.stats.nominal_branches;
+    s.held_off_goal += a.stats.held_off_goal;
   }
   return s;
 }
@@ -347,6 +348,41 @@ void OursController::remember(std::size_t agent, const Observation& o) {
   st.seen = std::move(next);
 }
 
+int OursController::shuts_in(std::size_t agent, const Observation& known, Cell goal) const {
+  if (std::none_of(known.neighbours.begin(), known.neighbours.end(), [](const Neighbour& n) { return !n.parked; })) {
+    return -1;
+  }
+  const Scenario& sc = shield_.scenario();
+  const Grid& g = sc.grid();
+  const MotionModel m = sc.agents()[agent].motion;
+  const AgentState& st = agents_[agent];
+  // The map as it would be with the agent parked on its goal: the walls,
+  // the parked agents it knows of, and the goal.
+  std::vector<std::uint8_t> closed(g.cell_count(), 0);
+  closed[goal] = 1;
+  for (const Cell c : st.parked_seen) closed[c] = 1;
+  for (const Neighbour& n : known.neighbours) {
+    if (n.parked) closed[n.cell] = 1;
+  }
+  const Components comp = connected_components(g, m, closed);
+  // The sides of the goal: the parts its free neighbours fall into. One
+  // side: parking there cuts nobody off (but from the goal itself).
+  std::vector<std::uint32_t> sides;
+  for (const Cell c : m.one_step_reach(g, goal)) {
+    if (c == goal || comp.label[c] == Components::kNoComponent) continue;
+    if (std::find(sides.begin(), sides.end(), comp.label[c]) == sides.end()) sides.push_back(comp.label[c]);
+  }
+  const std::uint32_t own = comp.label[known.self];
+  if (sides.size() < 2 || own == Components::kNoComponent) return -1;
+  for (std::size_t k = 0; k < known.neighbours.size(); ++k) {
+    const Neighbour& n = known.neighbours[k];
+    if (n.parked) continue;
+    const std::uint32_t l = comp.label[n.cell];
+    if (l != own && std::find(sides.begin(), sides.end(), l) != sides.end()) return static_cast<int>(k);
+  }
+  return -1;
+}
+
 Observation OursController::recalled(std::size_t agent, const Observation& o, std::vector<Neighbour>& buf) const {
   const AgentState& st = agents_[agent];
   buf.assign(o.neighbours.begin(), o.neighbours.end());
@@ -597,7 +633,7 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
         }
       }
     }
-    const std::vector<Mover> mv = movers(agent, known, ways);
+    std::vector<Mover> mv = movers(agent, known, ways);
     const Action nominal = ways.size() > 1 ? lane_choice(agent, known, moves[a_safe], ways) : moves[a_safe];
     const bool conflict = (needs_game && (refused || predicted)) || !mv.empty();
     remember(agent, o);
@@ -623,7 +659,43 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
       if (lock_checked && closes_deadlock(o, *held)) return Action::stay;
       return patient && !frozen_at(o, o.self) ? Action::stay : a;
     };
-    if (!conflict) return unless_freezing(nominal);
+    // Not onto its goal while parking there would cut a neighbour at work
+    // it knows of off from the agent's side of the goal (avoid_shutting_in):
+    // it makes way for that neighbour, planned as a mover heading for the
+    // goal, for up to shut_in_patience such decisions in the episode.
+    const bool shut_checked = settings_.avoid_shutting_in && sc.parks_done_agents() && sc.coins().empty() &&
+                              mdp.goal().has_value() && st.held_off < settings_.shut_in_patience;
+    auto unless_shutting_in = [&](Action a) {
+      const MotionModel m = sc.agents()[agent].motion;
+      if (!shut_checked || m.step(sc.grid(), o.self, a) != mdp.goal()) return a;
+      const int victim = shuts_in(agent, known, *mdp.goal());
+      if (victim < 0) return a;
+      ++st.held_off;
+      ++st.stats.held_off_goal;
+      if (!frame) frame.emplace(frame_problem(agent, state, o, parked));
+      std::vector<Mover> with = mv;
+      const auto v = static_cast<std::size_t>(victim);
+      if (std::none_of(with.begin(), with.end(), [&](const Mover& x) { return x.neighbour == v; })) {
+        const Grid& g = sc.grid();
+        const Coord p = g.coord(known.neighbours[v].cell);
+        const Coord q = g.coord(*mdp.goal());
+        auto sign = [](std::int64_t x) { return static_cast<std::int64_t>((x > 0) - (x < 0)); };
+        Mover x;
+        x.neighbour = v;
+        if (sc.agents()[known.neighbours[v].agent].motion.kind() == MotionModel::Kind::eight_connected) {
+          x.heading = {sign(q.x - p.x), sign(q.y - p.y)};
+        } else if (std::llabs(q.x - p.x) >= std::llabs(q.y - p.y)) {
+          x.heading = {sign(q.x - p.x), 0};
+        } else {
+          x.heading = {0, sign(q.y - p.y)};
+        }
+        with.push_back(x);
+      }
+      const Action r =
+          best_response(shield_, known, o.neighbours.size(), *frame, q_st, with, undone, settings_.response);
+      return m.step(sc.grid(), o.self, r) == mdp.goal() ? Action::stay : r;
+    };
+    if (!conflict) return unless_freezing(unless_shutting_in(nominal));
     st.activated = true;
     ++st.stats.protocol_activations;
     ++st.coordination;
@@ -634,7 +706,7 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     // Held on one cell standoff_patience decisions or more, it plans again
     // (a way round, or making way).
     if (mv.empty() && settings_.leader_goes_on && (!refused || st.still < settings_.standoff_patience)) {
-      return unless_freezing(nominal);
+      return unless_freezing(unless_shutting_in(nominal));
     }
     if (!frame) frame.emplace(frame_problem(agent, state, o, parked));
     // Waiting out a tie has a patience: an agent held on one cell for
@@ -644,7 +716,8 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     ResponseSettings response = settings_.response;
     response.wait_on_ties =
         response.wait_on_ties && sc.shield().rule == Rule::paper && st.still < response.wait_patience;
-    return unless_freezing(best_response(shield_, known, o.neighbours.size(), *frame, q_st, mv, undone, response));
+    return unless_freezing(
+        unless_shutting_in(best_response(shield_, known, o.neighbours.size(), *frame, q_st, mv, undone, response)));
   }
 
   std::vector<float> values(moves.size());

@@ -923,6 +923,35 @@ TEST(Coordination, ALoneAgentThatMakesNoProgressPlansWithTheWalls) {
   EXPECT_EQ(lost.sealed_count(), 0u);  // its way home stays open: a policy failure
 }
 
+// The benchmark's random 10 x 10 instance at obstacle density 0.3 drawn
+// with seed 101000333 at sensing range 4 (pshield_coordination --cases
+// random --ranges 4 --seed 101, its 31st at density 0.3), pretrained as the
+// benchmark does. Without avoid_shutting_in (the negative control) an agent
+// parks on a goal that cuts the map in two while a neighbour it sees stands
+// on the other side, and that neighbour never gets home: it is sealed off.
+// Holding off its goal and making way while the neighbour is on the other
+// side, the agent lets it through and every agent arrives.
+TEST(Coordination, AnAgentDoesNotParkWhereItShutsANeighbourIn) {
+  RandomInstanceSpec spec;
+  spec.density = 0.3;
+  spec.sensing_range = 4;
+  const auto inst = random_instance(spec, 101000333);
+  ASSERT_TRUE(inst.has_value());
+  const Scenario& sc = inst->scenario;
+  const PretrainedFleet fleet = q_learned(sc, 101000333);
+  OursSettings os = at_horizons(sc);
+  const Shield shield(sc);
+  OursController held(shield, fleet, os);
+  const EpisodeResult home = run_episode(shield, held, {.seed = 101000333}).result;
+  EXPECT_TRUE(home.steps.has_value()) << "success " << home.success_share();
+  EXPECT_EQ(home.collisions, 0u);
+  EXPECT_GT(held.stats().held_off_goal, 0u);
+  os.avoid_shutting_in = false;  // the negative control
+  const EpisodeResult shut = run_ours(sc, fleet, os, 101000333);
+  EXPECT_FALSE(shut.steps.has_value());
+  EXPECT_GE(shut.sealed_count(), 1u);
+}
+
 // 20 random agents on room-32-32-4 drawn with seed 20, the episode of seed
 // 22 (`pshield experiment fleet --map ... --agents 20 --episodes 6 --seed
 // 20`, its third episode). Without freeze_patience (the control) agents

@@ -167,6 +167,22 @@ struct OursSettings {
   // already uses it); nothing is communicated. 0: never, the behaviour
   // before 2026-12-22.
   int walls_after = 12;
+  // priority, agents that park (on_done "stay", parked "static"), goal
+  // tasks, no coins: an agent does not step onto its goal while parking
+  // there would cut a neighbour at work it knows of (seen now, or in the
+  // last kMemory steps) off from the agent's own side of the goal, on the
+  // map without the parked agents it knows of. Such a goal is a cut cell (a
+  // doorway, the mouth of a pocket) and the neighbour, whose goal nobody
+  // else knows, may need the way through it; parked, the agent would shut
+  // that way for good. It makes way instead: its best response with that
+  // neighbour as a mover heading for the goal, never onto the goal in that
+  // decision. At most shut_in_patience such decisions per episode, so that
+  // a neighbour whose own goal lies on its side never holds the agent off
+  // for good. Its own observations and the map; nothing is communicated
+  // (docs/algorithms.md, "Not onto a goal that shuts a neighbour in").
+  // Off: the behaviour before 2026-12-22.
+  bool avoid_shutting_in = true;
+  int shut_in_patience = 10;
 };
 
 // Counters over an episode, summed over agents.
@@ -174,11 +190,12 @@ struct OursStats {
   std::uint64_t decisions = 0;
   std::uint64_t static_triggers = 0;  // Q^st computed (not from the cache)
   std::uint64_t static_cache_hits = 0;
-  std::uint64_t replans = 0;           // detour tables made around parked agents
+  std::uint64_t replans = 0;           // detour tables made (around parked agents, or with the walls)
   std::uint64_t dynamic_triggers = 0;  // MB-FH-IQL run
   std::uint64_t game_iterations = 0;   // Algorithm 1's iterations, summed
   std::uint64_t protocol_activations = 0;
   std::uint64_t nominal_branches = 0;
+  std::uint64_t held_off_goal = 0;  // decisions in which avoid_shutting_in kept an agent off its goal
 };
 
 class OursController final : public Controller {
@@ -233,6 +250,7 @@ class OursController final : public Controller {
     // walls_after: the agent's own moves on the real map, once it plans
     // with the walls (null: those of Q^tr's training).
     std::unique_ptr<AgentMdp> walled;
+    int held_off = 0;  // avoid_shutting_in: decisions held off the goal this episode
   };
   // What the agent remembers of `agent` (null: not seen in the last kMemory
   // steps).
@@ -285,6 +303,10 @@ class OursController final : public Controller {
   // Whether the agent on `target` and some of the neighbours at work of o
   // would form a part that never moves again (avoid_deadlock).
   [[nodiscard]] bool closes_deadlock(const Observation& o, Cell target) const;
+  // avoid_shutting_in: the index in known.neighbours of a neighbour at
+  // work that parking on `goal` would cut off from the side of the goal the
+  // agent stands on (known.self), or -1.
+  [[nodiscard]] int shuts_in(std::size_t agent, const Observation& known, Cell goal) const;
   // o with the neighbours remembered from the last kMemory steps added.
   [[nodiscard]] Observation recalled(std::size_t agent, const Observation& o, std::vector<Neighbour>& buf) const;
 
