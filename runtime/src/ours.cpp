@@ -659,10 +659,18 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
       if (lock_checked && closes_deadlock(o, *held)) return Action::stay;
       return patient && !frozen_at(o, o.self) ? Action::stay : a;
     };
+    // Waiting out a tie has a patience: an agent held on one cell for
+    // wait_patience decisions breaks ties by moving again. Under the
+    // precedence rule agents pass closer and ties are broken by moving
+    // throughout (measured: docs/benchmarks.md, "The mover model and waiting").
+    ResponseSettings response = settings_.response;
+    response.wait_on_ties =
+        response.wait_on_ties && sc.shield().rule == Rule::paper && st.still < response.wait_patience;
     // Not onto its goal while parking there would cut a neighbour at work
     // it knows of off from the agent's side of the goal (avoid_shutting_in):
     // it makes way for that neighbour, planned as a mover heading for the
-    // goal, for up to shut_in_patience such decisions in the episode.
+    // goal (or along its observed heading, when it is a mover already), for
+    // up to shut_in_patience such decisions in the episode.
     const bool shut_checked = settings_.avoid_shutting_in && sc.parks_done_agents() && sc.coins().empty() &&
                               mdp.goal().has_value() && st.held_off < settings_.shut_in_patience;
     auto unless_shutting_in = [&](Action a) {
@@ -691,8 +699,7 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
         }
         with.push_back(x);
       }
-      const Action r =
-          best_response(shield_, known, o.neighbours.size(), *frame, q_st, with, undone, settings_.response);
+      const Action r = best_response(shield_, known, o.neighbours.size(), *frame, q_st, with, undone, response);
       return m.step(sc.grid(), o.self, r) == mdp.goal() ? Action::stay : r;
     };
     if (!conflict) return unless_freezing(unless_shutting_in(nominal));
@@ -709,13 +716,6 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
       return unless_freezing(unless_shutting_in(nominal));
     }
     if (!frame) frame.emplace(frame_problem(agent, state, o, parked));
-    // Waiting out a tie has a patience: an agent held on one cell for
-    // wait_patience decisions breaks ties by moving again. Under the
-    // precedence rule agents pass closer and ties are broken by moving
-    // throughout (measured: docs/benchmarks.md, "The mover model and waiting").
-    ResponseSettings response = settings_.response;
-    response.wait_on_ties =
-        response.wait_on_ties && sc.shield().rule == Rule::paper && st.still < response.wait_patience;
     return unless_freezing(
         unless_shutting_in(best_response(shield_, known, o.neighbours.size(), *frame, q_st, mv, undone, response)));
   }

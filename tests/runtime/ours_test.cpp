@@ -952,6 +952,31 @@ TEST(Coordination, AnAgentDoesNotParkWhereItShutsANeighbourIn) {
   EXPECT_GE(shut.sealed_count(), 1u);
 }
 
+// The benchmark's random instance at obstacle density 0.2 drawn with seed
+// 301000923 at sensing range 4 (pshield_coordination --cases random
+// --ranges 4 --seed 301). Two agents stand beside their goals, each goal
+// a cut cell with the other agent on its far side, so each holds off for
+// the other. With shut_in_patience the hold ends and every agent arrives;
+// without a patience worth the name (the negative control) both wait for
+// good.
+TEST(Coordination, AnAgentHeldOffItsGoalParksAfterItsPatience) {
+  RandomInstanceSpec spec;
+  spec.density = 0.2;
+  spec.sensing_range = 4;
+  const auto inst = random_instance(spec, 301000923);
+  ASSERT_TRUE(inst.has_value());
+  const Scenario& sc = inst->scenario;
+  const PretrainedFleet fleet = q_learned(sc, 301000923);
+  OursSettings os = at_horizons(sc);
+  const EpisodeResult home = run_ours(sc, fleet, os, 301000923);
+  EXPECT_TRUE(home.steps.has_value()) << "success " << home.success_share();
+  EXPECT_EQ(home.collisions, 0u);
+  os.shut_in_patience = 1000;  // the negative control
+  const EpisodeResult waiting = run_ours(sc, fleet, os, 301000923);
+  EXPECT_FALSE(waiting.steps.has_value());
+  EXPECT_EQ(waiting.collisions, 0u);
+}
+
 // 20 random agents on room-32-32-4 drawn with seed 20, the episode of seed
 // 22 (`pshield experiment fleet --map ... --agents 20 --episodes 6 --seed
 // 20`, its third episode). Without freeze_patience (the control) agents
