@@ -301,6 +301,15 @@ int main(int argc, char** argv) {
       }
       return argv[++k];
     };
+    // A count option's value, which may not be negative.
+    auto count = [&]() {
+      const int n = std::stoi(value());
+      if (n < 0) {
+        std::fprintf(stderr, "%s needs a count >= 0\n", a.c_str());
+        std::exit(2);
+      }
+      return n;
+    };
     if (a == "--cases") {
       cfg.cases = split(value());
     } else if (a == "--methods") {
@@ -374,19 +383,11 @@ int main(int argc, char** argv) {
     } else if (a == "--no-deadlock-check") {
       cfg.no_deadlock = true;
     } else if (a == "--walls-after") {
-      cfg.walls_after = std::stoi(value());
-      if (cfg.walls_after < 0) {
-        std::fprintf(stderr, "--walls-after needs a count >= 0\n");
-        return 2;
-      }
+      cfg.walls_after = count();
     } else if (a == "--no-shut-in-check") {
       cfg.no_shut_in = true;
     } else if (a == "--shut-in-patience") {
-      cfg.shut_in_patience = std::stoi(value());
-      if (cfg.shut_in_patience < 0) {
-        std::fprintf(stderr, "--shut-in-patience needs a count >= 0\n");
-        return 2;
-      }
+      cfg.shut_in_patience = count();
     } else {
       // Every option the loop above takes, and only those (docs/benchmarks.md's
       // commands are checked against this text).

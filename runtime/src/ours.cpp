@@ -27,6 +27,20 @@ namespace {
 // (keep_right); sampled tables differ in float noise.
 constexpr float kWayTie = 1e-4F;
 
+// The shield's mask when it allows an agent nothing but stay.
+constexpr ActionMask kStayOnly = ActionMask{1} << static_cast<int>(Action::stay);
+
+// The direction of a neighbour of motion `kind` on `from` expected to come
+// towards `to`: along the longer axis, or both axes for an 8-connected one.
+Coord heading_towards(MotionModel::Kind kind, Coord from, Coord to) {
+  const std::int64_t dx = to.x - from.x;
+  const std::int64_t dy = to.y - from.y;
+  auto sign = [](std::int64_t v) { return static_cast<std::int64_t>((v > 0) - (v < 0)); };
+  if (kind == MotionModel::Kind::eight_connected) return {sign(dx), sign(dy)};
+  if (std::abs(dx) >= std::abs(dy)) return {sign(dx), 0};
+  return {0, sign(dy)};
+}
+
 // A lane's frame for a move of direction h: the agent's right (clockwise on
 // the map, whose y grows downwards), and a cell's offset from the agent
 // along h and to its right.
@@ -67,8 +81,6 @@ void build_atlases(const Scenario& sc, int horizon, std::vector<std::unique_ptr<
 OursController::OursController(const Shield& shield, const PretrainedFleet& fleet, OursSettings settings)
     : shield_(shield), fleet_(fleet), settings_(settings) {
   build_atlases(shield.scenario(), std::max(settings.dyna.horizon, 1), atlas_storage_, atlases_);
-  const Grid& g = shield.scenario().grid();
-  for (Cell c = 0; c < g.cell_count() && !has_walls_; ++c) has_walls_ = !g.is_free(c);
 }
 
 void OursController::reset(const Scenario& scenario, std::uint64_t seed) {
@@ -106,7 +118,10 @@ void OursController::plan_with_walls(std::size_t agent, Cell self) {
   AgentState& st = agents_[agent];
   const AgentMdp& mdp = fleet_.mdps[agent];
   // On a map without walls the empty map is the one it trained on.
-  if (!has_walls_ || st.walled || !mdp.goal() || mdp.with_obstacles() || mdp.state_count() != mdp.cells()) return;
+  const Grid& g = shield_.scenario().grid();
+  if (g.free_count() == g.cell_count() || st.walled || !mdp.goal() || mdp.with_obstacles() ||
+      mdp.state_count() != mdp.cells())
+    return;
   auto walled = std::make_unique<AgentMdp>(shield_.scenario(), agent, true);
   const PretrainSettings ps;
   std::vector<std::int32_t> dist;
@@ -115,13 +130,18 @@ void OursController::plan_with_walls(std::size_t agent, Cell self) {
   // Rewards the closed form does not cover, or shut out by the parked
   // agents it knows of (it can only wait): keep Q^tr, as replan does.
   if (!v || dist[self] < 0) return;
-  st.detoured = st.parked_seen;
-  st.goal_distance = std::move(dist);
-  st.detour = std::make_unique<QTable>(mdp, std::move(*v), ps.gamma);
-  st.static_cache.clear();  // frames solved with the old terminal values
+  install_detour(st, mdp, std::move(*v), std::move(dist));
   // Progress is measured on the new table from here.
   st.best_value = -std::numeric_limits<float>::infinity();
   st.stalled = 0;
+}
+
+void OursController::install_detour(AgentState& st, const AgentMdp& mdp, std::vector<float> values,
+                                    std::vector<std::int32_t> distances) {
+  st.detoured = st.parked_seen;
+  st.goal_distance = std::move(distances);
+  st.detour = std::make_unique<QTable>(mdp, std::move(values), PretrainSettings{}.gamma);
+  st.static_cache.clear();  // frames solved with the old terminal values
   ++st.stats.replans;
 }
 
@@ -158,11 +178,7 @@ void OursController::replan(std::size_t agent, Cell self) {
     st.detoured = st.parked_seen;
     return;
   }
-  st.detoured = st.parked_seen;
-  st.goal_distance = std::move(dist);
-  st.detour = std::make_unique<QTable>(fleet_mdp, std::move(*v), ps.gamma);
-  st.static_cache.clear();  // frames solved with the old terminal values
-  ++st.stats.replans;
+  install_detour(st, fleet_mdp, std::move(*v), std::move(dist));
 }
 
 bool OursController::static_trigger(std::size_t agent, std::size_t state, const Observation& o,
@@ -283,18 +299,8 @@ std::vector<Mover> OursController::movers(std::size_t agent, const Observation& 
       if (settings_.stale_heading_steps > 0 && it->held >= settings_.stale_heading_steps) heading = {0, 0};
     }
     if (heading.x == 0 && heading.y == 0) {
-      // Never seen moving: expect it to come towards the agent, along the
-      // longer axis (both axes for an 8-connected neighbour).
-      const std::int64_t dx = self.x - p.x;
-      const std::int64_t dy = self.y - p.y;
-      auto sign = [](std::int64_t v) { return static_cast<std::int64_t>((v > 0) - (v < 0)); };
-      if (sc.agents()[nb.agent].motion.kind() == MotionModel::Kind::eight_connected) {
-        heading = {sign(dx), sign(dy)};
-      } else if (std::abs(dx) >= std::abs(dy)) {
-        heading = {sign(dx), 0};
-      } else {
-        heading = {0, sign(dy)};
-      }
+      // Never seen moving: expect it to come towards the agent.
+      heading = heading_towards(sc.agents()[nb.agent].motion.kind(), p, self);
     }
     const bool standing = it != nullptr && it->age == 0 && it->cell == nb.cell;
     out.push_back({n, heading, drift_x, drift_y, it != nullptr ? it->held : 0, {}, standing ? it->held + 1 : 0});
@@ -470,8 +476,7 @@ Action OursController::lane_choice(std::size_t agent, const Observation& o, Acti
 }
 
 bool OursController::frozen_at(const Observation& o, Cell c) const {
-  const ActionMask stay_only = ActionMask{1} << static_cast<int>(Action::stay);
-  return shield_.allowed(Observation{o.agent, c, o.neighbours, o.coin_believed}) == stay_only;
+  return shield_.allowed(Observation{o.agent, c, o.neighbours, o.coin_believed}) == kStayOnly;
 }
 
 std::optional<Cell> OursController::freezing_target(std::size_t agent, const Observation& o, Action a) const {
@@ -514,7 +519,6 @@ bool OursController::closes_deadlock(const Observation& o, Cell target) const {
   // others of that part (and the parked agents) around: found by dropping,
   // until none is left to drop, every agent that could. Others only add
   // constraints, so that part never moves again.
-  const ActionMask stay_only = ActionMask{1} << static_cast<int>(Action::stay);
   std::vector<Neighbour> seen;
   for (bool dropped = true; dropped;) {
     dropped = false;
@@ -531,7 +535,7 @@ bool OursController::closes_deadlock(const Observation& o, Cell target) const {
       for (const Neighbour& n : o.neighbours) {
         if (n.parked && spec.motion.distance(p, g.coord(n.cell)) <= spec.sensing_range) seen.push_back(n);
       }
-      if (shield_.allowed(Observation{x.agent, x.cell, seen, o.coin_believed}) == stay_only) continue;
+      if (shield_.allowed(Observation{x.agent, x.cell, seen, o.coin_believed}) == kStayOnly) continue;
       if (x.agent == o.agent) return false;  // the agent itself could move on
       set.erase(set.begin() + static_cast<std::ptrdiff_t>(k));
       --k;
@@ -633,7 +637,7 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
         }
       }
     }
-    std::vector<Mover> mv = movers(agent, known, ways);
+    const std::vector<Mover> mv = movers(agent, known, ways);
     const Action nominal = ways.size() > 1 ? lane_choice(agent, known, moves[a_safe], ways) : moves[a_safe];
     const bool conflict = (needs_game && (refused || predicted)) || !mv.empty();
     remember(agent, o);
@@ -685,18 +689,10 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
       const auto v = static_cast<std::size_t>(victim);
       if (std::none_of(with.begin(), with.end(), [&](const Mover& x) { return x.neighbour == v; })) {
         const Grid& g = sc.grid();
-        const Coord p = g.coord(known.neighbours[v].cell);
-        const Coord q = g.coord(*mdp.goal());
-        auto sign = [](std::int64_t x) { return static_cast<std::int64_t>((x > 0) - (x < 0)); };
         Mover x;
         x.neighbour = v;
-        if (sc.agents()[known.neighbours[v].agent].motion.kind() == MotionModel::Kind::eight_connected) {
-          x.heading = {sign(q.x - p.x), sign(q.y - p.y)};
-        } else if (std::llabs(q.x - p.x) >= std::llabs(q.y - p.y)) {
-          x.heading = {sign(q.x - p.x), 0};
-        } else {
-          x.heading = {0, sign(q.y - p.y)};
-        }
+        x.heading = heading_towards(sc.agents()[known.neighbours[v].agent].motion.kind(),
+                                    g.coord(known.neighbours[v].cell), g.coord(*mdp.goal()));
         with.push_back(x);
       }
       const Action r = best_response(shield_, known, o.neighbours.size(), *frame, q_st, with, undone, response);

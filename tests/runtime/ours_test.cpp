@@ -894,6 +894,20 @@ TEST(Coordination, AnAgentPlansAroundTheParkedAgentsItKnowsOf) {
   EXPECT_LE(shut.success_share(), 0.8);
 }
 
+namespace {
+
+// The coordination benchmark's random 10 x 10 instance with 4 agents drawn
+// with `seed`, every agent's sensing range `range` (pshield_coordination
+// --cases random).
+std::optional<RandomInstance> bench_instance(double density, int range, std::uint64_t seed) {
+  RandomInstanceSpec spec;
+  spec.density = density;
+  spec.sensing_range = range;
+  return random_instance(spec, seed);
+}
+
+}  // namespace
+
 // The benchmark's random 10 x 10 instance at obstacle density 0.3 drawn
 // with seed 1000014 (pshield_coordination --cases random, its twelfth at
 // density 0.3), pretrained as the benchmark does: Q-learning on the empty
@@ -904,9 +918,7 @@ TEST(Coordination, AnAgentPlansAroundTheParkedAgentsItKnowsOf) {
 // with the walls once it has made no progress for walls_after decisions,
 // it takes the way round and arrives.
 TEST(Coordination, ALoneAgentThatMakesNoProgressPlansWithTheWalls) {
-  RandomInstanceSpec spec;
-  spec.density = 0.3;
-  const auto inst = random_instance(spec, 1000014);
+  const auto inst = bench_instance(0.3, 2, 1000014);
   ASSERT_TRUE(inst.has_value());
   const Scenario& sc = inst->scenario;
   const PretrainedFleet fleet = q_learned(sc, 1000014);
@@ -932,10 +944,7 @@ TEST(Coordination, ALoneAgentThatMakesNoProgressPlansWithTheWalls) {
 // Holding off its goal and making way while the neighbour is on the other
 // side, the agent lets it through and every agent arrives.
 TEST(Coordination, AnAgentDoesNotParkWhereItShutsANeighbourIn) {
-  RandomInstanceSpec spec;
-  spec.density = 0.3;
-  spec.sensing_range = 4;
-  const auto inst = random_instance(spec, 101000333);
+  const auto inst = bench_instance(0.3, 4, 101000333);
   ASSERT_TRUE(inst.has_value());
   const Scenario& sc = inst->scenario;
   const PretrainedFleet fleet = q_learned(sc, 101000333);
@@ -960,10 +969,7 @@ TEST(Coordination, AnAgentDoesNotParkWhereItShutsANeighbourIn) {
 // without a patience worth the name (the negative control) both wait for
 // good.
 TEST(Coordination, AnAgentHeldOffItsGoalParksAfterItsPatience) {
-  RandomInstanceSpec spec;
-  spec.density = 0.2;
-  spec.sensing_range = 4;
-  const auto inst = random_instance(spec, 301000923);
+  const auto inst = bench_instance(0.2, 4, 301000923);
   ASSERT_TRUE(inst.has_value());
   const Scenario& sc = inst->scenario;
   const PretrainedFleet fleet = q_learned(sc, 301000923);

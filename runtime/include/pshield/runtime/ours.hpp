@@ -263,6 +263,11 @@ class OursController final : public Controller {
   // walls_after: Q^tr from the real map, once (for a table trained on the
   // empty map, on a map with walls).
   void plan_with_walls(std::size_t agent, Cell self);
+  // Q^tr replaced by the detour table of `values` over `mdp` (the fleet's
+  // model of the agent), made around the parked cells it knows of, with
+  // `distances` to its goal (replan, plan_with_walls).
+  static void install_detour(AgentState& st, const AgentMdp& mdp, std::vector<float> values,
+                             std::vector<std::int32_t> distances);
   // Q^st for the agent's frame (null: Q^tr serves, no static trigger).
   const FrameQ* static_table(std::size_t agent, std::size_t state, const Observation& o,
                              const StaticFrameProblem& frame);
@@ -323,7 +328,6 @@ class OursController final : public Controller {
   MisController known_{fleet_};
   std::vector<AgentState> agents_;
   std::uint64_t salt_ = 0;  // the episode's seed, mixed into the ranks
-  bool has_walls_ = false;  // the map has a blocked cell (walls_after)
   // Per agent, by cell: the cells of R_{i,k_stat}(p) (local_reach on the
   // map, which does not change, so kept across episodes), on maps of at
   // most kFrameCacheCells cells; larger maps compute it per decision. Each
