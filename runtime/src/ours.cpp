@@ -399,6 +399,7 @@ Observation OursController::recalled(std::size_t agent, const Observation& o, st
     Neighbour n{};
     n.agent = s.agent;
     n.cell = s.cell;
+    n.parked = s.parked;
     buf.push_back(n);
   }
   return Observation{o.agent, o.self, buf, o.coin_believed};

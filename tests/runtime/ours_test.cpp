@@ -724,6 +724,41 @@ TEST(Coordination, AParkedAgentSeenOnceStaysAnObstacle) {
   EXPECT_TRUE(at.y == 18 || at.y == 19) << to_string(at);
 }
 
+// An agent that walks out of sight of a parked agent remembers it parked:
+// the neighbour recalled from the last step is still the parked agent, not
+// one at work that may come towards it, so nothing conflicts. (c ranks
+// above a here. Recalled without its flag, as before 2026-12-22, the parked
+// agent counted as a mover for that step, and this test fails; on the
+// benchmark's instance 501001524 at density 0.3, range 2, an agent walking
+// away from a parked one beside its goal stepped back each time, for 16
+// steps.)
+TEST(Coordination, AParkedAgentOutOfSightIsRememberedParked) {
+  const Scenario sc = parse(R"({"format": "pshield-scenario/1", "name": "walk-away",
+      "map": {"rows": [".........", "........."]},
+      "agents": [{"name": "a", "start": [3, 0], "goal": [8, 0]}, {"name": "c", "start": [0, 1], "goal": [1, 0]}],
+      "episode": {"max_steps": 50, "on_done": "stay"}, "shield": {"k_stat": 7, "k_dyna": 2}})");
+  ASSERT_TRUE(sc.parks_done_agents());
+  const Shield shield(sc);
+  const PretrainedFleet fleet = q_learned(sc, 1);
+  OursController ours(shield, fleet, at_horizons(sc));
+  ours.reset(sc, 1);
+  const Grid& g = sc.grid();
+  const std::vector<std::uint8_t> coins;
+  const std::vector<Neighbour> parked{{1, g.index({1, 0}), true}};
+  EXPECT_EQ(ours.propose(0, Observation{0, g.index({3, 0}), parked, coins}), Action::right);
+  EXPECT_EQ(ours.propose(0, Observation{0, g.index({4, 0}), {}, coins}), Action::right);
+  EXPECT_EQ(ours.stats().protocol_activations, 0u);
+  // The control: the same neighbour seen at work stays a neighbour to plan
+  // around a step after it went out of sight.
+  OursController control(shield, fleet, at_horizons(sc));
+  control.reset(sc, 1);
+  const std::vector<Neighbour> working{{1, g.index({1, 0}), false}};
+  (void)control.propose(0, Observation{0, g.index({3, 0}), working, coins});
+  const std::uint64_t before = control.stats().protocol_activations;
+  (void)control.propose(0, Observation{0, g.index({4, 0}), {}, coins});
+  EXPECT_GT(control.stats().protocol_activations, before);
+}
+
 namespace {
 // exp1's steps summed over seeds 1 to 5 (Q-learned Q^tr with the same
 // seed), Ours at the scenario's horizons with `configure` applied; every
