@@ -176,6 +176,11 @@ void register_experiment(CLI::App& app, Common& common, Action& action) {
   fleet->add_option("--episodes", fl->episodes, "Episodes per fleet size and method (seeds seed, seed + 1, ..)")
       ->capture_default_str();
   fleet->add_option("--seed", fl->seed, "Seed of the random agents, the training and episode 0")->capture_default_str();
+  fleet
+      ->add_option("--draws", fl->draws,
+                   "Draws of random agents per fleet size: draw d is the fleet --seed SEED + d gives (its agents, "
+                   "training and episodes); the report sums over them")
+      ->capture_default_str();
   fleet->add_option("--sensing-range", fl->sensing, "Every agent's sensing range")->capture_default_str();
   fleet->add_option("--max-steps", fl->max_steps, "The episodes' max_steps")->capture_default_str();
   fleet->add_option("--k-stat", fl->k_stat, "The static horizon of Ours, Dyna-Q and DMPS")->capture_default_str();

@@ -61,6 +61,7 @@ struct FleetOptions : RunOptions {
   std::string methods = "ours,mis,dynaq,dmps";
   std::string episodes = "1";
   std::string seed = "1";
+  std::string draws = "1";  // draws of random agents: seeds seed, seed + 1, ..
   std::string sensing = "2";
   std::string max_steps = "2000";
   std::string k_stat = "7";

@@ -57,6 +57,8 @@ struct Group {
   std::size_t arrived = 0;
   std::size_t sealed = 0;  // agents sealed off by parked ones (sealed_off)
   double sum_of_steps = 0;
+  double shortest = 0;  // the episodes' sums of shortest paths, summed
+  bool bounded = true;  // every episode has that sum (every goal reachable)
   double makespan = 0;
   std::uint64_t collisions = 0;
   std::uint64_t activations = 0;
@@ -77,7 +79,6 @@ std::string fleet_report(const Csv& csv, const std::string& file, const std::str
   const std::size_t c_dep = csv.column("t_dep_s", file);
   std::vector<std::pair<std::string, std::string>> order;
   std::map<std::pair<std::string, std::string>, Group> groups;
-  std::map<std::string, std::string> sosp;
   for (const auto& row : csv.rows) {
     const auto key = std::make_pair(row[c_agents], row[c_method]);
     if (!groups.contains(key)) order.push_back(key);
@@ -98,7 +99,13 @@ std::string fleet_report(const Csv& csv, const std::string& file, const std::str
       g.t_dep += parse_real("t_dep_s", row[c_dep], 0, 1e18);
       g.timed = true;
     }
-    sosp[row[c_agents]] = row[c_sosp];
+    // The lower bound of the episode's draw: empty when some goal is
+    // unreachable.
+    if (row[c_sosp].empty()) {
+      g.bounded = false;
+    } else {
+      g.shortest += static_cast<double>(parse_integer("sum_of_shortest_paths", row[c_sosp], 0, 1LL << 62));
+    }
   }
   std::string md =
       "# Fleet, measured\n\n`" + command +
@@ -107,7 +114,8 @@ std::string fleet_report(const Csv& csv, const std::string& file, const std::str
       "off (parked agents cut every way from where they stood to their goals: the order of arrival lost "
       "them, no policy could bring them home at the end), episodes in which every agent arrived, the "
       "mean makespan of those, the agents' steps summed (an agent that never arrives counts every "
-      "step of the episode) against the sum of their shortest paths on the empty-of-agents map, "
+      "step of the episode) against the sum of their shortest paths on the empty-of-agents map, both "
+      "means per episode, and x shortest, the steps of all the episodes over all their shortest paths, "
       "collisions, protocol activations and the decision time per episode.\n\n"
       "| agents | method | success | lost (sealed off) | finished | makespan | sum of steps | x shortest | "
       "collisions | activations | T_dep |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- "
@@ -117,16 +125,15 @@ std::string fleet_report(const Csv& csv, const std::string& file, const std::str
     const double p = static_cast<double>(g.arrived) / static_cast<double>(g.agents);
     const Interval w = wilson(p, g.agents);
     const double mean_sum = g.sum_of_steps / static_cast<double>(g.episodes);
-    // The lower bound, read once: empty when some goal is unreachable.
-    const std::string& text = sosp[key.first];
-    const auto lb =
-        text.empty() ? 0 : static_cast<std::uint64_t>(parse_integer("sum_of_shortest_paths", text, 0, 1LL << 62));
-    const std::string ratio = lb > 0 ? fixed(mean_sum / static_cast<double>(lb), 2) : std::string("-");
+    // Over draws of agents, the ratio of the sums: steps over shortest paths.
+    const bool bounded = g.bounded && g.shortest > 0;
+    const double mean_lb = g.shortest / static_cast<double>(g.episodes);
+    const std::string ratio = bounded ? fixed(g.sum_of_steps / g.shortest, 2) : std::string("-");
     md += "| " + key.first + " | " + key.second + " | " + fixed(p, 3) + " [" + fixed(w.low, 3) + ", " +
           fixed(w.high, 3) + "] | " + grouped(g.agents - g.arrived) + " (" + grouped(g.sealed) + ") | " +
           std::to_string(g.finished) + "/" + std::to_string(g.episodes) + " | " +
           (g.finished > 0 ? fixed(g.makespan / static_cast<double>(g.finished), 1) : std::string("inf")) + " | " +
-          fixed(mean_sum, 0) + " (" + (text.empty() ? std::string("-") : grouped(lb)) + ") | " + ratio + " | " +
+          fixed(mean_sum, 0) + " (" + (g.bounded ? fixed(mean_lb, 0) : std::string("-")) + ") | " + ratio + " | " +
           grouped(g.collisions) + " | " + grouped(g.activations) + " | " +
           (g.timed ? seconds(g.t_dep / static_cast<double>(g.episodes)) : std::string("-")) + " |\n";
   }
@@ -145,6 +152,11 @@ int run_fleet(const FleetOptions& o, const MapSearchPath& search, bool quiet) {
   for (const std::string& m : methods) check_member("--methods", m, kFleetMethods);
   const int episodes = static_cast<int>(parse_integer("--episodes", o.episodes, 1, 100000));
   const auto seed = static_cast<std::uint64_t>(parse_integer("--seed", o.seed, 0, 1LL << 62));
+  const auto draws = static_cast<std::uint64_t>(parse_integer("--draws", o.draws, 1, 100000));
+  if (draws > 1 && !o.scen.empty()) {
+    throw Error(errc::experiment_args, {"--draws", {}, 0, 0},
+                "draws are of random agents: give --scen or --draws, not both");
+  }
   const int sensing = static_cast<int>(parse_integer("--sensing-range", o.sensing, 0, AgentSpec::kMaxSensingRange));
   const int max_steps = static_cast<int>(parse_integer("--max-steps", o.max_steps, 1, EpisodeSettings::kMaxSteps));
   const int k_stat = static_cast<int>(parse_integer("--k-stat", o.k_stat, 1, Horizons::kMax));
@@ -157,34 +169,40 @@ int run_fleet(const FleetOptions& o, const MapSearchPath& search, bool quiet) {
   FleetSpec spec;
   spec.map = search.resolve(o.map, ".", "<command line>", "--map");
   if (!o.scen.empty()) spec.scen = search.resolve(o.scen, ".", "<command line>", "--scen");
-  spec.seed = seed;
   spec.sensing_range = sensing;
   spec.max_steps = max_steps;
   const std::string map_name = spec.map.filename().string();
-  const std::string scen_name = o.scen.empty() ? "random:" + std::to_string(seed) : spec.scen.filename().string();
 
   Csv csv;
   csv.header = kFleetHeader;
   ProgressLine progress(quiet);
-  for (std::size_t ci = 0; ci < counts.size(); ++ci) {
-    spec.count = counts[ci];
+  using Rows = std::vector<std::vector<std::string>>;
+  // One draw of `count` agents: the fleet --seed draw_seed gives, trained
+  // and run on `threads` threads; progress only when `report` (one draw at
+  // a time).
+  auto run_draw = [&](std::size_t count, std::uint64_t draw_seed, int threads, bool report) {
+    FleetSpec draw = spec;
+    draw.seed = draw_seed;
+    draw.count = count;
+    const std::string scen_name =
+        o.scen.empty() ? "random:" + std::to_string(draw_seed) : spec.scen.filename().string();
     const Scenario scenario = with_actions_override(
-        with_rule_override(with_parked_override(fleet_scenario(spec), o.parked), o.rule), o.actions);
+        with_rule_override(with_parked_override(fleet_scenario(draw), o.parked), o.rule), o.actions);
     const Shield shield(scenario);
     const std::optional<std::uint64_t> sosp = sum_of_shortest_paths(scenario);
-    const std::string label = "experiment fleet, " + grouped(spec.count) + " agents";
+    const std::string label = "experiment fleet, " + grouped(count) + " agents";
     PolicyRequest request;
     request.pretrain = o.pretrain;
-    request.seed = seed;
-    request.threads = jobs;
+    request.seed = draw_seed;
+    request.threads = threads;
     const TrainedPolicy policy = train_policy(scenario, request, [&](std::size_t done, std::size_t total, const char*) {
-      progress.update(label + ": training", done, total, "agents");
+      if (report) progress.update(label + ": training", done, total, "agents");
     });
     // Every (method, episode) run is independent: its row goes to its slot.
     const std::size_t runs = methods.size() * static_cast<std::size_t>(episodes);
-    std::vector<std::vector<std::string>> rows(runs);
+    Rows rows(runs);
     run_pool(
-        runs, jobs,
+        runs, threads,
         [&](std::size_t k) {
           const std::string& method = methods[k / static_cast<std::size_t>(episodes)];
           const auto e = static_cast<std::uint64_t>(k % static_cast<std::size_t>(episodes));
@@ -194,11 +212,11 @@ int run_fleet(const FleetOptions& o, const MapSearchPath& search, bool quiet) {
                               {.k_stat = ks,
                                .k_dyna = k_dyna,
                                .protocol_kind = o.protocol == "paper" ? ProtocolKind::paper : ProtocolKind::priority});
-          const EpisodeResult r = run_episode(shield, *controller, {.seed = seed + e}).result;
+          const EpisodeResult r = run_episode(shield, *controller, {.seed = draw_seed + e}).result;
           const auto arrived = static_cast<std::size_t>(std::count(r.success.begin(), r.success.end(), true));
           rows[k] = {map_name,
                      scen_name,
-                     std::to_string(spec.count),
+                     std::to_string(count),
                      std::to_string(sensing),
                      std::to_string(max_steps),
                      std::string(to_string(scenario.shield().rule)),
@@ -209,7 +227,7 @@ int run_fleet(const FleetOptions& o, const MapSearchPath& search, bool quiet) {
                      method == "greedy" ? "" : std::to_string(ks),
                      method == "ours" ? std::to_string(k_dyna) : "",
                      std::to_string(e),
-                     std::to_string(seed + e),
+                     std::to_string(draw_seed + e),
                      sosp ? std::to_string(*sosp) : "",
                      value_text(r.total_return),
                      r.steps ? std::to_string(*r.steps) : "inf",
@@ -224,14 +242,34 @@ int run_fleet(const FleetOptions& o, const MapSearchPath& search, bool quiet) {
                      o.no_timings ? "" : time_text(policy.seconds()),
                      o.no_timings ? "" : time_text(r.decision_seconds)};
         },
-        [&](std::size_t done) { progress.update(label, done, runs, "episodes"); });
-    for (auto& r : rows) csv.rows.push_back(std::move(r));
+        [&](std::size_t done) {
+          if (report) progress.update(label, done, runs, "episodes");
+        });
+    return rows;
+  };
+  for (const std::size_t count : counts) {
+    if (draws == 1) {
+      for (auto& r : run_draw(count, seed, jobs, true)) csv.rows.push_back(std::move(r));
+      continue;
+    }
+    // Several draws: one per thread (each trained and run on one thread),
+    // their rows in the order of the draws.
+    std::vector<Rows> per(draws);
+    run_pool(
+        draws, jobs, [&](std::size_t d) { per[d] = run_draw(count, seed + d, 1, false); },
+        [&](std::size_t done) {
+          progress.update("experiment fleet, " + grouped(count) + " agents", done, draws, "draws");
+        });
+    for (Rows& rows : per) {
+      for (auto& r : rows) csv.rows.push_back(std::move(r));
+    }
   }
   progress.finish();
 
   std::string command = "pshield experiment fleet --map " + o.map + (o.scen.empty() ? "" : " --scen " + o.scen) +
                         " --agents " + o.agents + " --methods " + o.methods + " --episodes " + o.episodes + " --seed " +
-                        o.seed + " --max-steps " + o.max_steps + " --sensing-range " + o.sensing;
+                        o.seed + (draws > 1 ? " --draws " + o.draws : std::string()) + " --max-steps " + o.max_steps +
+                        " --sensing-range " + o.sensing;
   if (!o.rule.empty()) command += " --rule " + o.rule;
   if (!o.parked.empty()) command += " --parked " + o.parked;
   if (!o.actions.empty()) command += " --actions " + o.actions;

@@ -240,11 +240,13 @@ def main(argv):
         for r in rows:
             try:
                 key = (r["method"], int(r["agents"]))
-                cell = by.setdefault(key, [0, 0, 0.0, 0])
+                # arrived, agents, steps and shortest paths summed over the
+                # rows (episodes, draws): the ratio of the sums, as fleet.md
+                cell = by.setdefault(key, [0, 0, 0.0, 0.0])
                 cell[0] += int(r["arrived"])
                 cell[1] += int(r["agents"])
-                cell[2] += float(r["sum_of_steps"]) / float(r["sum_of_shortest_paths"] or "nan")
-                cell[3] += 1
+                cell[2] += float(r["sum_of_steps"])
+                cell[3] += float(r["sum_of_shortest_paths"] or "nan")
             except (ValueError, ZeroDivisionError):
                 print(f"pshield.experiment.E002: {fleet_csv}: a malformed row", file=sys.stderr)
                 return 2
@@ -257,7 +259,8 @@ def main(argv):
             lo = [max(0.0, p - wilson(p, c[1])[0]) for p, (_, c) in zip(ps, points)]
             hi = [max(0.0, wilson(p, c[1])[1] - p) for p, (_, c) in zip(ps, points)]
             axes[0].errorbar(xs, ps, yerr=[lo, hi], marker="o", markersize=3, capsize=2, linewidth=1, label=m)
-            axes[1].plot(xs, [c[2] / c[3] for _, c in points], marker="o", markersize=3, linewidth=1, label=m)
+            ratios = [c[2] / c[3] if c[3] else float("nan") for _, c in points]
+            axes[1].plot(xs, ratios, marker="o", markersize=3, linewidth=1, label=m)
         axes[0].set_ylabel("fraction of agents at their goals")
         axes[0].set_ylim(-0.02, 1.05)
         axes[1].set_ylabel("sum of steps / sum of shortest paths")

@@ -200,6 +200,48 @@ cmp -s "$tmp/f1/fleet.md" "$tmp/f2/fleet.md" || fail "fleet.md differs between -
 run 0 experiment fleet --map "$maps/random-32-32-10.map" --agents 6 --methods ours --no-timings -o "$tmp/f3" --quiet
 run 0 experiment fleet --map "$maps/random-32-32-10.map" --agents 6 --methods ours --no-timings -o "$tmp/f4" --quiet --seed 2
 cmp -s "$tmp/f3/fleet.csv" "$tmp/f4/fleet.csv" && fail "fleet.csv is the same for seeds 1 and 2 (the check cannot fail)"
+# --draws 2: the rows of --seed 1 then those of --seed 2, and a report over
+# both. --max-steps 20 leaves agents out, so that the ratio of the sums, the
+# first draw's ratio and the mean of the two ratios differ (the check below
+# asserts they do, so it can tell them apart)
+dr=(experiment fleet --map "$maps/random-32-32-10.map" --agents 6 --methods ours --no-timings --max-steps 20 --quiet)
+run 0 "${dr[@]}" -o "$tmp/f5" --draws 2
+run 0 "${dr[@]}" -o "$tmp/f5a" --seed 1
+run 0 "${dr[@]}" -o "$tmp/f5b" --seed 2
+cat "$tmp/f5a/fleet.csv" <(tail -n +2 "$tmp/f5b/fleet.csv") >"$tmp/f34.csv"
+cmp -s "$tmp/f5/fleet.csv" "$tmp/f34.csv" || fail "fleet --draws 2 is not --seed 1 and --seed 2: $(head -c 600 "$tmp/f5/fleet.csv")"
+grep -q -- '--draws 2' "$tmp/f5/fleet.md" || fail "fleet.md does not give --draws"
+# draws run in parallel (one per thread): the same bytes on one thread
+run 0 "${dr[@]}" -o "$tmp/f5j" --draws 2 --jobs 1
+cmp -s "$tmp/f5/fleet.csv" "$tmp/f5j/fleet.csv" && cmp -s "$tmp/f5/fleet.md" "$tmp/f5j/fleet.md" ||
+  fail "fleet --draws 2 differs between --jobs 1 and the default"
+cat >"$tmp/check_draws.py" <<'EOF'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert len(rows) == 2 and rows[0]["scen"] == "random:1" and rows[1]["scen"] == "random:2", rows
+steps = [int(r["sum_of_steps"]) for r in rows]
+lb = [int(r["sum_of_shortest_paths"]) for r in rows]
+sums = f"{sum(steps) / sum(lb):.2f}"
+first = f"{steps[0] / lb[0]:.2f}"
+mean = f"{(steps[0] / lb[0] + steps[1] / lb[1]) / 2:.2f}"
+assert len({sums, first, mean}) == 3, (sums, first, mean)  # the data tells the three apart
+cells = [c.strip() for c in next(l for l in open(sys.argv[2]) if l.startswith("| 6 | ours |")).split("|")]
+assert cells[8] == sums, (cells, sums)  # x shortest: the ratio of the sums
+# sum of steps (lower bound): the means per episode
+assert cells[7] == f"{sum(steps) / 2:,.0f} ({sum(lb) / 2:,.0f})", (cells, steps, lb)
+EOF
+"$py" "$tmp/check_draws.py" "$tmp/f5/fleet.csv" "$tmp/f5/fleet.md" || fail "fleet --draws 2 report"
+# mutants: the first draw's ratio, and the mean of the two ratios, in the report's place
+for bad in first mean; do
+  want=$("$py" -c 'import csv,sys; r=list(csv.DictReader(open(sys.argv[1]))); s=[int(x["sum_of_steps"]) for x in r]; l=[int(x["sum_of_shortest_paths"]) for x in r]; print(f"{s[0]/l[0]:.2f}" if sys.argv[2]=="first" else f"{(s[0]/l[0]+s[1]/l[1])/2:.2f}")' "$tmp/f5/fleet.csv" "$bad")
+  sed "s/^\(| 6 | ours |[^|]*|[^|]*|[^|]*|[^|]*|[^|]*|\) [0-9.]* |/\1 $want |/" "$tmp/f5/fleet.md" >"$tmp/fleet.bad.md"
+  cmp -s "$tmp/f5/fleet.md" "$tmp/fleet.bad.md" && fail "the $bad mutant did not change fleet.md"
+  "$py" "$tmp/check_draws.py" "$tmp/f5/fleet.csv" "$tmp/fleet.bad.md" 2>/dev/null && fail "the --draws check accepted the $bad mutant"
+done
+run 2 experiment fleet --map "$maps/random-32-32-10.map" --scen "$maps/random-32-32-10-random-1.scen" --agents 4 --draws 2 \
+  --methods ours --no-timings -o "$tmp/f6" --quiet
+grep -q 'pshield.experiment.E001' "$tmp/err" && grep -q -- '--draws' "$tmp/err" || fail "--draws with --scen: $(head -c 300 "$tmp/err")"
+run 2 experiment fleet --map "$maps/random-32-32-10.map" --agents 4 --draws 0 --methods ours -o "$tmp/f7" --quiet
 if "$py" -c 'import matplotlib' 2>/dev/null; then
   run 0 experiment plot "$tmp/f1" --quiet && [ -s "$tmp/f1/fleet.svg" ] && [ -s "$tmp/f1/fleet.png" ] ||
     fail "plot did not draw fleet.svg and fleet.png"
