@@ -12,7 +12,7 @@
 //                             [--actions paper|with_stay] [--drift] [--wait-ties] [--held-by-any] [--patience N]
 //                             [--stale N] [--forget-parked] [--held-after N] [--intent] [--intent-share X]
 //                             [--explore X] [--exact-pretrain] [--exact] [--reversal-always] [--no-keep-right]
-//                             [--no-deadlock-check] [--walls-after N] [--no-shut-in-check]
+//                             [--no-deadlock-check] [--walls-after N] [--lagged-headings] [--no-shut-in-check]
 //                             [--shut-in-patience N]
 
 #include <algorithm>
@@ -59,6 +59,7 @@ struct Config {
   bool no_keep_right = false;    // --no-keep-right: OursSettings::keep_right off
   bool no_deadlock = false;      // --no-deadlock-check: OursSettings::avoid_deadlock off
   int walls_after = -1;          // --walls-after N: OursSettings::walls_after (-1: its default)
+  bool lagged_headings = false;  // --lagged-headings: OursSettings::latest_heading off
   bool no_shut_in = false;       // --no-shut-in-check: OursSettings::avoid_shutting_in off
   int shut_in_patience = -1;     // --shut-in-patience N: OursSettings::shut_in_patience (-1: its default)
   Rule rule = Rule::paper;
@@ -137,6 +138,7 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
     os.avoid_deadlock = !cfg.no_deadlock;
     if (cfg.walls_after >= 0) os.walls_after = cfg.walls_after;
     os.avoid_shutting_in = !cfg.no_shut_in;
+    os.latest_heading = !cfg.lagged_headings;
     if (cfg.shut_in_patience >= 0) os.shut_in_patience = cfg.shut_in_patience;
     os.dyna.penalty = cfg.penalty;
     return std::make_unique<OursController>(shield, fleet, os);
@@ -384,6 +386,8 @@ int main(int argc, char** argv) {
       cfg.no_deadlock = true;
     } else if (a == "--walls-after") {
       cfg.walls_after = count();
+    } else if (a == "--lagged-headings") {
+      cfg.lagged_headings = true;
     } else if (a == "--no-shut-in-check") {
       cfg.no_shut_in = true;
     } else if (a == "--shut-in-patience") {
@@ -401,7 +405,8 @@ int main(int argc, char** argv) {
           "[--drift] [--wait-ties] [--held-by-any] [--patience N] [--stale N] [--forget-parked] [--held-after N] "
           "[--intent] [--intent-share X] "
           "[--explore X] [--exact-pretrain] [--exact] [--reversal-always] [--no-keep-right] [--no-deadlock-check] "
-          "[--walls-after N] [--no-shut-in-check] [--shut-in-patience N] [--dump DIR] [--trace DIR]\n");
+          "[--walls-after N] [--lagged-headings] [--no-shut-in-check] [--shut-in-patience N] [--dump DIR] [--trace "
+          "DIR]\n");
       return help ? 0 : 2;
     }
   }

@@ -290,20 +290,26 @@ std::vector<Mover> OursController::movers(std::size_t agent, const Observation& 
     Coord heading{0, 0};
     double drift_x = 0;
     double drift_y = 0;
+    int held = 0;
     if (it != nullptr) {
-      heading = it->heading;
-      drift_x = it->drift_x;
-      drift_y = it->drift_y;
+      // Seen at the last step and moved since: that move is its heading now
+      // (the record is the last step's; remember() files this one after).
+      const Motion since = settings_.latest_heading ? motion_since(g, *it, nb.cell)
+                                                    : Motion{it->heading, it->drift_x, it->drift_y, false};
+      heading = since.heading;
+      drift_x = since.drift_x;
+      drift_y = since.drift_y;
+      held = since.moved ? 0 : it->held;
       // Held in place: its last heading is where it came from, not where it
       // is trying to go (a neighbour free to go on along it would have).
-      if (settings_.stale_heading_steps > 0 && it->held >= settings_.stale_heading_steps) heading = {0, 0};
+      if (settings_.stale_heading_steps > 0 && held >= settings_.stale_heading_steps) heading = {0, 0};
     }
     if (heading.x == 0 && heading.y == 0) {
       // Never seen moving: expect it to come towards the agent.
       heading = heading_towards(sc.agents()[nb.agent].motion.kind(), p, self);
     }
     const bool standing = it != nullptr && it->age == 0 && it->cell == nb.cell;
-    out.push_back({n, heading, drift_x, drift_y, it != nullptr ? it->held : 0, {}, standing ? it->held + 1 : 0});
+    out.push_back({n, heading, drift_x, drift_y, held, {}, standing ? it->held + 1 : 0});
     // Its trail (read only by the trail model): the cells it was seen on at
     // the last steps, and now.
     if (settings_.response.infer_intent) {
@@ -312,6 +318,15 @@ std::vector<Mover> OursController::movers(std::size_t agent, const Observation& 
     }
   }
   return out;
+}
+
+OursController::Motion OursController::motion_since(const Grid& g, const Seen& it, Cell now) {
+  if (it.age != 0 || it.cell == now) return {it.heading, it.drift_x, it.drift_y, false};
+  const Coord a = g.coord(it.cell);
+  const Coord b = g.coord(now);
+  const Coord move{b.x - a.x, b.y - a.y};
+  return {move, kDriftDecay * it.drift_x + static_cast<double>(move.x),
+          kDriftDecay * it.drift_y + static_cast<double>(move.y), true};
 }
 
 void OursController::remember(std::size_t agent, const Observation& o) {
@@ -323,13 +338,11 @@ void OursController::remember(std::size_t agent, const Observation& o) {
     Seen s{nb.agent, nb.cell, {0, 0}, 0, nb.parked, 0, 0, 0, {}};
     const Seen* it = seen_of(st, nb.agent);
     if (it != nullptr) {
-      const Coord a = g.coord(it->cell);
-      const Coord b = g.coord(nb.cell);
-      const bool moved = it->cell != nb.cell && it->age == 0;
-      s.heading = moved ? Coord{b.x - a.x, b.y - a.y} : it->heading;
       // A neighbour held in place keeps its drift: it still means to go there.
-      s.drift_x = moved ? kDriftDecay * it->drift_x + static_cast<double>(b.x - a.x) : it->drift_x;
-      s.drift_y = moved ? kDriftDecay * it->drift_y + static_cast<double>(b.y - a.y) : it->drift_y;
+      const Motion m = motion_since(g, *it, nb.cell);
+      s.heading = m.heading;
+      s.drift_x = m.drift_x;
+      s.drift_y = m.drift_y;
       s.held = it->cell == nb.cell && it->age == 0 ? it->held + 1 : 0;
       // Its trail goes on while it stays in sight; seen again after a gap,
       // it starts over.

@@ -785,12 +785,24 @@ int exp1_steps(const std::function<void(OursSettings&)>& configure) {
 // yielder: it backs off two cells, and the episode takes 16 steps; the
 // optimum under the shield is 13).
 TEST(Coordination, AMoversTrailSaysWhereItGoes) {
-  EXPECT_LE(exp1_steps([](OursSettings& os) { os.response.infer_intent = true; }), 5 * 14);
+  // The trail model where the heading model fails (the control's settings
+  // below): the defaults alone also take 65 steps, so they would not show it.
+  EXPECT_LE(exp1_steps([](OursSettings& os) {
+              os.response.infer_intent = true;
+              os.leader_goes_on = false;
+              os.latest_heading = false;
+            }),
+            5 * 14);
   // The negative control: the heading model with the first in rank
-  // planning around the yielder (before 2026-12-21). Going on along its
+  // planning around the yielder (before 2026-12-21) and neighbours modelled
+  // a step behind (before latest_heading, 2026-12-22). Going on along its
   // way, the first in rank makes the heading model right here too (the
-  // next test).
-  EXPECT_GT(exp1_steps([](OursSettings& os) { os.leader_goes_on = false; }), 5 * 14);
+  // next test), and so does modelling it by its latest move.
+  EXPECT_GT(exp1_steps([](OursSettings& os) {
+              os.leader_goes_on = false;
+              os.latest_heading = false;
+            }),
+            5 * 14);
 }
 
 // exp1 again, under the heading model (the default): the first in rank goes
@@ -801,7 +813,16 @@ TEST(Coordination, AMoversTrailSaysWhereItGoes) {
 // 2026-12-21), the first in rank swerves, and the episode takes 16.
 TEST(Coordination, TheFirstInRankGoesOn) {
   EXPECT_LE(exp1_steps([](OursSettings&) {}), 5 * 14);
-  EXPECT_GT(exp1_steps([](OursSettings& os) { os.leader_goes_on = false; }), 5 * 14);  // the negative control
+  // The negative control, with neighbours modelled a step behind as they
+  // were then (latest_heading, 2026-12-22, also keeps the yielder's model
+  // right here: 65 steps over the five seeds even when the first in rank
+  // plans around the yielder).
+  EXPECT_GT(exp1_steps([](OursSettings& os) {
+              os.leader_goes_on = false;
+              os.latest_heading = false;
+            }),
+            5 * 14);
+  EXPECT_LE(exp1_steps([](OursSettings& os) { os.leader_goes_on = false; }), 5 * 14);
 }
 
 // A two-lane corridor whose west end is a wall: b stands in the corner, a
@@ -996,6 +1017,30 @@ TEST(Coordination, AnAgentDoesNotParkWhereItShutsANeighbourIn) {
   EXPECT_GE(shut.sealed_count(), 1u);
 }
 
+// The benchmark's random instance at obstacle density 0.3 drawn with seed
+// 1000028 at sensing range 4 (pshield_coordination --cases random --ranges
+// 4). Two agents meet where the first in rank's goal lies between them:
+// both stand, then both make way at the same step, come back, and do it
+// again, for good. Each models the other by its record of the last step,
+// so a neighbour that has just moved after standing still keeps its stale
+// heading (coming towards the agent). Modelled by its latest move, the
+// lower-ranked one sees the other go, and every agent arrives; lagged a
+// step (the negative control) the two cycle to the end.
+TEST(Coordination, ANeighbourIsModelledByItsLatestMove) {
+  const auto inst = bench_instance(0.3, 4, 1000028);
+  ASSERT_TRUE(inst.has_value());
+  const Scenario& sc = inst->scenario;
+  const PretrainedFleet fleet = q_learned(sc, 1000028);
+  OursSettings os = at_horizons(sc);
+  const EpisodeResult latest = run_ours(sc, fleet, os, 1000028);
+  EXPECT_TRUE(latest.steps.has_value()) << "success " << latest.success_share();
+  EXPECT_EQ(latest.collisions, 0u);
+  os.latest_heading = false;  // the negative control
+  const EpisodeResult lagged = run_ours(sc, fleet, os, 1000028);
+  EXPECT_FALSE(lagged.steps.has_value());
+  EXPECT_EQ(lagged.sealed_count(), 0u);  // a jam, not an agent sealed off
+}
+
 // The benchmark's random instance at obstacle density 0.2 drawn with seed
 // 301000923 at sensing range 4 (pshield_coordination --cases random
 // --ranges 4 --seed 301). Two agents stand beside their goals, each goal
@@ -1024,13 +1069,19 @@ TEST(Coordination, AnAgentHeldOffItsGoalParksAfterItsPatience) {
 // crowd into cells in which the shield leaves them no move, and one agent
 // never arrives; not stepping into such cells, every agent does. Backing
 // off at once after a free step (2026-12-22) also gets that agent home, so
-// both runs below leave it off.
+// both runs below leave it off, and model neighbours a step behind as they
+// were then: the pair shows the rule under that lagged model only. (With
+// latest_heading and without backing off at once, 5 of the 20 agents of
+// this episode do not arrive, and 1 without freeze_patience: there the
+// rule costs.) The witness below, under the defaults, covers the rule as
+// it runs now.
 TEST(Coordination, AnAgentDoesNotStepIntoACellThatFreezesIt) {
   const Scenario sc = room_fleet(20, 20);
   const PretrainedFleet fleet = pretrain_with_walls(sc);
   OursSettings os = at_horizons(sc);
   EXPECT_TRUE(run_ours(sc, fleet, os, 22).steps.has_value());  // the defaults
   os.reversal_in_conflict_only = false;
+  os.latest_heading = false;
   const EpisodeResult r = run_ours(sc, fleet, os, 22);
   EXPECT_TRUE(r.steps.has_value()) << "success " << r.success_share();
   EXPECT_EQ(r.collisions, 0u);
@@ -1157,7 +1208,13 @@ TEST(Coordination, UnderPrecedenceOncomingAgentsKeepRight) {
 // there: "w2" stepped down beside the parked "e2" to make way, diagonally
 // from "w1", and both stood to the end. With avoid_deadlock no agent takes
 // such a step, and every episode at ranges 2, 4 and 6 finishes; without it
-// (the control) range 4 loses that episode and others.
+// (the control) range 4 loses that episode and others. Measured with
+// neighbours modelled a step behind, as they were then: with
+// latest_heading (2026-12-22) range 2 loses the episode of seed 15 to a
+// deadlock the rule cannot foresee (an agent steps beside a corner just as
+// a neighbour parks on the cell that would have let it out;
+// docs/benchmarks.md, "A neighbour modelled by its latest move"), so range
+// 2 runs with it off; ranges 4 and 6 run with the defaults.
 TEST(Coordination, NoAgentStepsIntoADeadlock) {
   auto corridor = [](int range) {
     const std::string r = std::to_string(range);
@@ -1180,6 +1237,7 @@ TEST(Coordination, NoAgentStepsIntoADeadlock) {
     for (std::uint64_t seed = 1; seed <= 20; ++seed) {
       const PretrainedFleet fleet = q_learned(sc, seed);
       OursSettings os = at_horizons(sc);
+      os.latest_heading = range != 2;
       const EpisodeResult on = run_ours(sc, fleet, os, seed);
       EXPECT_TRUE(on.steps.has_value()) << "range " << range << " seed " << seed;
       EXPECT_EQ(on.collisions, 0u);

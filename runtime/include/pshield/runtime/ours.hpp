@@ -67,6 +67,12 @@ struct OursSettings {
   // come towards the agent, as one never seen moving (0: headings never go
   // stale). Its old heading is where it went, not where it is held from.
   int stale_heading_steps = 2;
+  // priority: a neighbour seen at the last step that has moved since is
+  // modelled by that move (its heading, its drift; not held), as
+  // seen_heading reads it. Off: by its record of the last step, a step
+  // behind (the behaviour before 2026-12-22: a neighbour that had stood and
+  // just moved kept its stale heading, expected to come towards the agent).
+  bool latest_heading = true;
   // priority: a standoff with a lower-ranked neighbour (the agent has stood
   // on its cell, and seen the neighbour stand on its own, this many
   // decisions in a row) makes that neighbour a mover of the agent's model
@@ -255,6 +261,17 @@ class OursController final : public Controller {
   // What the agent remembers of `agent` (null: not seen in the last kMemory
   // steps).
   [[nodiscard]] static const Seen* seen_of(const AgentState& st, std::uint32_t agent);
+  // The heading and drift of a neighbour whose record of the last step is
+  // `it`, seen on `now`: those of the move it made, if it moved since it was
+  // last seen (age 0), else the record's. remember() files them; movers()
+  // reads them (latest_heading).
+  struct Motion {
+    Coord heading;
+    double drift_x;
+    double drift_y;
+    bool moved;
+  };
+  [[nodiscard]] static Motion motion_since(const Grid& g, const Seen& it, Cell now);
   // The agent's Q^tr: its detour table when it has one.
   [[nodiscard]] const QTable& q_tr(std::size_t agent) const;
   // Replans around the parked cells it knows of when one of them is on a
