@@ -11,7 +11,8 @@
 //                             [--r-shield paper|collision] [--rule paper|precedence]
 //                             [--actions paper|with_stay] [--drift] [--wait-ties] [--held-by-any] [--patience N]
 //                             [--stale N] [--forget-parked] [--held-after N] [--intent] [--intent-share X]
-//                             [--explore X] [--exact-pretrain] [--exact] [--reversal-always] [--no-keep-right]
+//                             [--explore X] [--exact-pretrain] [--with-obstacles] [--exact] [--reversal-always]
+//                             [--no-keep-right]
 //                             [--no-deadlock-check] [--walls-after N] [--lagged-headings] [--no-shut-in-check]
 //                             [--shut-in-patience N]
 
@@ -54,6 +55,7 @@ struct Config {
   std::vector<int> ranges{2};  // sensing ranges of the random sets
   std::uint64_t seed = 1;
   bool exact_pretrain = false;
+  bool with_obstacles = false;   // --with-obstacles: Q^tr trained on the real map (PretrainSettings::with_obstacles)
   bool exact = false;            // --exact: Ours solves its games exactly (no sampled Q-learning)
   bool reversal_always = false;  // --reversal-always: OursSettings::reversal_in_conflict_only off
   bool no_keep_right = false;    // --no-keep-right: OursSettings::keep_right off
@@ -169,6 +171,7 @@ Tally run_set(const std::vector<Instance>& set, const std::string& method, const
     const Shield shield(sc);
     PretrainSettings ps;
     ps.seed = inst.seed;
+    ps.with_obstacles = cfg.with_obstacles;
     const PretrainedFleet fleet =
         pretrain_fleet(sc, cfg.exact_pretrain ? PretrainMethod::exact : PretrainMethod::q_learning, ps, 1);
     auto controller = make_controller(method, shield, fleet, cfg);
@@ -376,6 +379,8 @@ int main(int argc, char** argv) {
       cfg.blocked_by_any = true;
     } else if (a == "--exact-pretrain") {
       cfg.exact_pretrain = true;
+    } else if (a == "--with-obstacles") {
+      cfg.with_obstacles = true;
     } else if (a == "--exact") {
       cfg.exact = true;
     } else if (a == "--reversal-always") {
@@ -404,7 +409,8 @@ int main(int argc, char** argv) {
           "[--horizon N] [--block X] [--epoch N] [--decay X] [--standoff N] [--stall N] [--freeze N] [--leader-plans] "
           "[--drift] [--wait-ties] [--held-by-any] [--patience N] [--stale N] [--forget-parked] [--held-after N] "
           "[--intent] [--intent-share X] "
-          "[--explore X] [--exact-pretrain] [--exact] [--reversal-always] [--no-keep-right] [--no-deadlock-check] "
+          "[--explore X] [--exact-pretrain] [--with-obstacles] [--exact] [--reversal-always] [--no-keep-right] "
+          "[--no-deadlock-check] "
           "[--walls-after N] [--lagged-headings] [--no-shut-in-check] [--shut-in-patience N] [--dump DIR] [--trace "
           "DIR]\n");
       return help ? 0 : 2;

@@ -171,8 +171,10 @@ struct OursSettings {
   // oscillate between two frames for good (docs/algorithms.md, "When the
   // walls matter"). The map is the agent's own model (its static shield
   // already uses it); nothing is communicated. 0: never, the behaviour
-  // before 2026-12-22.
-  int walls_after = 12;
+  // before 2026-12-22; 12 until 2026-12-25 (1 measured best of 1, 2, 3, 4,
+  // 8 and 12 over seven seed sets: docs/benchmarks.md, "Planning with the
+  // walls at the first decision without progress").
+  int walls_after = 1;
   // priority, agents that park (on_done "stay", parked "static"), goal
   // tasks, no coins: an agent does not step onto its goal while parking
   // there would cut a neighbour at work it knows of (seen now, or in the
