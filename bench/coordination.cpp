@@ -12,9 +12,8 @@
 //                             [--actions paper|with_stay] [--drift] [--wait-ties] [--held-by-any] [--patience N]
 //                             [--stale N] [--forget-parked] [--held-after N] [--intent] [--intent-share X]
 //                             [--explore X] [--exact-pretrain] [--with-obstacles] [--exact] [--reversal-always]
-//                             [--no-keep-right]
-//                             [--no-deadlock-check] [--walls-after N] [--lagged-headings] [--no-shut-in-check]
-//                             [--shut-in-patience N]
+//                             [--no-keep-right] [--no-deadlock-check] [--walls-after N] [--lagged-headings]
+//                             [--no-shut-in-check] [--shut-in-patience N]
 
 #include <algorithm>
 #include <cstdio>
@@ -410,9 +409,8 @@ int main(int argc, char** argv) {
           "[--drift] [--wait-ties] [--held-by-any] [--patience N] [--stale N] [--forget-parked] [--held-after N] "
           "[--intent] [--intent-share X] "
           "[--explore X] [--exact-pretrain] [--with-obstacles] [--exact] [--reversal-always] [--no-keep-right] "
-          "[--no-deadlock-check] "
-          "[--walls-after N] [--lagged-headings] [--no-shut-in-check] [--shut-in-patience N] [--dump DIR] [--trace "
-          "DIR]\n");
+          "[--no-deadlock-check] [--walls-after N] [--lagged-headings] [--no-shut-in-check] [--shut-in-patience N] "
+          "[--dump DIR] [--trace DIR]\n");
       return help ? 0 : 2;
     }
   }

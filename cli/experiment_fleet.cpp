@@ -177,6 +177,7 @@ int run_fleet(const FleetOptions& o, const MapSearchPath& search, bool quiet) {
   csv.header = kFleetHeader;
   ProgressLine progress(quiet);
   using Rows = std::vector<std::vector<std::string>>;
+  auto label_of = [](std::size_t count) { return "experiment fleet, " + grouped(count) + " agents"; };
   // One draw of `count` agents: the fleet --seed draw_seed gives, trained
   // and run on `threads` threads; progress only when `report` (one draw at
   // a time).
@@ -190,7 +191,7 @@ int run_fleet(const FleetOptions& o, const MapSearchPath& search, bool quiet) {
         with_rule_override(with_parked_override(fleet_scenario(draw), o.parked), o.rule), o.actions);
     const Shield shield(scenario);
     const std::optional<std::uint64_t> sosp = sum_of_shortest_paths(scenario);
-    const std::string label = "experiment fleet, " + grouped(count) + " agents";
+    const std::string label = label_of(count);
     PolicyRequest request;
     request.pretrain = o.pretrain;
     request.seed = draw_seed;
@@ -257,9 +258,7 @@ int run_fleet(const FleetOptions& o, const MapSearchPath& search, bool quiet) {
     std::vector<Rows> per(draws);
     run_pool(
         draws, jobs, [&](std::size_t d) { per[d] = run_draw(count, seed + d, 1, false); },
-        [&](std::size_t done) {
-          progress.update("experiment fleet, " + grouped(count) + " agents", done, draws, "draws");
-        });
+        [&](std::size_t done) { progress.update(label_of(count), done, draws, "draws"); });
     for (Rows& rows : per) {
       for (auto& r : rows) csv.rows.push_back(std::move(r));
     }

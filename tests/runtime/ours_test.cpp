@@ -962,6 +962,27 @@ std::optional<RandomInstance> bench_instance(double density, int range, std::uin
   return random_instance(spec, seed);
 }
 
+// bench_instance(density, range, seed) Q-learned with `seed` as the
+// benchmark pretrains it, run by Ours at its horizons with the episode seed
+// `seed`: at the defaults, and with `control` applied (a negative control).
+// nullopt when the instance cannot be drawn.
+struct DefaultsAndControl {
+  EpisodeResult defaults;
+  EpisodeResult control;
+};
+std::optional<DefaultsAndControl> bench_pair(double density, int range, std::uint64_t seed,
+                                             const std::function<void(OursSettings&)>& control) {
+  const auto inst = bench_instance(density, range, seed);
+  if (!inst) return std::nullopt;
+  const Scenario& sc = inst->scenario;
+  const PretrainedFleet fleet = q_learned(sc, seed);
+  OursSettings os = at_horizons(sc);
+  EpisodeResult defaults = run_ours(sc, fleet, os, seed);
+  control(os);
+  EpisodeResult controlled = run_ours(sc, fleet, os, seed);
+  return DefaultsAndControl{std::move(defaults), std::move(controlled)};
+}
+
 }  // namespace
 
 // The benchmark's random 10 x 10 instance at obstacle density 0.3 drawn
@@ -974,16 +995,12 @@ std::optional<RandomInstance> bench_instance(double density, int range, std::uin
 // with the walls once it has made no progress for walls_after decisions,
 // it takes the way round and arrives.
 TEST(Coordination, ALoneAgentThatMakesNoProgressPlansWithTheWalls) {
-  const auto inst = bench_instance(0.3, 2, 1000014);
-  ASSERT_TRUE(inst.has_value());
-  const Scenario& sc = inst->scenario;
-  const PretrainedFleet fleet = q_learned(sc, 1000014);
-  OursSettings os = at_horizons(sc);
-  const EpisodeResult home = run_ours(sc, fleet, os, 1000014);
+  const auto r = bench_pair(0.3, 2, 1000014, [](OursSettings& os) { os.walls_after = 0; });  // the control
+  ASSERT_TRUE(r.has_value());
+  const EpisodeResult& home = r->defaults;
   EXPECT_TRUE(home.steps.has_value()) << "success " << home.success_share();
   EXPECT_EQ(home.collisions, 0u);
-  os.walls_after = 0;  // the negative control
-  const EpisodeResult lost = run_ours(sc, fleet, os, 1000014);
+  const EpisodeResult& lost = r->control;
   EXPECT_FALSE(lost.steps.has_value());
   ASSERT_EQ(lost.success.size(), 4u);
   EXPECT_FALSE(lost.success[0]);
@@ -1027,16 +1044,12 @@ TEST(Coordination, AnAgentDoesNotParkWhereItShutsANeighbourIn) {
 // lower-ranked one sees the other go, and every agent arrives; lagged a
 // step (the negative control) the two cycle to the end.
 TEST(Coordination, ANeighbourIsModelledByItsLatestMove) {
-  const auto inst = bench_instance(0.3, 4, 1000028);
-  ASSERT_TRUE(inst.has_value());
-  const Scenario& sc = inst->scenario;
-  const PretrainedFleet fleet = q_learned(sc, 1000028);
-  OursSettings os = at_horizons(sc);
-  const EpisodeResult latest = run_ours(sc, fleet, os, 1000028);
+  const auto r = bench_pair(0.3, 4, 1000028, [](OursSettings& os) { os.latest_heading = false; });  // the control
+  ASSERT_TRUE(r.has_value());
+  const EpisodeResult& latest = r->defaults;
   EXPECT_TRUE(latest.steps.has_value()) << "success " << latest.success_share();
   EXPECT_EQ(latest.collisions, 0u);
-  os.latest_heading = false;  // the negative control
-  const EpisodeResult lagged = run_ours(sc, fleet, os, 1000028);
+  const EpisodeResult& lagged = r->control;
   EXPECT_FALSE(lagged.steps.has_value());
   EXPECT_EQ(lagged.sealed_count(), 0u);  // a jam, not an agent sealed off
 }
@@ -1049,16 +1062,12 @@ TEST(Coordination, ANeighbourIsModelledByItsLatestMove) {
 // without a patience worth the name (the negative control) both wait for
 // good.
 TEST(Coordination, AnAgentHeldOffItsGoalParksAfterItsPatience) {
-  const auto inst = bench_instance(0.2, 4, 301000923);
-  ASSERT_TRUE(inst.has_value());
-  const Scenario& sc = inst->scenario;
-  const PretrainedFleet fleet = q_learned(sc, 301000923);
-  OursSettings os = at_horizons(sc);
-  const EpisodeResult home = run_ours(sc, fleet, os, 301000923);
+  const auto r = bench_pair(0.2, 4, 301000923, [](OursSettings& os) { os.shut_in_patience = 1000; });  // the control
+  ASSERT_TRUE(r.has_value());
+  const EpisodeResult& home = r->defaults;
   EXPECT_TRUE(home.steps.has_value()) << "success " << home.success_share();
   EXPECT_EQ(home.collisions, 0u);
-  os.shut_in_patience = 1000;  // the negative control
-  const EpisodeResult waiting = run_ours(sc, fleet, os, 301000923);
+  const EpisodeResult& waiting = r->control;
   EXPECT_FALSE(waiting.steps.has_value());
   EXPECT_EQ(waiting.collisions, 0u);
 }
