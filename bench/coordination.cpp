@@ -13,7 +13,8 @@
 //                             [--stale N] [--forget-parked] [--held-after N] [--intent] [--intent-share X]
 //                             [--explore X] [--exact-pretrain] [--with-obstacles] [--exact] [--reversal-always]
 //                             [--no-keep-right] [--no-deadlock-check] [--walls-after N] [--lagged-headings]
-//                             [--no-shut-in-check] [--shut-in-patience N]
+//                             [--no-shut-in-check] [--shut-in-patience N] [--no-passage-first]
+//                             [--passage-open N]
 
 #include <algorithm>
 #include <cstdio>
@@ -63,6 +64,8 @@ struct Config {
   bool lagged_headings = false;  // --lagged-headings: OursSettings::latest_heading off
   bool no_shut_in = false;       // --no-shut-in-check: OursSettings::avoid_shutting_in off
   int shut_in_patience = -1;     // --shut-in-patience N: OursSettings::shut_in_patience (-1: its default)
+  bool no_passage = false;       // --no-passage-first: OursSettings::passage_first off
+  int passage_open = -1;         // --passage-open N: OursSettings::passage.open_cells (-1: its default)
   Rule rule = Rule::paper;
   ActionSet actions = ActionSet::paper;
   bool drift = false;           // --drift: movers head for their drift's far cell around walls
@@ -141,6 +144,8 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
     os.avoid_shutting_in = !cfg.no_shut_in;
     os.latest_heading = !cfg.lagged_headings;
     if (cfg.shut_in_patience >= 0) os.shut_in_patience = cfg.shut_in_patience;
+    os.passage_first = !cfg.no_passage;
+    if (cfg.passage_open >= 0) os.passage.open_cells = cfg.passage_open;
     os.dyna.penalty = cfg.penalty;
     return std::make_unique<OursController>(shield, fleet, os);
   }
@@ -396,6 +401,10 @@ int main(int argc, char** argv) {
       cfg.no_shut_in = true;
     } else if (a == "--shut-in-patience") {
       cfg.shut_in_patience = count();
+    } else if (a == "--no-passage-first") {
+      cfg.no_passage = true;
+    } else if (a == "--passage-open") {
+      cfg.passage_open = count();
     } else {
       // Every option the loop above takes, and only those (docs/benchmarks.md's
       // commands are checked against this text).
@@ -410,7 +419,7 @@ int main(int argc, char** argv) {
           "[--intent] [--intent-share X] "
           "[--explore X] [--exact-pretrain] [--with-obstacles] [--exact] [--reversal-always] [--no-keep-right] "
           "[--no-deadlock-check] [--walls-after N] [--lagged-headings] [--no-shut-in-check] [--shut-in-patience N] "
-          "[--dump DIR] [--trace DIR]\n");
+          "[--no-passage-first] [--passage-open N] [--dump DIR] [--trace DIR]\n");
       return help ? 0 : 2;
     }
   }

@@ -24,6 +24,7 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
     os.protocol = settings.protocol;
     os.protocol_kind = settings.protocol_kind;
     os.dyna.penalty = settings.penalty;
+    os.passage_first = settings.passage_first;
     return std::make_unique<OursController>(shield, *policy->fleet, os);
   }
   if (method == "dmps") return std::make_unique<DmpsController>(shield, *policy->fleet, settings.k_stat);

@@ -18,6 +18,7 @@ struct MethodSettings {
   bool protocol = true;                                 // ours: the conflict protocol
   ProtocolKind protocol_kind = ProtocolKind::priority;  // ours: how it breaks symmetry
   DynamicGameSettings::Penalty penalty = DynamicGameSettings::Penalty::paper;  // ours: r_shield
+  bool passage_first = true;                                                   // ours: OursSettings::passage_first
 };
 
 // Whether the method needs a trained policy (everything but greedy and random).

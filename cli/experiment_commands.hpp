@@ -67,6 +67,7 @@ struct FleetOptions : RunOptions {
   std::string k_stat = "7";
   std::string k_dyna = "2";
   std::string pretrain = "auto";
+  bool no_passage_first = false;  // Ours without OursSettings::passage_first (an ablation)
 };
 [[nodiscard]] int run_fleet(const FleetOptions& options, const MapSearchPath& search, bool quiet);
 

@@ -212,7 +212,8 @@ int run_fleet(const FleetOptions& o, const MapSearchPath& search, bool quiet) {
               make_controller(method, shield, &policy,
                               {.k_stat = ks,
                                .k_dyna = k_dyna,
-                               .protocol_kind = o.protocol == "paper" ? ProtocolKind::paper : ProtocolKind::priority});
+                               .protocol_kind = o.protocol == "paper" ? ProtocolKind::paper : ProtocolKind::priority,
+                               .passage_first = !o.no_passage_first});
           const EpisodeResult r = run_episode(shield, *controller, {.seed = draw_seed + e}).result;
           const auto arrived = static_cast<std::size_t>(std::count(r.success.begin(), r.success.end(), true));
           rows[k] = {map_name,
@@ -272,6 +273,8 @@ int run_fleet(const FleetOptions& o, const MapSearchPath& search, bool quiet) {
   if (!o.rule.empty()) command += " --rule " + o.rule;
   if (!o.parked.empty()) command += " --parked " + o.parked;
   if (!o.actions.empty()) command += " --actions " + o.actions;
+  if (o.protocol != "priority") command += " --protocol " + o.protocol;
+  if (o.no_passage_first) command += " --no-passage-first";
   const std::string file = o.out + "/fleet.csv";
   write_output(file, csv_text(csv));
   const std::string md = fleet_report(csv, file, escape_control(command));

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <stdexcept>
 #include <tuple>
 #include <unordered_map>
 #include <vector>
@@ -17,6 +18,61 @@ std::uint64_t priority_rank(std::string_view name, std::uint64_t epoch) noexcept
     h *= 0x100000001B3ULL;
   }
   return stream_seed(h, epoch);
+}
+
+std::vector<std::uint8_t> passage_cells(const Grid& grid, const PassageSettings& settings) {
+  if (settings.width < 0 || settings.open_width < 0 || settings.radius < 0 || settings.open_cells < 0) {
+    throw std::invalid_argument("passage_cells: a negative setting");
+  }
+  const std::int64_t w = grid.width();
+  const std::int64_t h = grid.height();
+  // The free runs through each cell, along its row (rows) or its column.
+  auto runs = [&](bool rows) {
+    std::vector<std::int64_t> out(grid.cell_count(), 0);
+    const std::int64_t lines = rows ? h : w;
+    const std::int64_t length = rows ? w : h;
+    auto at = [&](std::int64_t line, std::int64_t k) { return rows ? Coord{k, line} : Coord{line, k}; };
+    for (std::int64_t line = 0; line < lines; ++line) {
+      for (std::int64_t k = 0; k < length;) {
+        std::int64_t end = k;
+        while (end < length && grid.is_free(at(line, end))) ++end;
+        for (std::int64_t j = k; j < end; ++j) out[grid.index(at(line, j))] = end - k;
+        k = std::max(end, k + 1);
+      }
+    }
+    return out;
+  };
+  const std::vector<std::int64_t> row_run = runs(true);
+  const std::vector<std::int64_t> col_run = runs(false);
+  auto width_of = [&](Cell c) { return std::min(row_run[c], col_run[c]); };
+  // Summed-area table of the open cells: sums over windows in O(1).
+  const auto stride = static_cast<std::size_t>(w + 1);
+  std::vector<std::int64_t> sums(stride * static_cast<std::size_t>(h + 1), 0);
+  auto at = [&](std::int64_t x, std::int64_t y) -> std::int64_t& {
+    return sums[static_cast<std::size_t>(y) * stride + static_cast<std::size_t>(x)];
+  };
+  for (std::int64_t y = 0; y < h; ++y) {
+    for (std::int64_t x = 0; x < w; ++x) {
+      const Cell c = grid.index({x, y});
+      const std::int64_t open = grid.is_free(c) && width_of(c) >= settings.open_width ? 1 : 0;
+      at(x + 1, y + 1) = at(x, y + 1) + at(x + 1, y) - at(x, y) + open;
+    }
+  }
+  std::vector<std::uint8_t> out(grid.cell_count(), 0);
+  const std::int64_t r = settings.radius;
+  for (std::int64_t y = 0; y < h; ++y) {
+    for (std::int64_t x = 0; x < w; ++x) {
+      const Cell c = grid.index({x, y});
+      if (!grid.is_free(c) || width_of(c) > settings.width) continue;
+      const std::int64_t x0 = std::max<std::int64_t>(0, x - r);
+      const std::int64_t x1 = std::min<std::int64_t>(w, x + r + 1);
+      const std::int64_t y0 = std::max<std::int64_t>(0, y - r);
+      const std::int64_t y1 = std::min<std::int64_t>(h, y + r + 1);
+      const std::int64_t open = at(x1, y1) - at(x0, y1) - at(x1, y0) + at(x0, y0);
+      out[c] = open >= settings.open_cells ? 1 : 0;
+    }
+  }
+  return out;
 }
 
 namespace {

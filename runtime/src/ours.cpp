@@ -81,6 +81,9 @@ void build_atlases(const Scenario& sc, int horizon, std::vector<std::unique_ptr<
 OursController::OursController(const Shield& shield, const PretrainedFleet& fleet, OursSettings settings)
     : shield_(shield), fleet_(fleet), settings_(settings) {
   build_atlases(shield.scenario(), std::max(settings.dyna.horizon, 1), atlas_storage_, atlases_);
+  if (settings.passage_first && shield.scenario().shield().rule == Rule::paper) {
+    passage_ = passage_cells(shield.scenario().grid(), settings.passage);
+  }
 }
 
 void OursController::reset(const Scenario& scenario, std::uint64_t seed) {
@@ -285,7 +288,9 @@ std::vector<Mover> OursController::movers(std::size_t agent, const Observation& 
     const bool standoff = settings_.standoff_patience > 0 && it != nullptr && it->age == 0 && it->cell == nb.cell &&
                           self_held && it->held + 1 >= settings_.standoff_patience;
     // Keep right, head-on (ways: only one best move, or none under keep_right).
-    const int first = ways.size() == 1 ? head_on_first(agent, o, nb, ways.front()) : -1;
+    int first = ways.size() == 1 ? head_on_first(agent, o, nb, ways.front()) : -1;
+    // Passage first: the one of the two on a passage goes first.
+    if (!passage_.empty() && passage_[o.self] != passage_[nb.cell]) first = passage_[nb.cell] != 0 ? 1 : 0;
     if (!standoff && (first >= 0 ? first == 0 : priority_rank(sc.agents()[nb.agent].name, epoch) <= mine)) continue;
     Coord heading{0, 0};
     double drift_x = 0;

@@ -200,6 +200,18 @@ cmp -s "$tmp/f1/fleet.md" "$tmp/f2/fleet.md" || fail "fleet.md differs between -
 run 0 experiment fleet --map "$maps/random-32-32-10.map" --agents 6 --methods ours --no-timings -o "$tmp/f3" --quiet
 run 0 experiment fleet --map "$maps/random-32-32-10.map" --agents 6 --methods ours --no-timings -o "$tmp/f4" --quiet --seed 2
 cmp -s "$tmp/f3/fleet.csv" "$tmp/f4/fleet.csv" && fail "fleet.csv is the same for seeds 1 and 2 (the check cannot fail)"
+# --no-passage-first: Ours without its passage rank, said in the report's
+# command; on den312d's 100 agents of seed 40 the rank decides whether every
+# agent arrives (tests/runtime: Coordination.TheAgentsInAPassageGoFirst)
+pf=(experiment fleet --map "$maps/den312d.map" --agents 100 --seed 40 --methods ours --no-timings --quiet)
+run 0 "${pf[@]}" -o "$tmp/f6"
+run 0 "${pf[@]}" -o "$tmp/f6n" --no-passage-first
+grep -q -- '--no-passage-first' "$tmp/f6n/fleet.md" || fail "fleet.md does not give --no-passage-first"
+grep -q -- '--no-passage-first' "$tmp/f6/fleet.md" && fail "fleet.md gives --no-passage-first, which was not set"
+cmp -s "$tmp/f6/fleet.csv" "$tmp/f6n/fleet.csv" && fail "fleet.csv is the same with and without --no-passage-first"
+run 0 experiment fleet --map "$maps/random-32-32-10.map" --agents 6 --methods ours --no-timings -o "$tmp/f7" --quiet \
+  --protocol paper
+grep -q -- '--protocol paper' "$tmp/f7/fleet.md" || fail "fleet.md does not give --protocol paper"
 # --draws 2: the rows of --seed 1 then those of --seed 2, and a report over
 # both. --max-steps 20 leaves agents out, so that the ratio of the sums, the
 # first draw's ratio and the mean of the two ratios differ (the check below

@@ -5,12 +5,15 @@
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <functional>
 #include <iostream>
 #include <map>
+#include <stdexcept>
 
+#include "pshield/models/movingai.hpp"
 #include "pshield/models/scenario_io.hpp"
 #include "pshield/runtime/instances.hpp"
 #include "random_scenario.hpp"
@@ -685,8 +688,10 @@ TEST(Coordination, AHeldNeighboursOldHeadingGoesStale) {
   EXPECT_EQ(fresh.collisions, 0u);
   // The meeting as it was found, before the first in rank went on and
   // standoffs made the lower-ranked a mover (2026-12-21) and before an agent
-  // that walked freely into a meeting backed off at once (2026-12-22): each
-  // of those also gets everyone home here, so the control needs them off.
+  // that walked freely into a meeting backed off at once (2026-12-22) and
+  // agents on passages went first (2026-12-25): each of those also gets
+  // everyone home here, so the control needs them off.
+  os.passage_first = false;
   os.leader_goes_on = false;
   os.standoff_patience = 0;
   os.reversal_in_conflict_only = false;
@@ -712,7 +717,9 @@ TEST(Coordination, AParkedAgentSeenOnceStaysAnObstacle) {
   EXPECT_TRUE(remembered.steps.has_value()) << "success " << remembered.success_share();
   // The negative control, under the protocol as it was found (before
   // 2026-12-21, when the first in rank began to go on and standoffs to
-  // count: with those, a20 here gets home even forgetting).
+  // count, and before 2026-12-25, when agents on passages began to go first:
+  // with those, a20 here gets home even forgetting).
+  os.passage_first = false;
   os.leader_goes_on = false;
   os.standoff_patience = 0;
   os.remember_parked = false;
@@ -1280,4 +1287,84 @@ TEST(Coordination, NoAgentStepsIntoADeadlock) {
 }
 
 }  // namespace
+}  // namespace pshield
+
+namespace pshield {
+namespace {
+
+// A grid from rows of '.' (free) and '#' (wall).
+Grid grid_of(const std::vector<std::string>& rows) {
+  std::vector<std::uint8_t> blocked;
+  for (const std::string& r : rows) {
+    for (const char c : r) blocked.push_back(c == '#' ? 1 : 0);
+  }
+  return Grid(static_cast<std::int64_t>(rows.front().size()), static_cast<std::int64_t>(rows.size()),
+              std::move(blocked));
+}
+
+}  // namespace
+
+// A 10 x 12 room (every cell of width 10 or more: open) with a 3-wide
+// corridor leaving it east over 10 cells. The corridor's cells within
+// reach of the room (at least 16 open cells in the 11 x 11 window) are a
+// passage; the room and the corridor's far end are not. The cross of
+// exp2 (3-wide arms around a 3 x 3 centre, 9 open cells) has no passage,
+// but would with a threshold of one open cell (the control).
+TEST(Passages, ANarrowWayWithRoomBesideItIsAPassage) {
+  std::vector<std::string> rows(12, std::string(10, '.') + std::string(10, '#'));
+  for (int y = 4; y <= 6; ++y) rows[static_cast<std::size_t>(y)] = std::string(20, '.');
+  const Grid g = grid_of(rows);
+  const std::vector<std::uint8_t> p = passage_cells(g, {});
+  ASSERT_EQ(p.size(), g.cell_count());
+  for (std::int64_t y = 0; y < 12; ++y) {
+    for (std::int64_t x = 0; x < 20; ++x) {
+      const bool corridor = x >= 10 && y >= 4 && y <= 6;
+      // Open columns in the window of x: the room's columns x - 5 .. 9, 11
+      // rows (or fewer at the room's edge) each.
+      const bool expected = corridor && x <= 13;
+      EXPECT_EQ(p[g.index({x, y})] != 0, expected) << "[" << x << ", " << y << "]";
+    }
+  }
+  const Grid cross = grid_of({"#############", "#####...#####", "#####...#####", "#####...#####", "#####...#####",
+                              "#...........#", "#...........#", "#...........#", "#####...#####", "#####...#####",
+                              "#####...#####", "#####...#####", "#############"});
+  const std::vector<std::uint8_t> none = passage_cells(cross, {});
+  EXPECT_EQ(std::count(none.begin(), none.end(), 1), 0);
+  PassageSettings any;
+  any.open_cells = 1;  // the control: the centre's 9 open cells suffice
+  const std::vector<std::uint8_t> arms = passage_cells(cross, any);
+  EXPECT_GT(std::count(arms.begin(), arms.end(), 1), 0);
+  EXPECT_EQ(arms[cross.index({6, 3})], 1);  // the north arm, beside the centre
+  EXPECT_EQ(arms[cross.index({6, 6})], 0);  // the centre is open, not narrow
+  EXPECT_THROW((void)passage_cells(cross, {.width = -1}), std::invalid_argument);
+}
+
+// 100 random agents on den312d drawn with seed 40 (`pshield experiment fleet
+// --map den312d.map --agents 100 --seed 40`), pretrained with the walls.
+// Under the paper's rule a crowd waiting at a mouth of the 3-wide corridor
+// between the middle rooms seals it: 68 agents arrive in 2,000 steps (the
+// control, without the passage rank). With the agents in the corridor
+// first, every agent arrives.
+TEST(Coordination, TheAgentsInAPassageGoFirst) {
+  PSHIELD_REQUIRE_MOVINGAI(dir);
+  const Grid g = read_movingai_map(dir / "den312d.map");
+  const std::vector<std::uint8_t> p = passage_cells(g, {});
+  EXPECT_EQ(p[g.index({28, 47})], 1);  // the corridor between the middle rooms
+  FleetSpec spec;
+  spec.map = dir / "den312d.map";
+  spec.count = 100;
+  spec.seed = 40;
+  const Scenario sc = fleet_scenario(spec);
+  const PretrainedFleet fleet = pretrain_with_walls(sc);
+  OursSettings os = at_horizons(sc);
+  const EpisodeResult first = run_ours(sc, fleet, os, 40);
+  EXPECT_TRUE(first.steps.has_value()) << "success " << first.success_share();
+  EXPECT_EQ(first.collisions, 0u);
+  os.passage_first = false;  // the control
+  const EpisodeResult sealed = run_ours(sc, fleet, os, 40);
+  EXPECT_FALSE(sealed.steps.has_value());
+  EXPECT_LE(sealed.success_share(), 0.9);
+  EXPECT_EQ(sealed.collisions, 0u);
+}
+
 }  // namespace pshield

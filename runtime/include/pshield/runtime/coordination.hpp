@@ -34,6 +34,24 @@ namespace pshield {
 // occur in a scenario.
 [[nodiscard]] std::uint64_t priority_rank(std::string_view name, std::uint64_t epoch) noexcept;
 
+// Passages (OursSettings::passage_first): narrow ways into open space.
+// A free cell's width is the shorter of its two free runs, the cells of its
+// row and of its column reached without crossing a wall. A cell is open when
+// its width is at least open_width, and a passage when its width is at most
+// `width` and the square window of `radius` cells around it (Chebyshev)
+// holds at least open_cells open cells: the room the crowd at its mouth
+// needs to make way into. A narrow corridor between small rooms (the arms
+// of a cross whose centre is 3 x 3) is no passage.
+struct PassageSettings {
+  int width = 3;
+  int open_width = 8;
+  int radius = 5;
+  int open_cells = 16;
+};
+// By cell: 1 where the cell is a passage, else 0 (walls 0). Linear in the
+// map's cells. Throws std::invalid_argument on a negative setting.
+[[nodiscard]] std::vector<std::uint8_t> passage_cells(const Grid& grid, const PassageSettings& settings);
+
 // A neighbour the agent expects to keep moving: o.neighbours[neighbour],
 // displacing by `heading` per step ((0, 0): it stands still).
 //

@@ -191,6 +191,19 @@ struct OursSettings {
   // Off: the behaviour before 2026-12-22.
   bool avoid_shutting_in = true;
   int shut_in_patience = 10;
+  // priority, rule paper: of an agent on a passage (passage_cells: a narrow
+  // way with room beside it) and a neighbour off it, the one on the passage
+  // goes first, in place of the names' rank; between two on passages, or
+  // two off them, the names' rank decides. Under the paper's rule a crowd
+  // waiting two cells apart at a corridor's mouth forbids every cell between
+  // its members, so the agents inside cannot come out while the crowd has
+  // the right of way; the crowd has room to make way, they have none. The
+  // map is the agents' shared configuration, so both sides of a meeting
+  // agree on it without a message. Not under precedence (no such seal
+  // forms there; measured no better). Off: the behaviour before 2026-12-25
+  // (docs/benchmarks.md, "Passages first").
+  bool passage_first = true;
+  PassageSettings passage;
 };
 
 // Counters over an episode, summed over agents.
@@ -347,6 +360,9 @@ class OursController final : public Controller {
   MisController known_{fleet_};
   std::vector<AgentState> agents_;
   std::uint64_t salt_ = 0;  // the episode's seed, mixed into the ranks
+  // By cell, passage_cells of the map when passage_first applies (rule
+  // paper), else empty.
+  std::vector<std::uint8_t> passage_;
   // Per agent, by cell: the cells of R_{i,k_stat}(p) (local_reach on the
   // map, which does not change, so kept across episodes), on maps of at
   // most kFrameCacheCells cells; larger maps compute it per decision. Each
