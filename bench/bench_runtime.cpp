@@ -6,9 +6,13 @@
 //     and mean, and the median of the decisions that solved a game.
 //     Targets: median < 50 us at (k_stat, k_dyna) = (7, 2), < 200 us at (7, 4).
 //   - BM_BerlinJointStep: 1000 agents of Ours on Berlin_1_256 (from
-//     PSHIELD_MAP_PATH): the decisions of one joint step, on 1 and 2 threads
-//     alternately (the same episodes: the trace does not depend on the
-//     threads). Targets: < 100 ms on one thread, >= 1.6x on two.
+//     PSHIELD_MAP_PATH): the decisions of one joint step, averaged over a
+//     10-step episode, on 1 and 2 threads alternately (the same episodes:
+//     the trace does not depend on the threads); Q^tr exact on the empty
+//     map (walls 0: each agent plans with the walls at its first decision
+//     without progress, OursSettings::walls_after) or with the walls (1:
+//     what `--pretrain auto` trains on a map this large). Targets: < 100 ms
+//     on one thread, >= 1.6x on two.
 
 #include <benchmark/benchmark.h>
 
@@ -17,6 +21,7 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <string>
 
 #include "bench_support.hpp"
 #include "pshield/models/movingai.hpp"
@@ -105,7 +110,9 @@ void BM_BerlinJointStep(benchmark::State& state) {
   if (!scenario) return;
   const pshield::Scenario& sc = *scenario;
   const pshield::Shield shield(sc);
-  const pshield::PretrainedFleet fleet = pshield::pretrain_fleet(sc, pshield::PretrainMethod::exact, {});
+  pshield::PretrainSettings pre;
+  pre.with_obstacles = state.range(2) != 0;
+  const pshield::PretrainedFleet fleet = pshield::pretrain_fleet(sc, pshield::PretrainMethod::exact, pre);
   pshield::OursSettings os;
   os.exact = state.range(1) != 0;
   pshield::OursController ours(shield, fleet, os);
@@ -119,7 +126,8 @@ void BM_BerlinJointStep(benchmark::State& state) {
       collisions += e.result.collisions;
     }
   }
-  state.SetLabel(os.exact ? "exact" : "sampled");
+  state.SetLabel(std::string(os.exact ? "exact" : "sampled") +
+                 (pre.with_obstacles ? ", Q^tr with the walls" : ", Q^tr on the empty map"));
   const double m1 = quantile(one, 0.5);
   const double m2 = quantile(two, 0.5);
   state.counters["step_ms_1_thread"] = m1;
@@ -128,6 +136,12 @@ void BM_BerlinJointStep(benchmark::State& state) {
   state.counters["collisions"] = static_cast<double>(collisions);
   state.counters["pretrain_s"] = fleet.seconds;
 }
-BENCHMARK(BM_BerlinJointStep)->Args({1000, 0})->Args({1000, 1})->Iterations(5)->Unit(benchmark::kSecond);
+BENCHMARK(BM_BerlinJointStep)
+    ->Args({1000, 0, 0})
+    ->Args({1000, 1, 0})
+    ->Args({1000, 0, 1})
+    ->Args({1000, 1, 1})
+    ->Iterations(5)
+    ->Unit(benchmark::kSecond);
 
 }  // namespace

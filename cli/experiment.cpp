@@ -188,8 +188,8 @@ void register_experiment(CLI::App& app, Common& common, Action& action) {
   fleet->add_option("--pretrain", fl->pretrain, "How Q^tr is learned: auto, q-learning or exact (as pshield run)")
       ->capture_default_str();
   fleet->add_flag("--no-passage-first", fl->no_passage_first,
-                  "Ours without its passage rank (an agent on a narrow way into open space goes first; rule paper): "
-                  "the behaviour before 2026-12-25, for comparison");
+                  "Ours without its passage rank (an agent on a narrow way into open space goes first; only under "
+                  "rule paper and protocol priority): the behaviour before 2026-12-25, for comparison");
   experiment::add_run_options(*fleet, *fl, experiment::kJobsHelp,
                               {.rule = "shield.rule: paper (default) or precedence",
                                .parked = "shield.parked: static (default) or mobile",

@@ -1337,6 +1337,20 @@ TEST(Passages, ANarrowWayWithRoomBesideItIsAPassage) {
   EXPECT_EQ(arms[cross.index({6, 3})], 1);  // the north arm, beside the centre
   EXPECT_EQ(arms[cross.index({6, 6})], 0);  // the centre is open, not narrow
   EXPECT_THROW((void)passage_cells(cross, {.width = -1}), std::invalid_argument);
+  // The thresholds are inclusive: [13, 4]'s window holds exactly 20 open
+  // cells (columns 8 and 9, rows 0 to 9), and the room's narrowest open
+  // cells are exactly 10 wide.
+  PassageSettings twenty;
+  twenty.open_cells = 20;
+  const std::vector<std::uint8_t> p20 = passage_cells(g, twenty);
+  EXPECT_EQ(p20[g.index({13, 4})], 1);
+  twenty.open_cells = 21;
+  EXPECT_EQ(passage_cells(g, twenty)[g.index({13, 4})], 0);
+  PassageSettings ten;
+  ten.open_width = 10;
+  EXPECT_EQ(passage_cells(g, ten), p);
+  ten.open_width = 11;  // the room's rows (10 wide) no longer count
+  EXPECT_NE(passage_cells(g, ten), p);
 }
 
 // 100 random agents on den312d drawn with seed 40 (`pshield experiment fleet
@@ -1365,6 +1379,28 @@ TEST(Coordination, TheAgentsInAPassageGoFirst) {
   EXPECT_FALSE(sealed.steps.has_value());
   EXPECT_LE(sealed.success_share(), 0.9);
   EXPECT_EQ(sealed.collisions, 0u);
+}
+
+// Under the precedence rule the passage rank is off: the same fleet runs
+// the same episode with and without it.
+TEST(Coordination, UnderPrecedenceThePassageRankIsOff) {
+  PSHIELD_REQUIRE_MOVINGAI(dir);
+  FleetSpec spec;
+  spec.map = dir / "den312d.map";
+  spec.count = 60;
+  spec.seed = 40;
+  const Scenario drawn = fleet_scenario(spec);
+  ShieldSpec shield = drawn.shield();
+  shield.rule = Rule::precedence;
+  const Scenario sc = drawn.with_shield(shield);
+  const PretrainedFleet fleet = pretrain_with_walls(sc);
+  OursSettings os = at_horizons(sc);
+  const EpisodeResult on = run_ours(sc, fleet, os, 40);
+  os.passage_first = false;
+  const EpisodeResult off = run_ours(sc, fleet, os, 40);
+  EXPECT_EQ(on.steps, off.steps);
+  EXPECT_EQ(on.final_cells, off.final_cells);
+  EXPECT_EQ(on.total_return, off.total_return);
 }
 
 }  // namespace pshield
