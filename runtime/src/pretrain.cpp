@@ -10,7 +10,11 @@
 namespace pshield {
 
 AgentMdp::AgentMdp(const Scenario& scenario, std::size_t agent, bool with_obstacles)
-    : scenario_(&scenario), agent_(agent), with_obstacles_(with_obstacles), cells_(scenario.grid().cell_count()) {
+    : scenario_(&scenario),
+      agent_(agent),
+      with_obstacles_(with_obstacles),
+      cells_(scenario.grid().cell_count()),
+      motion_(scenario.agents()[agent].motion) {
   const AgentSpec& a = scenario.agents()[agent];
   const auto actions = scenario.policy_actions(agent);  // under "with_stay", stay is the last
   moves_.assign(actions.begin(), actions.end());
@@ -37,13 +41,7 @@ bool AgentMdp::terminal(std::size_t s) const noexcept {
 }
 
 std::optional<Cell> AgentMdp::move(Cell p, std::size_t a) const noexcept {
-  const Grid& g = scenario_->grid();
-  if (with_obstacles_) return scenario_->agents()[agent_].motion.step(g, p, moves_[a]);
-  const Delta d = delta(moves_[a]);
-  const Coord c = g.coord(p);
-  const Coord n{c.x + d.dx, c.y + d.dy};
-  if (!g.on_map(n)) return std::nullopt;
-  return g.index(n);
+  return move(scenario_->grid().coord(p), a);
 }
 
 AgentMdp::Outcome AgentMdp::step(std::size_t s, std::size_t a) const noexcept {
@@ -226,10 +224,12 @@ std::optional<std::vector<float>> exact_values_by_distance(const AgentMdp& mdp, 
   std::vector<Cell> queue{goal};
   dist[goal] = 0;
   std::int32_t farthest = 0;
+  const Grid& grid = mdp.scenario().grid();
   for (std::size_t head = 0; head < queue.size(); ++head) {
     const Cell c = queue[head];
+    const Coord at = grid.coord(c);
     for (std::size_t a = 0; a < mdp.action_count(); ++a) {
-      if (const auto t = mdp.move(c, a); t && dist[*t] < 0 && out[*t] == 0) {
+      if (const auto t = mdp.move(at, a); t && dist[*t] < 0 && out[*t] == 0) {
         dist[*t] = dist[c] + 1;
         farthest = dist[*t];
         queue.push_back(*t);
@@ -254,7 +254,8 @@ std::optional<std::vector<float>> exact_values_by_distance(const AgentMdp& mdp, 
       continue;
     }
     bool can_move = false;
-    for (std::size_t a = 0; a < mdp.action_count() && !can_move; ++a) can_move = mdp.move(c, a).has_value();
+    const Coord at = grid.coord(c);
+    for (std::size_t a = 0; a < mdp.action_count() && !can_move; ++a) can_move = mdp.move(at, a).has_value();
     v[c] = static_cast<float>((r.step + (can_move ? 0.0 : r.obstacle)) / (1 - g));
   }
   if (distances) *distances = std::move(dist);

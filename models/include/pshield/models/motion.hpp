@@ -67,9 +67,14 @@ class MotionModel {
   // loops.
   [[nodiscard]] std::optional<Cell> step(const Grid& grid, Cell from, Action a) const noexcept {
     if (a == Action::stay) return from;
+    return step(grid, grid.coord(from), a);
+  }
+  // The same from the coordinates of the cell (\pre grid.on_map(p)): inner
+  // loops that try every move of one cell convert it once.
+  [[nodiscard]] std::optional<Cell> step(const Grid& grid, Coord p, Action a) const noexcept {
+    if (a == Action::stay) return grid.index(p);
     const Delta d = delta(a);
     if (kind_ == Kind::four_connected && d.dx != 0 && d.dy != 0) return std::nullopt;
-    const Coord p = grid.coord(from);
     const Coord t{p.x + d.dx, p.y + d.dy};
     if (!grid.is_free(t)) return std::nullopt;
     if (d.dx != 0 && d.dy != 0 && (!grid.is_free(Coord{p.x + d.dx, p.y}) || !grid.is_free(Coord{p.x, p.y + d.dy}))) {

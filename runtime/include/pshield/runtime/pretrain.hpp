@@ -56,6 +56,16 @@ class AgentMdp {
   // Where move a takes the agent from cell p on the training map (the empty
   // map stops only at the border); nullopt when it bumps.
   [[nodiscard]] std::optional<Cell> move(Cell p, std::size_t a) const noexcept;
+  // The same from p's coordinates c (\pre c is p's): loops over every move
+  // of one cell convert it once.
+  [[nodiscard]] std::optional<Cell> move(Coord c, std::size_t a) const noexcept {
+    const Grid& g = scenario_->grid();
+    if (with_obstacles_) return motion_.step(g, c, moves_[a]);
+    const Delta d = delta(moves_[a]);
+    const Coord n{c.x + d.dx, c.y + d.dy};
+    if (!g.on_map(n)) return std::nullopt;
+    return g.index(n);
+  }
 
   [[nodiscard]] const Scenario& scenario() const noexcept { return *scenario_; }
   [[nodiscard]] std::size_t agent() const noexcept { return agent_; }
@@ -69,6 +79,7 @@ class AgentMdp {
   std::size_t agent_;
   bool with_obstacles_;
   std::size_t cells_;
+  MotionModel motion_;  // the agent's, kept for move()
   std::vector<Action> moves_;
   std::vector<Cell> own_coins_;
   std::optional<Cell> goal_;
