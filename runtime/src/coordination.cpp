@@ -48,14 +48,14 @@ std::vector<std::uint8_t> passage_cells(const Grid& grid, const PassageSettings&
   // Summed-area table of the open cells: sums over windows in O(1).
   const auto stride = static_cast<std::size_t>(w + 1);
   std::vector<std::int64_t> sums(stride * static_cast<std::size_t>(h + 1), 0);
-  auto at = [&](std::int64_t x, std::int64_t y) -> std::int64_t& {
+  auto sum_at = [&](std::int64_t x, std::int64_t y) -> std::int64_t& {
     return sums[static_cast<std::size_t>(y) * stride + static_cast<std::size_t>(x)];
   };
   for (std::int64_t y = 0; y < h; ++y) {
     for (std::int64_t x = 0; x < w; ++x) {
       const Cell c = grid.index({x, y});
       const std::int64_t open = grid.is_free(c) && width_of(c) >= settings.open_width ? 1 : 0;
-      at(x + 1, y + 1) = at(x, y + 1) + at(x + 1, y) - at(x, y) + open;
+      sum_at(x + 1, y + 1) = sum_at(x, y + 1) + sum_at(x + 1, y) - sum_at(x, y) + open;
     }
   }
   std::vector<std::uint8_t> out(grid.cell_count(), 0);
@@ -68,7 +68,7 @@ std::vector<std::uint8_t> passage_cells(const Grid& grid, const PassageSettings&
       const std::int64_t x1 = std::min<std::int64_t>(w, x + r + 1);
       const std::int64_t y0 = std::max<std::int64_t>(0, y - r);
       const std::int64_t y1 = std::min<std::int64_t>(h, y + r + 1);
-      const std::int64_t open = at(x1, y1) - at(x0, y1) - at(x1, y0) + at(x0, y0);
+      const std::int64_t open = sum_at(x1, y1) - sum_at(x0, y1) - sum_at(x1, y0) + sum_at(x0, y0);
       out[c] = open >= settings.open_cells ? 1 : 0;
     }
   }

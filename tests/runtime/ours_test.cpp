@@ -1292,14 +1292,24 @@ TEST(Coordination, NoAgentStepsIntoADeadlock) {
 namespace pshield {
 namespace {
 
-// A grid from rows of '.' (free) and '#' (wall).
+// A grid from rows in the map legend (is_free_glyph).
 Grid grid_of(const std::vector<std::string>& rows) {
   std::vector<std::uint8_t> blocked;
   for (const std::string& r : rows) {
-    for (const char c : r) blocked.push_back(c == '#' ? 1 : 0);
+    for (const char c : r) blocked.push_back(is_free_glyph(c) ? 0 : 1);
   }
   return Grid(static_cast<std::int64_t>(rows.front().size()), static_cast<std::int64_t>(rows.size()),
               std::move(blocked));
+}
+
+// `count` random agents on den312d in `dir`, drawn with `seed` as `pshield
+// experiment fleet --map den312d.map --agents COUNT --seed SEED` draws them.
+Scenario den_fleet(const std::filesystem::path& dir, std::size_t count, std::uint64_t seed) {
+  FleetSpec spec;
+  spec.map = dir / "den312d.map";
+  spec.count = count;
+  spec.seed = seed;
+  return fleet_scenario(spec);
 }
 
 }  // namespace
@@ -1325,9 +1335,8 @@ TEST(Passages, ANarrowWayWithRoomBesideItIsAPassage) {
       EXPECT_EQ(p[g.index({x, y})] != 0, expected) << "[" << x << ", " << y << "]";
     }
   }
-  const Grid cross = grid_of({"#############", "#####...#####", "#####...#####", "#####...#####", "#####...#####",
-                              "#...........#", "#...........#", "#...........#", "#####...#####", "#####...#####",
-                              "#####...#####", "#####...#####", "#############"});
+  const Scenario exp2 = load_scenario(std::filesystem::path(PSHIELD_EXAMPLES_DIR) / "exp2-symmetric.json", {});
+  const Grid& cross = exp2.grid();
   const std::vector<std::uint8_t> none = passage_cells(cross, {});
   EXPECT_EQ(std::count(none.begin(), none.end(), 1), 0);
   PassageSettings any;
@@ -1364,11 +1373,7 @@ TEST(Coordination, TheAgentsInAPassageGoFirst) {
   const Grid g = read_movingai_map(dir / "den312d.map");
   const std::vector<std::uint8_t> p = passage_cells(g, {});
   EXPECT_EQ(p[g.index({28, 47})], 1);  // the corridor between the middle rooms
-  FleetSpec spec;
-  spec.map = dir / "den312d.map";
-  spec.count = 100;
-  spec.seed = 40;
-  const Scenario sc = fleet_scenario(spec);
+  const Scenario sc = den_fleet(dir, 100, 40);
   const PretrainedFleet fleet = pretrain_with_walls(sc);
   OursSettings os = at_horizons(sc);
   const EpisodeResult first = run_ours(sc, fleet, os, 40);
@@ -1385,11 +1390,7 @@ TEST(Coordination, TheAgentsInAPassageGoFirst) {
 // the same episode with and without it.
 TEST(Coordination, UnderPrecedenceThePassageRankIsOff) {
   PSHIELD_REQUIRE_MOVINGAI(dir);
-  FleetSpec spec;
-  spec.map = dir / "den312d.map";
-  spec.count = 60;
-  spec.seed = 40;
-  const Scenario drawn = fleet_scenario(spec);
+  const Scenario drawn = den_fleet(dir, 60, 40);
   ShieldSpec shield = drawn.shield();
   shield.rule = Rule::precedence;
   const Scenario sc = drawn.with_shield(shield);
