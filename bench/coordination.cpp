@@ -26,6 +26,7 @@
 #include <numeric>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -319,108 +320,116 @@ int main(int argc, char** argv) {
       }
       return n;
     };
-    if (a == "--cases") {
-      cfg.cases = split(value());
-    } else if (a == "--methods") {
-      cfg.methods = split(value());
-    } else if (a == "--episodes") {
-      cfg.episodes = std::stoi(value());
-    } else if (a == "--inits") {
-      cfg.inits = std::stoi(value());
-    } else if (a == "--seed") {
-      cfg.seed = std::stoull(value());
-    } else if (a == "--protocol") {
-      cfg.protocol = value() == "paper" ? ProtocolKind::paper : ProtocolKind::priority;
-    } else if (a == "--r-shield") {
-      cfg.penalty =
-          value() == "collision" ? DynamicGameSettings::Penalty::collision : DynamicGameSettings::Penalty::paper;
-    } else if (a == "--actions") {
-      cfg.actions = value() == "with_stay" ? ActionSet::with_stay : ActionSet::paper;
-    } else if (a == "--rule") {
-      cfg.rule = value() == "precedence" ? Rule::precedence : Rule::paper;
-    } else if (a == "--horizon") {
-      cfg.horizon = std::stoi(value());
-    } else if (a == "--block") {
-      cfg.block = std::stod(value());
-    } else if (a == "--epoch") {
-      cfg.epoch = std::stoi(value());
-    } else if (a == "--forget-parked") {
-      cfg.forget_parked = true;
-    } else if (a == "--held-after") {
-      cfg.held_after = std::stoi(value());
-    } else if (a == "--intent") {
-      cfg.intent = true;
-    } else if (a == "--explore") {
-      cfg.explore = std::stod(value());
-    } else if (a == "--intent-share") {
-      cfg.intent_share = std::stod(value());
-    } else if (a == "--stale") {
-      cfg.stale = std::stoi(value());
-    } else if (a == "--leader-plans") {
-      cfg.leader_plans = true;
-    } else if (a == "--standoff") {
-      cfg.standoff = std::stoi(value());
-    } else if (a == "--stall") {
-      cfg.stall = std::stoi(value());
-    } else if (a == "--freeze") {
-      cfg.freeze = std::stoi(value());
-    } else if (a == "--decay") {
-      cfg.decay = std::stod(value());
-    } else if (a == "--ranges") {
-      cfg.ranges.clear();
-      for (const std::string& r : split(value())) cfg.ranges.push_back(std::stoi(r));
-    } else if (a == "--trace") {
-      cfg.trace = value();
-    } else if (a == "--dump") {
-      cfg.dump = value();
-    } else if (a == "--drift") {
-      cfg.drift = true;
-    } else if (a == "--patience") {
-      cfg.patience = std::stoi(value());
-    } else if (a == "--wait-ties") {
-      cfg.wait_on_ties = true;
-    } else if (a == "--held-by-any") {
-      cfg.blocked_by_any = true;
-    } else if (a == "--exact-pretrain") {
-      cfg.exact_pretrain = true;
-    } else if (a == "--with-obstacles") {
-      cfg.with_obstacles = true;
-    } else if (a == "--exact") {
-      cfg.exact = true;
-    } else if (a == "--reversal-always") {
-      cfg.reversal_always = true;
-    } else if (a == "--no-keep-right") {
-      cfg.no_keep_right = true;
-    } else if (a == "--no-deadlock-check") {
-      cfg.no_deadlock = true;
-    } else if (a == "--walls-after") {
-      cfg.walls_after = count();
-    } else if (a == "--lagged-headings") {
-      cfg.lagged_headings = true;
-    } else if (a == "--no-shut-in-check") {
-      cfg.no_shut_in = true;
-    } else if (a == "--shut-in-patience") {
-      cfg.shut_in_patience = count();
-    } else if (a == "--no-passage-first") {
-      cfg.no_passage = true;
-    } else if (a == "--passage-open") {
-      cfg.passage_open = count();
-    } else {
-      // Every option the loop above takes, and only those (docs/benchmarks.md's
-      // commands are checked against this text).
-      const bool help = a == "--help" || a == "-h";
-      std::fprintf(
-          help ? stdout : stderr,
-          "usage: pshield_coordination [--cases paper,headon,lanes,random,file:PATH] [--methods ours,mis,dynaq,dmps] "
-          "[--episodes N] [--inits N] [--ranges 2,4,6] [--seed S] [--protocol priority|paper] "
-          "[--r-shield paper|collision] [--rule paper|precedence] [--actions paper|with_stay] "
-          "[--horizon N] [--block X] [--epoch N] [--decay X] [--standoff N] [--stall N] [--freeze N] [--leader-plans] "
-          "[--drift] [--wait-ties] [--held-by-any] [--patience N] [--stale N] [--forget-parked] [--held-after N] "
-          "[--intent] [--intent-share X] "
-          "[--explore X] [--exact-pretrain] [--with-obstacles] [--exact] [--reversal-always] [--no-keep-right] "
-          "[--no-deadlock-check] [--walls-after N] [--lagged-headings] [--no-shut-in-check] [--shut-in-patience N] "
-          "[--no-passage-first] [--passage-open N] [--dump DIR] [--trace DIR]\n");
-      return help ? 0 : 2;
+    // std::stoi and friends throw on a value that is no number, or out of
+    // range: one clear error for every option.
+    try {
+      if (a == "--cases") {
+        cfg.cases = split(value());
+      } else if (a == "--methods") {
+        cfg.methods = split(value());
+      } else if (a == "--episodes") {
+        cfg.episodes = std::stoi(value());
+      } else if (a == "--inits") {
+        cfg.inits = std::stoi(value());
+      } else if (a == "--seed") {
+        cfg.seed = std::stoull(value());
+      } else if (a == "--protocol") {
+        cfg.protocol = value() == "paper" ? ProtocolKind::paper : ProtocolKind::priority;
+      } else if (a == "--r-shield") {
+        cfg.penalty =
+            value() == "collision" ? DynamicGameSettings::Penalty::collision : DynamicGameSettings::Penalty::paper;
+      } else if (a == "--actions") {
+        cfg.actions = value() == "with_stay" ? ActionSet::with_stay : ActionSet::paper;
+      } else if (a == "--rule") {
+        cfg.rule = value() == "precedence" ? Rule::precedence : Rule::paper;
+      } else if (a == "--horizon") {
+        cfg.horizon = std::stoi(value());
+      } else if (a == "--block") {
+        cfg.block = std::stod(value());
+      } else if (a == "--epoch") {
+        cfg.epoch = std::stoi(value());
+      } else if (a == "--forget-parked") {
+        cfg.forget_parked = true;
+      } else if (a == "--held-after") {
+        cfg.held_after = std::stoi(value());
+      } else if (a == "--intent") {
+        cfg.intent = true;
+      } else if (a == "--explore") {
+        cfg.explore = std::stod(value());
+      } else if (a == "--intent-share") {
+        cfg.intent_share = std::stod(value());
+      } else if (a == "--stale") {
+        cfg.stale = std::stoi(value());
+      } else if (a == "--leader-plans") {
+        cfg.leader_plans = true;
+      } else if (a == "--standoff") {
+        cfg.standoff = std::stoi(value());
+      } else if (a == "--stall") {
+        cfg.stall = std::stoi(value());
+      } else if (a == "--freeze") {
+        cfg.freeze = std::stoi(value());
+      } else if (a == "--decay") {
+        cfg.decay = std::stod(value());
+      } else if (a == "--ranges") {
+        cfg.ranges.clear();
+        for (const std::string& r : split(value())) cfg.ranges.push_back(std::stoi(r));
+      } else if (a == "--trace") {
+        cfg.trace = value();
+      } else if (a == "--dump") {
+        cfg.dump = value();
+      } else if (a == "--drift") {
+        cfg.drift = true;
+      } else if (a == "--patience") {
+        cfg.patience = std::stoi(value());
+      } else if (a == "--wait-ties") {
+        cfg.wait_on_ties = true;
+      } else if (a == "--held-by-any") {
+        cfg.blocked_by_any = true;
+      } else if (a == "--exact-pretrain") {
+        cfg.exact_pretrain = true;
+      } else if (a == "--with-obstacles") {
+        cfg.with_obstacles = true;
+      } else if (a == "--exact") {
+        cfg.exact = true;
+      } else if (a == "--reversal-always") {
+        cfg.reversal_always = true;
+      } else if (a == "--no-keep-right") {
+        cfg.no_keep_right = true;
+      } else if (a == "--no-deadlock-check") {
+        cfg.no_deadlock = true;
+      } else if (a == "--walls-after") {
+        cfg.walls_after = count();
+      } else if (a == "--lagged-headings") {
+        cfg.lagged_headings = true;
+      } else if (a == "--no-shut-in-check") {
+        cfg.no_shut_in = true;
+      } else if (a == "--shut-in-patience") {
+        cfg.shut_in_patience = count();
+      } else if (a == "--no-passage-first") {
+        cfg.no_passage = true;
+      } else if (a == "--passage-open") {
+        cfg.passage_open = count();
+      } else {
+        // Every option the loop above takes, and only those (docs/benchmarks.md's
+        // commands are checked against this text).
+        const bool help = a == "--help" || a == "-h";
+        std::fprintf(
+            help ? stdout : stderr,
+            "usage: pshield_coordination [--cases paper,headon,lanes,random,file:PATH] [--methods ours,mis,dynaq,dmps] "
+            "[--episodes N] [--inits N] [--ranges 2,4,6] [--seed S] [--protocol priority|paper] "
+            "[--r-shield paper|collision] [--rule paper|precedence] [--actions paper|with_stay] "
+            "[--horizon N] [--block X] [--epoch N] [--decay X] [--standoff N] [--stall N] [--freeze N] "
+            "[--leader-plans] "
+            "[--drift] [--wait-ties] [--held-by-any] [--patience N] [--stale N] [--forget-parked] [--held-after N] "
+            "[--intent] [--intent-share X] "
+            "[--explore X] [--exact-pretrain] [--with-obstacles] [--exact] [--reversal-always] [--no-keep-right] "
+            "[--no-deadlock-check] [--walls-after N] [--lagged-headings] [--no-shut-in-check] [--shut-in-patience N] "
+            "[--no-passage-first] [--passage-open N] [--dump DIR] [--trace DIR]\n");
+        return help ? 0 : 2;
+      }
+    } catch (const std::logic_error&) {
+      std::fprintf(stderr, "%s: the value is not a number in range\n", a.c_str());
+      return 2;
     }
   }
   std::printf("%-34s %-6s %9s %7s %9s %10s %6s %6s %10s %6s\n", "case", "method", "finished", "success", "return",
