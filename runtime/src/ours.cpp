@@ -731,8 +731,16 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
       return unless_freezing(unless_shutting_in(nominal));
     }
     if (!frame) frame.emplace(frame_problem(agent, state, o, parked));
-    return unless_freezing(
-        unless_shutting_in(best_response(shield_, known, o.neighbours.size(), *frame, q_st, mv, undone, response)));
+    const Action r = best_response(shield_, known, o.neighbours.size(), *frame, q_st, mv, undone, response);
+    // Its plan is to wait, among movers, and it has stood on its cell
+    // planned_wait_patience decisions: in a standoff each side makes the
+    // other a mover, and both may be waiting for each other, so it goes on
+    // (its shield holds it where it must wait).
+    if (settings_.planned_wait_patience > 0 && st.still >= settings_.planned_wait_patience && r == Action::stay &&
+        !mv.empty()) {
+      return unless_freezing(unless_shutting_in(nominal));
+    }
+    return unless_freezing(unless_shutting_in(r));
   }
 
   std::vector<float> values(moves.size());

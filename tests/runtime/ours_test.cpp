@@ -864,6 +864,35 @@ TEST(Coordination, AStandoffMakesTheLowerRankedAMover) {
   EXPECT_GE(worst_without, 16);
 }
 
+// The coordination benchmark's random free 10 x 10 instance with 8 agents
+// drawn with seed 301000908 at sensing range 4 (pshield_coordination --cases
+// random --seed 301, its ninth). a6 at [8, 7] and a7 at [5, 8] meet in open
+// space; each has stood three decisions, so each sees a standoff and makes
+// the other a mover, and both best responses are to wait: both wait for
+// the rest of the episode, six of eight home. An agent whose plan is to
+// wait going on after standing twelve decisions (planned_wait_patience)
+// brings all eight home (in 19 steps); without it (the control) they wait
+// for good.
+TEST(Coordination, AWaitAmongMoversEndsAfterItsPatience) {
+  RandomInstanceSpec spec;
+  spec.agents = 8;
+  spec.sensing_range = 4;
+  const std::uint64_t seed = 301000908;
+  const auto inst = random_instance(spec, seed);
+  ASSERT_TRUE(inst.has_value());
+  const Scenario& sc = inst->scenario;
+  const PretrainedFleet fleet = q_learned(sc, seed);
+  OursSettings os = at_horizons(sc);
+  const EpisodeResult r = run_ours(sc, fleet, os, seed);
+  ASSERT_TRUE(r.steps.has_value()) << "success " << r.success_share();
+  EXPECT_LE(*r.steps, 40);  // the wait ended after its patience, not late in the episode
+  EXPECT_EQ(r.collisions, 0u);
+  os.planned_wait_patience = 0;  // the negative control
+  const EpisodeResult waits = run_ours(sc, fleet, os, seed);
+  EXPECT_FALSE(waits.steps.has_value());
+  EXPECT_LE(waits.success_share(), 0.75);
+}
+
 // Opposite traffic in a two-lane corridor, two agents a side (the lanes case
 // of bench/coordination.cpp). In some episodes an agent oscillates beside
 // neighbours that stand for good: it never stands still three decisions in a

@@ -104,6 +104,15 @@ struct OursSettings {
   // Off: it always plans, the behaviour before 2026-12-21
   // (docs/benchmarks.md, "The first in rank goes on").
   bool leader_goes_on = true;
+  // priority: an agent that plans around movers, whose best response is to
+  // wait, and that has stood on its cell this many decisions goes on along
+  // argmax Q^st instead (its shield holds it where it must wait). In a
+  // standoff each side makes the other a mover (standoff_patience), so when
+  // both best responses were to wait, both waited for good. The patience
+  // leaves the waits that end by themselves as they were (0: never, the
+  // behaviour before 2026-12-25; docs/benchmarks.md, "A wait that never
+  // ends").
+  int planned_wait_patience = 12;
   // Parked agents seen once stay obstacles of the agent's static frame after
   // they go out of sight (they never move again; the agent's own memory, no
   // message). Off: only the parked agents in view count, and an agent can
