@@ -14,7 +14,7 @@
 //                             [--explore X] [--exact-pretrain] [--with-obstacles] [--exact] [--reversal-always]
 //                             [--no-keep-right] [--no-deadlock-check] [--walls-after N] [--lagged-headings]
 //                             [--no-shut-in-check] [--shut-in-patience N] [--no-passage-first]
-//                             [--passage-open N] [--leader-plans] [--planned-wait N]
+//                             [--passage-open N] [--leader-plans] [--planned-wait N] [--no-sidestep-right]
 
 #include <algorithm>
 #include <cstdio>
@@ -74,15 +74,16 @@ struct Config {
   bool wait_on_ties = false;    // --wait-ties: equal plans wait in place (rule paper, with the patience)
   bool blocked_by_any = false;  // --held-by-any: a mover is held up by the agent if the agent alone would hold it
   double decay = 0.7;
-  int standoff = -1;           // --standoff N: OursSettings::standoff_patience (< 0: the default; 0: never)
-  int stall = -1;              // --stall N: OursSettings::stall_patience (< 0: the default; 0: never)
-  int freeze = -1;             // --freeze N: OursSettings::freeze_patience (< 0: the default; 0: never)
-  bool leader_plans = false;   // --leader-plans: the first in rank plans around the others (leader_goes_on off)
-  int planned_wait = -1;       // --planned-wait N: OursSettings::planned_wait_patience (< 0: the default; 0: never)
-  int horizon = 0;             // best response horizon (0: the default)
-  double block = -1;           // block penalty (< 0: the default)
-  int epoch = 0;               // epoch length (0: the default)
-  bool forget_parked = false;  // --forget-parked: only parked agents in view are frame obstacles
+  int standoff = -1;               // --standoff N: OursSettings::standoff_patience (< 0: the default; 0: never)
+  int stall = -1;                  // --stall N: OursSettings::stall_patience (< 0: the default; 0: never)
+  int freeze = -1;                 // --freeze N: OursSettings::freeze_patience (< 0: the default; 0: never)
+  bool leader_plans = false;       // --leader-plans: the first in rank plans around the others (leader_goes_on off)
+  int planned_wait = -1;           // --planned-wait N: OursSettings::planned_wait_patience (< 0: the default; 0: never)
+  bool no_sidestep_right = false;  // --no-sidestep-right: ResponseSettings::sidestep_right off
+  int horizon = 0;                 // best response horizon (0: the default)
+  double block = -1;               // block penalty (< 0: the default)
+  int epoch = 0;                   // epoch length (0: the default)
+  bool forget_parked = false;      // --forget-parked: only parked agents in view are frame obstacles
   int stale = -1;
   bool intent = false;       // --intent: ResponseSettings::infer_intent (destinations from trails)
   double intent_share = -1;  // --intent-share X: ResponseSettings::intent_share (< 0: the default)
@@ -135,6 +136,7 @@ std::unique_ptr<Controller> make_controller(const std::string& method, const Shi
     if (cfg.freeze >= 0) os.freeze_patience = cfg.freeze;
     os.leader_goes_on = !cfg.leader_plans;
     if (cfg.planned_wait >= 0) os.planned_wait_patience = cfg.planned_wait;
+    os.response.sidestep_right = !cfg.no_sidestep_right;
     os.response.infer_intent = cfg.intent;
     if (cfg.intent_share >= 0) os.response.intent_share = cfg.intent_share;
     if (cfg.held_after >= 0) os.response.blocked_by_any_after = cfg.held_after;
@@ -364,6 +366,8 @@ int main(int argc, char** argv) {
         cfg.stale = std::stoi(value());
       } else if (a == "--leader-plans") {
         cfg.leader_plans = true;
+      } else if (a == "--no-sidestep-right") {
+        cfg.no_sidestep_right = true;
       } else if (a == "--planned-wait") {
         cfg.planned_wait = count();
       } else if (a == "--standoff") {
@@ -423,7 +427,7 @@ int main(int argc, char** argv) {
             "[--episodes N] [--inits N] [--ranges 2,4,6] [--seed S] [--protocol priority|paper] "
             "[--r-shield paper|collision] [--rule paper|precedence] [--actions paper|with_stay] "
             "[--horizon N] [--block X] [--epoch N] [--decay X] [--standoff N] [--stall N] [--freeze N] "
-            "[--leader-plans] [--planned-wait N] "
+            "[--leader-plans] [--planned-wait N] [--no-sidestep-right] "
             "[--drift] [--wait-ties] [--held-by-any] [--patience N] [--stale N] [--forget-parked] [--held-after N] "
             "[--intent] [--intent-share X] "
             "[--explore X] [--exact-pretrain] [--with-obstacles] [--exact] [--reversal-always] [--no-keep-right] "

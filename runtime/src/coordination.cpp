@@ -682,6 +682,22 @@ Action best_response(const Shield& shield, const Observation& o, std::size_t obs
   for (std::size_t a = 0; a < order.size(); ++a) order[a] = a;
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t x, std::size_t y) { return terminal.at(o.self, x) > terminal.at(o.self, y); });
+  // Stepping aside to the right (sidestep_right): with the moves in screen
+  // coordinates (y grows downwards), the right of (dx, dy) is (-dy, dx).
+  if (settings.sidestep_right && !order.empty()) {
+    const Delta b = delta(moves[order.front()]);
+    std::size_t right = order.size();
+    std::size_t left = order.size();
+    for (std::size_t i = 1; i < order.size(); ++i) {
+      const Delta d = delta(moves[order[i]]);
+      if (d.dx == -b.dy && d.dy == b.dx) right = i;
+      if (d.dx == b.dy && d.dy == -b.dx) left = i;
+    }
+    if (right < order.size() && left < right &&
+        std::abs(terminal.at(o.self, order[right]) - terminal.at(o.self, order[left])) <= kTie) {
+      std::swap(order[right], order[left]);
+    }
+  }
   Planner p{shield, o, frame, terminal, model, settings, previous, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}};
   for (std::size_t a : order) {
     p.actions.push_back(moves[a]);

@@ -109,6 +109,15 @@ struct ResponseSettings {
   double reversal_penalty = 2.0;  // for stepping straight back to the cell just left
   double penalty_decay = 0.7;     // block_penalty x decay^t at plan step t (later predictions are less sure)
   double gamma = 0.99;
+  // Among first steps of near-equal terminal value (within the plans' tie),
+  // the one to the right of the best-valued move is tried before the one to
+  // its left, so that among equal plans the agent steps aside to its right.
+  // Two agents that meet head-on in the open then step aside to opposite
+  // sides. Otherwise both took the same side (the moves' fixed order), met
+  // again, and could repeat it for good. Ours applies it only on the
+  // agent's side of a standoff (OursSettings::standoff_patience decisions
+  // on one cell; docs/benchmarks.md, "Stepping aside to the right").
+  bool sidestep_right = true;
 };
 
 // The first action (stay or one of the agent's moves) of the best plan over
