@@ -692,8 +692,8 @@ Action OursController::propose(std::size_t agent, const Observation& o) {
     // Stepping aside to the right among equal plans only on its side of a
     // standoff (stood standoff_patience decisions): in the meetings that
     // resolve sooner the moves' own order decides, as before.
-    response.sidestep_right = response.sidestep_right && settings_.standoff_patience > 0 &&
-                              st.still >= settings_.standoff_patience;
+    response.sidestep_right =
+        response.sidestep_right && settings_.standoff_patience > 0 && st.still >= settings_.standoff_patience;
     // Not onto its goal while parking there would cut a neighbour at work
     // it knows of off from the agent's side of the goal (avoid_shutting_in):
     // it makes way for that neighbour, planned as a mover heading for the
