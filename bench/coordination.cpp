@@ -79,7 +79,7 @@ struct Config {
   int freeze = -1;                 // --freeze N: OursSettings::freeze_patience (< 0: the default; 0: never)
   bool leader_plans = false;       // --leader-plans: the first in rank plans around the others (leader_goes_on off)
   int planned_wait = -1;           // --planned-wait N: OursSettings::planned_wait_patience (< 0: the default; 0: never)
-  bool no_sidestep_right = false;  // --no-sidestep-right: ResponseSettings::sidestep_right off
+  bool no_sidestep_right = false;  // --no-sidestep-right: ResponseSettings::sidestep_right off (--standoff 0 too)
   int horizon = 0;                 // best response horizon (0: the default)
   double block = -1;               // block penalty (< 0: the default)
   int epoch = 0;                   // epoch length (0: the default)

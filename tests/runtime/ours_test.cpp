@@ -230,6 +230,38 @@ TEST(Coordination, BestResponseIsAllowedAndMakesWay) {
   EXPECT_TRUE(shield.is_safe(o, go));
 }
 
+// Head-on in a lane with room on both sides: a, bound east, has b coming
+// west at it, and stepping up or down is worth the same. The plan's ties
+// go to the moves' order (up first) unless it steps aside to its right
+// (sidestep_right), which for an agent bound east is down; b, bound west,
+// steps aside to its right, up. So the two take opposite sides.
+TEST(Coordination, BestResponseStepsAsideToTheRight) {
+  const Scenario sc = parse(R"({"format": "pshield-scenario/1", "name": "open-lane",
+      "map": {"rows": [".......", ".......", "......."]},
+      "agents": [{"name": "a", "start": [2, 1], "goal": [6, 1]}, {"name": "b", "start": [4, 1], "goal": [0, 1]}]})");
+  const Shield shield(sc);
+  const PretrainedFleet fleet = pretrain_fleet(sc, PretrainMethod::exact, {});
+  ObservationBuffer buf;
+  const JointState s = initial_state(sc);
+  auto yield = [&](std::size_t agent, Coord heading, bool right) {
+    const Observation o = shield.observe(agent, s, buf);
+    EXPECT_EQ(o.neighbours.size(), 1u);
+    const StaticFrameProblem frame(sc, agent, fleet.mdps[agent], fleet.tables[agent].q, fleet.mdps[agent].start(), o,
+                                   {}, {});
+    const StaticValues values(fleet.mdps[agent], fleet.tables[agent].q, 0, nullptr);
+    const Mover other{0, heading, 0, 0, 0, {}, 0};
+    ResponseSettings settings;
+    settings.sidestep_right = right;
+    const Action a = best_response(shield, o, 1, frame, values, std::span<const Mover>(&other, 1), 0, settings);
+    EXPECT_TRUE(shield.is_safe(o, a));
+    return a;
+  };
+  EXPECT_EQ(yield(0, {-1, 0}, true), Action::down);
+  EXPECT_EQ(yield(1, {1, 0}, true), Action::up);
+  EXPECT_EQ(yield(0, {-1, 0}, false), Action::up);  // the control: both up
+  EXPECT_EQ(yield(1, {1, 0}, false), Action::up);
+}
+
 // exp1's door: red has come down and east towards the door and just stepped
 // down beside it. Predicted straight on, it would walk into green below it;
 // predicted along its drift it turns east through the door, so green holds
@@ -1416,8 +1448,9 @@ TEST(Passages, ANarrowWayWithRoomBesideItIsAPassage) {
 // control, without the passage rank). With the agents in the corridor
 // first, every agent arrives but those sealed off (since stepping aside to
 // the right, 2026-12-25, one agent is: 99 home; before, all 100). Stepping
-// aside alone also brings 99 home, in 12.3 x the sum of shortest paths
-// against 7.1 x with the rank, so the control has both off.
+// aside alone also brings 99 home, but in 12.3 x the sum of shortest paths
+// against 7.1 x with the rank (asserted: at least 1.5 x the agent-steps),
+// and the control that jams has both off.
 TEST(Coordination, TheAgentsInAPassageGoFirst) {
   PSHIELD_REQUIRE_MOVINGAI(dir);
   const Grid g = read_movingai_map(dir / "den312d.map");
@@ -1431,8 +1464,10 @@ TEST(Coordination, TheAgentsInAPassageGoFirst) {
   EXPECT_EQ(home + first.sealed_count(), sc.agents().size()) << "success " << first.success_share();
   EXPECT_GE(first.success_share(), 0.99);
   EXPECT_EQ(first.collisions, 0u);
-  os.passage_first = false;  // the control
-  os.response.sidestep_right = false;
+  os.passage_first = false;
+  const EpisodeResult slow = run_ours(sc, fleet, os, 40);
+  EXPECT_GE(2 * slow.agent_steps, 3 * first.agent_steps);
+  os.response.sidestep_right = false;  // the control
   const EpisodeResult sealed = run_ours(sc, fleet, os, 40);
   EXPECT_FALSE(sealed.steps.has_value());
   EXPECT_LE(sealed.success_share(), 0.9);

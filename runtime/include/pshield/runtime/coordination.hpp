@@ -114,9 +114,13 @@ struct ResponseSettings {
   // its left, so that among equal plans the agent steps aside to its right.
   // Two agents that meet head-on in the open then step aside to opposite
   // sides. Otherwise both took the same side (the moves' fixed order), met
-  // again, and could repeat it for good. Ours applies it only on the
-  // agent's side of a standoff (OursSettings::standoff_patience decisions
-  // on one cell; docs/benchmarks.md, "Stepping aside to the right").
+  // again, and could repeat it for good. Only the two moves at right angles
+  // to the best move are ordered, so under 8-connected motion the forward
+  // diagonals keep the moves' order. A caller of best_response gets it on
+  // every plan; Ours applies it only on the agent's side of a standoff
+  // (OursSettings::standoff_patience decisions on one cell, so never with a
+  // standoff_patience of 0; docs/benchmarks.md, "Stepping aside to the
+  // right").
   bool sidestep_right = true;
 };
 
