@@ -682,16 +682,15 @@ Action best_response(const Shield& shield, const Observation& o, std::size_t obs
   for (std::size_t a = 0; a < order.size(); ++a) order[a] = a;
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t x, std::size_t y) { return terminal.at(o.self, x) > terminal.at(o.self, y); });
-  // Stepping aside to the right (sidestep_right): with the moves in screen
-  // coordinates (y grows downwards), the right of (dx, dy) is (-dy, dx).
+  // Stepping aside to the right (sidestep_right).
   if (settings.sidestep_right && !order.empty()) {
-    const Delta b = delta(moves[order.front()]);
+    const Delta r = right_of(delta(moves[order.front()]));
     std::size_t right = order.size();
     std::size_t left = order.size();
     for (std::size_t i = 1; i < order.size(); ++i) {
       const Delta d = delta(moves[order[i]]);
-      if (d.dx == -b.dy && d.dy == b.dx) right = i;
-      if (d.dx == b.dy && d.dy == -b.dx) left = i;
+      if (d.dx == r.dx && d.dy == r.dy) right = i;
+      if (d.dx == -r.dx && d.dy == -r.dy) left = i;
     }
     if (right < order.size() && left < right &&
         std::abs(terminal.at(o.self, order[right]) - terminal.at(o.self, order[left])) <= kTie) {

@@ -41,12 +41,8 @@ Coord heading_towards(MotionModel::Kind kind, Coord from, Coord to) {
   return {0, sign(dy)};
 }
 
-// A lane's frame for a move of direction h: the agent's right (clockwise on
-// the map, whose y grows downwards), and a cell's offset from the agent
-// along h and to its right.
-Delta right_of(Delta h) {
-  return {-h.dy, h.dx};
-}
+// A lane's frame for a move of direction h: a cell's offset from the agent
+// along h and to its right (right_of).
 struct LaneOffset {
   std::int64_t along;
   std::int64_t lateral;

@@ -77,6 +77,12 @@ struct Mover {
   int standing = 0;
 };
 
+// The direction to the right of direction h: clockwise on the map, whose y
+// grows downwards. Keep right and stepping aside to the right both use it.
+[[nodiscard]] constexpr Delta right_of(Delta h) noexcept {
+  return {-h.dy, h.dx};
+}
+
 inline constexpr std::size_t kTrailLength = 8;  // cells of a neighbour's trail kept
 
 inline constexpr double kDriftDecay = 0.7;
